@@ -1,0 +1,356 @@
+/*
+ * build.c - preprocessing step 4: decomposing boundary walks into lexicographically sorted
+ * x-monotone curves annotated with their surfaces (see hp_build.h).
+ *
+ * A walk is cut wherever its lexicographic direction reverses; a run walked backwards is stored
+ * reversed with its sides swapped, so every curve runs in increasing order with `above` on its
+ * left. QI steps along the walk become fold covers on the segment they cover.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "exact.h"
+#include "hp_build.h"
+
+typedef struct bcurve {
+    uint32_t first, count; /* into b->verts */
+    int32_t above, below;
+    uint32_t flags;
+    uint32_t fold_first, fold_count; /* into b->folds */
+} bcurve;
+
+struct hp_builder {
+    char *name;
+    hp_vertex *verts;
+    size_t nverts, verts_cap;
+    bcurve *curves;
+    size_t ncurves, curves_cap;
+    hp_fold *folds;
+    size_t nfolds, folds_cap;
+    /* scratch for one walk */
+    hp_vertex *walk;
+    int32_t *step;
+    size_t walk_cap, step_cap;
+};
+
+static int grow(void *arr, size_t *cap, size_t need, size_t esz) {
+    if (need <= *cap) return 0;
+    size_t n = *cap ? *cap : 16;
+    while (n < need) n *= 2;
+    void *p = realloc(*(void **)arr, n * esz);
+    if (!p) return HP_ENOMEM;
+    *(void **)arr = p;
+    *cap = n;
+    return 0;
+}
+
+static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
+    if (err && errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+hp_builder *hp_builder_new(const char *name) {
+    hp_builder *b = calloc(1, sizeof *b);
+    if (!b) return NULL;
+    b->name = strdup(name ? name : "");
+    if (!b->name) {
+        free(b);
+        return NULL;
+    }
+    return b;
+}
+
+void hp_builder_free(hp_builder *b) {
+    if (!b) return;
+    free(b->name);
+    free(b->verts);
+    free(b->curves);
+    free(b->folds);
+    free(b->walk);
+    free(b->step);
+    free(b);
+}
+
+size_t hp_builder_ncurves(const hp_builder *b) {
+    return b->ncurves;
+}
+
+static int on_grid(const hp_vertex *v) {
+    return v->x >= -HP_GRID_MAX && v->x <= HP_GRID_MAX && v->y >= -HP_GRID_MAX &&
+           v->y <= HP_GRID_MAX && v->z >= -HP_GRID_MAX && v->z <= HP_GRID_MAX;
+}
+
+/* Copies the walk without repeated points (equal x, y); steps of dropped points add up. */
+static int load_walk(hp_builder *b, const hp_vertex *pts, size_t n, int closed,
+                     const int8_t *qi_step, size_t *out, char *err, size_t errlen) {
+    if (grow(&b->walk, &b->walk_cap, n + 1, sizeof *b->walk) ||
+        grow(&b->step, &b->step_cap, n + 1, sizeof *b->step))
+        return fail(err, errlen, HP_ENOMEM, "out of memory");
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!on_grid(&pts[i]))
+            return fail(err, errlen, HP_EINVAL, "point %zu (%d, %d, %d) is off the grid", i,
+                        pts[i].x, pts[i].y, pts[i].z);
+        int32_t s = qi_step ? qi_step[i] : 0;
+        if (m && pts[i].x == b->walk[m - 1].x && pts[i].y == b->walk[m - 1].y) {
+            b->step[m - 1] += s;
+            continue;
+        }
+        b->walk[m] = pts[i];
+        b->step[m++] = s;
+    }
+    if (closed && m > 1 && b->walk[0].x == b->walk[m - 1].x && b->walk[0].y == b->walk[m - 1].y) {
+        b->step[0] += b->step[m - 1];
+        m--;
+    }
+    *out = m;
+    return 0;
+}
+
+static int add_fold(hp_builder *b, bcurve *c, uint32_t vertex, int before, int cover) {
+    for (uint32_t i = 0; i < c->fold_count; i++) {
+        hp_fold *f = &b->folds[c->fold_first + i];
+        if (f->vertex == vertex) {
+            if (before)
+                f->cover_before = (int8_t)(f->cover_before + cover);
+            else
+                f->cover_after = (int8_t)(f->cover_after + cover);
+            return 0;
+        }
+    }
+    if (grow(&b->folds, &b->folds_cap, b->nfolds + 1, sizeof *b->folds)) return HP_ENOMEM;
+    /* a curve's folds are contiguous: they are added while that curve is the newest */
+    if (c->fold_count == 0) c->fold_first = (uint32_t)b->nfolds;
+    b->folds[b->nfolds++] =
+        (hp_fold){0, vertex, (int8_t)(before ? cover : 0), (int8_t)(before ? 0 : cover)};
+    c->fold_count++;
+    return 0;
+}
+
+/* Emits walk points [s, e] (indices mod m) as one monotone curve. */
+static int emit_run(hp_builder *b, size_t m, size_t s, size_t len, int forward, int32_t left,
+                    int32_t right, uint32_t flags) {
+    if (grow(&b->verts, &b->verts_cap, b->nverts + len, sizeof *b->verts) ||
+        grow(&b->curves, &b->curves_cap, b->ncurves + 1, sizeof *b->curves))
+        return HP_ENOMEM;
+    bcurve *c = &b->curves[b->ncurves++];
+    c->first = (uint32_t)b->nverts;
+    c->count = (uint32_t)len;
+    c->above = forward ? left : right;
+    c->below = forward ? right : left;
+    c->flags = flags;
+    c->fold_first = c->fold_count = 0;
+    for (size_t k = 0; k < len; k++) {
+        size_t wi = (s + (forward ? k : len - 1 - k)) % m;
+        b->verts[b->nverts++] = b->walk[wi];
+    }
+    /* QI steps of the walk's points inside this run, as covers of the segment they cover */
+    for (size_t k = 0; k < len; k++) {
+        size_t wi = (s + k) % m;
+        int32_t st = b->step[wi];
+        if (!st) continue;
+        uint32_t cv = (uint32_t)(forward ? k : len - 1 - k); /* curve vertex of walk point */
+        int rc = 0;
+        if (st > 0 && k + 1 < len) /* the walk's outgoing segment is covered */
+            rc = add_fold(b, c, cv, !forward, st);
+        else if (st < 0 && k > 0) /* the walk's incoming segment is covered */
+            rc = add_fold(b, c, cv, forward, -st);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+static int lexdir(const hp_vertex *a, const hp_vertex *b) {
+    return hp_vert_cmp(a, b) < 0 ? 1 : -1;
+}
+
+static int add_walk(hp_builder *b, size_t m, int closed, int32_t left, int32_t right,
+                    uint32_t flags) {
+    size_t start = 0, nseg = closed ? m : m - 1;
+    if (closed) { /* start at a turning point so that no run wraps around */
+        for (size_t i = 0; i < m; i++) {
+            int din = lexdir(&b->walk[(i + m - 1) % m], &b->walk[i]);
+            int dout = lexdir(&b->walk[i], &b->walk[(i + 1) % m]);
+            if (din != dout) {
+                start = i;
+                break;
+            }
+        }
+    }
+    size_t i = 0;
+    while (i < nseg) {
+        int d = lexdir(&b->walk[(start + i) % m], &b->walk[(start + i + 1) % m]);
+        size_t j = i + 1;
+        while (j < nseg && lexdir(&b->walk[(start + j) % m], &b->walk[(start + j + 1) % m]) == d)
+            j++;
+        /* segments i .. j-1 form a run of points i .. j */
+        int rc = emit_run(b, m, (start + i) % m, j - i + 1, d > 0, left, right, flags);
+        if (rc) return rc;
+        i = j;
+    }
+    return 0;
+}
+
+int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int closed, int32_t left,
+                        int32_t right, const int8_t *qi_step, char *err, size_t errlen) {
+    if (left == HP_NONE && right == HP_NONE)
+        return fail(err, errlen, HP_EINVAL, "a boundary needs a surface on at least one side");
+    if (left == right)
+        return fail(err, errlen, HP_EINVAL,
+                    "surface %d on both sides of a boundary contradicts "
+                    "itself",
+                    left);
+    if (qi_step && left != HP_NONE && right != HP_NONE)
+        return fail(err, errlen, HP_EINVAL, "a QI step (fold) needs a one-sided boundary");
+    size_t m;
+    int rc = load_walk(b, pts, n, closed, qi_step, &m, err, errlen);
+    if (rc) return rc;
+    if (m < (closed ? 3u : 2u))
+        return fail(err, errlen, HP_EINVAL, "a %s boundary needs at least %d distinct points",
+                    closed ? "closed" : "open", closed ? 3 : 2);
+    rc = add_walk(b, m, closed, left, right, 0);
+    return rc ? fail(err, errlen, rc, "out of memory") : 0;
+}
+
+int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen) {
+    size_t m;
+    int rc = load_walk(b, pts, n, 0, NULL, &m, err, errlen);
+    if (rc) return rc;
+    if (m < 2) return fail(err, errlen, HP_EINVAL, "an auxiliary curve needs 2 distinct points");
+    rc = add_walk(b, m, 0, HP_NONE, HP_NONE, HP_CURVE_AUX);
+    return rc ? fail(err, errlen, rc, "out of memory") : 0;
+}
+
+/* ---- finish ---- */
+
+static const hp_builder *g_b; /* qsort comparator context */
+
+static int curve_cmp(const void *pa, const void *pb) {
+    const bcurve *a = &g_b->curves[*(const uint32_t *)pa], *c = &g_b->curves[*(const uint32_t *)pb];
+    uint32_t n = a->count < c->count ? a->count : c->count;
+    for (uint32_t i = 0; i < n; i++) {
+        const hp_vertex *u = &g_b->verts[a->first + i], *v = &g_b->verts[c->first + i];
+        int k = hp_vert_cmp(u, v);
+        if (k) return k;
+        if (u->z != v->z) return u->z < v->z ? -1 : 1;
+    }
+    if (a->count != c->count) return a->count < c->count ? -1 : 1;
+    if (a->above != c->above) return a->above < c->above ? -1 : 1;
+    if (a->below != c->below) return a->below < c->below ? -1 : 1;
+    return (a->flags > c->flags) - (a->flags < c->flags);
+}
+
+typedef struct segref {
+    int32_t xmin, xmax;
+    uint32_t curve, seg;
+} segref;
+
+static int segref_cmp(const void *pa, const void *pb) {
+    const segref *a = pa, *b = pb;
+    if (a->xmin != b->xmin) return a->xmin < b->xmin ? -1 : 1;
+    if (a->curve != b->curve) return a->curve < b->curve ? -1 : 1;
+    return (a->seg > b->seg) - (a->seg < b->seg);
+}
+
+/* Do two segments cross at a point interior to both? (Touching and overlaps are fine.) */
+static int proper_cross(const hp_vertex *a, const hp_vertex *b, const hp_vertex *c,
+                        const hp_vertex *d) {
+    hp_pt pc = hp_pt_of(c->x, c->y), pd = hp_pt_of(d->x, d->y);
+    hp_pt pa = hp_pt_of(a->x, a->y), pb = hp_pt_of(b->x, b->y);
+    int o1 = hp_orient(a, b, &pc), o2 = hp_orient(a, b, &pd);
+    int o3 = hp_orient(c, d, &pa), o4 = hp_orient(c, d, &pb);
+    return o1 * o2 < 0 && o3 * o4 < 0;
+}
+
+/* Whether the component's curves cross only at shared points (then the sweep may skip tests
+ * between them). Sorted by xmin, each segment is tested against the ones overlapping it in x. */
+static int is_presplit(const hp_component *k) {
+    size_t ns = 0;
+    for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count - 1;
+    segref *s = malloc((ns + 1) * sizeof *s);
+    if (!s) return 0;
+    size_t m = 0;
+    for (uint32_t i = 0; i < k->ncurves; i++)
+        for (uint32_t j = 0; j + 1 < k->curves[i].count; j++) {
+            const hp_vertex *v = &k->verts[k->curves[i].first + j];
+            s[m++] = (segref){v[0].x, v[1].x, i, j};
+        }
+    qsort(s, m, sizeof *s, segref_cmp);
+    int ok = 1;
+    for (size_t i = 0; i < m && ok; i++) {
+        const hp_vertex *a = &k->verts[k->curves[s[i].curve].first + s[i].seg];
+        for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && ok; j++) {
+            if (s[j].curve == s[i].curve) continue; /* x-monotone: only adjacent segments meet */
+            const hp_vertex *c = &k->verts[k->curves[s[j].curve].first + s[j].seg];
+            if (proper_cross(a, a + 1, c, c + 1)) ok = 0;
+        }
+    }
+    free(s);
+    return ok;
+}
+
+int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errlen) {
+    *out = NULL;
+    size_t nc = b->ncurves, nv = b->nverts, nf = b->nfolds, nl = strlen(b->name) + 1;
+    uint32_t *order = malloc((nc + 1) * sizeof *order);
+    size_t size = sizeof(hp_component) + nc * sizeof(hp_curve) + nv * sizeof(hp_vertex) +
+                  nf * sizeof(hp_fold) + nl + 16;
+    char *blk = calloc(1, size);
+    if (!order || !blk) {
+        free(order);
+        free(blk);
+        return fail(err, errlen, HP_ENOMEM, "out of memory");
+    }
+    for (size_t i = 0; i < nc; i++) order[i] = (uint32_t)i;
+    g_b = b;
+    qsort(order, nc, sizeof *order, curve_cmp);
+
+    hp_component *k = (hp_component *)blk;
+    hp_curve *curves = (hp_curve *)(k + 1);
+    hp_vertex *verts = (hp_vertex *)(curves + nc);
+    hp_fold *folds = (hp_fold *)(verts + nv);
+    char *name = (char *)(folds + nf);
+    memcpy(name, b->name, nl);
+    uint32_t vo = 0, fo = 0;
+    for (size_t i = 0; i < nc; i++) {
+        const bcurve *c = &b->curves[order[i]];
+        curves[i] = (hp_curve){vo, c->count, c->above, c->below, c->flags, fo, c->fold_count};
+        memcpy(verts + vo, b->verts + c->first, c->count * sizeof *verts);
+        vo += c->count;
+        for (uint32_t f = 0; f < c->fold_count; f++) {
+            folds[fo] = b->folds[c->fold_first + f];
+            folds[fo++].curve = (uint32_t)i;
+        }
+        /* folds of a curve sorted by vertex */
+        for (uint32_t x = curves[i].fold_first + 1; x < fo; x++)
+            for (uint32_t y = x; y > curves[i].fold_first && folds[y - 1].vertex > folds[y].vertex;
+                 y--) {
+                hp_fold t = folds[y];
+                folds[y] = folds[y - 1];
+                folds[y - 1] = t;
+            }
+    }
+    free(order);
+    k->name = name;
+    k->curves = curves;
+    k->verts = verts;
+    k->folds = folds;
+    k->ncurves = (uint32_t)nc;
+    k->nverts = (uint32_t)nv;
+    k->nfolds = (uint32_t)nf;
+    hp_component_bbox(k);
+    k->flags = is_presplit(k) ? HP_COMP_PRESPLIT : 0;
+    *out = k;
+    return 0;
+}
+
+void hp_component_free(hp_component *c) {
+    free(c);
+}

@@ -1,0 +1,50 @@
+/*
+ * hp_build.h - turning boundary loops into a renderer component (the paper's preprocessing
+ * step 4: decomposition into lexicographically sorted x-monotone curves with side annotations).
+ *
+ * Ownership: an hp_builder owns what it has been given (copied); hp_builder_finish hands the
+ * caller a newly allocated hp_component (one block: name, curves, vertices, folds) that the
+ * caller frees with hp_component_free. hp_builder_free(NULL) and hp_component_free(NULL) are
+ * safe.
+ *
+ * Errors: 0 or a negative HP_E* code, with a message in the caller's buffer.
+ */
+#ifndef HP_BUILD_H
+#define HP_BUILD_H
+
+#include "hp_render.h"
+
+typedef struct hp_builder hp_builder;
+
+hp_builder *hp_builder_new(const char *name);
+void hp_builder_free(hp_builder *b);
+
+/*
+ * Adds a boundary given as a walk of grid points: `left`/`right` are the surfaces on each side
+ * when walking the points in order in the x-y plane (y up), HP_NONE for none. Consecutive
+ * repeated points (equal x and y) are dropped. A closed boundary closes from the last point back
+ * to the first. qi_step, if not NULL, has one entry per input point: the change of QI along the
+ * walk at that point (a fold of the sheet, +1: the boundary leaving the point runs under the
+ * component's own sheet, -1: the one arriving there did). Returns HP_EINVAL for fewer than two
+ * distinct points (three for a closed boundary), off-grid coordinates, no surface, equal
+ * surfaces on both sides, or a qi_step on a two-sided boundary.
+ */
+int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int closed, int32_t left,
+                        int32_t right, const int8_t *qi_step, char *err, size_t errlen);
+
+/* Adds an auxiliary polyline (no surface). */
+int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen);
+
+/*
+ * Sorts the curves by first vertex (ties broken by the whole curve, so the result does not
+ * depend on the order boundaries were added), checks that the component's own curves cross only
+ * at shared vertices (then it is marked HP_COMP_PRESPLIT) and hands over the component.
+ */
+int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errlen);
+
+void hp_component_free(hp_component *c);
+
+/* Number of boundary (non-aux) curves and of vertices of the builder so far, for statistics. */
+size_t hp_builder_ncurves(const hp_builder *b);
+
+#endif

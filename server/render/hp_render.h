@@ -1,0 +1,174 @@
+/*
+ * hp_render.h - the object-space visible-polygon renderer (paper, section III.B).
+ *
+ * Ownership: a scene only points at components; components, their curves, vertices and folds
+ * are owned by the caller (a decoded-component cache, a test, the CLI) and are never written.
+ * An hp_renderer owns every buffer of the pipeline and the last result; it is reused across
+ * renders so that a steady stream of renders allocates nothing. Results stay valid until the
+ * next hp_render() on the same renderer or hp_renderer_free().
+ *
+ * Errors: fallible calls return 0 or a negative HP_E* code and write a one-line message naming
+ * the component and curve at fault into the caller's buffer (err, errlen; err may be NULL).
+ *
+ * The grid. Every topological decision is made on integer coordinates: x, y and z are integers
+ * with |v| <= HP_GRID_MAX = 2^20 - 1. Orientation of three grid points fits in 64 bits; a
+ * crossing point is a rational (X/W, Y/W) with |W| < 2^43 and |X|,|Y| < 2^65, so comparisons of
+ * crossings with each other, with vertices and depth comparisons at crossings fit in 128 bits
+ * (see exact.h). Nothing uses an epsilon. Callers map their units onto the grid (the model in
+ * millimetres times 2^HP_MODEL_SCALE_BITS, the scene-file CLI by a power-of-two unit chosen from
+ * the scene's extent); output coordinates are in grid units, rounded to double only at the end.
+ *
+ * View space: image plane z = 0, x right, y up, the viewer at +z (larger z is nearer),
+ * orthographic projection by dropping z.
+ */
+#ifndef HP_RENDER_H
+#define HP_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define HP_GRID_BITS 20
+#define HP_GRID_MAX ((1 << HP_GRID_BITS) - 1)
+#define HP_NONE (-1)
+
+enum {
+    HP_OK = 0,
+    HP_EINVAL = -1,    /* invalid scene: message names component and curve */
+    HP_ENOMEM = -2,    /* allocation failed */
+    HP_ETOPOLOGY = -3, /* inconsistent depth order or QI: surfaces intersect, bad folds */
+    HP_ECONNECT = -4,  /* a boundary loop no curve connects to the rest: QI unknowable */
+    HP_EINTERNAL = -5, /* a broken invariant of the renderer itself (a bug) */
+};
+
+typedef struct hp_vertex {
+    int32_t x, y, z;
+} hp_vertex;
+
+/* Curve flags. */
+enum {
+    HP_CURVE_AUX = 1, /* auxiliary curve: no surface, carries QI through free space */
+};
+
+/*
+ * A curve: an x-monotone polyline with vertices in strictly increasing lexicographic order
+ * (x, then y). `above` is the surface on its upper side (its left when walking the vertices in
+ * order), `below` the surface on its lower/right side; HP_NONE where there is none. A boundary
+ * has at least one surface, an auxiliary curve none.
+ */
+typedef struct hp_curve {
+    uint32_t first; /* index of the first vertex in the component's vertex array */
+    uint32_t count; /* number of vertices, >= 2 */
+    int32_t above;  /* surface index or HP_NONE */
+    int32_t below;  /* surface index or HP_NONE */
+    uint32_t flags; /* HP_CURVE_* */
+    uint32_t
+        fold_first; /* this curve's folds: component folds [fold_first, fold_first+fold_count) */
+    uint32_t fold_count;
+} hp_curve;
+
+/*
+ * A fold (Appel's cusp): at vertex `vertex` of curve `curve` the front-facing sheet of the
+ * component folds over itself, so a piece of boundary leaving that vertex runs under the
+ * component's own sheet with no crossing in the graph. `cover_before` (`cover_after`) is the
+ * number of layers of the component's own sheet at that vertex that cover the segment ending
+ * (starting) there on its surface side, beyond what any crossing accounts for. Only
+ * preprocessing, which still has the triangles, can know it. Folds of a curve are sorted by
+ * vertex. A fold is only allowed on a boundary with one surface.
+ */
+typedef struct hp_fold {
+    uint32_t curve;  /* index of the curve in its component */
+    uint32_t vertex; /* index of the vertex within the curve (0 .. count-1) */
+    int8_t cover_before;
+    int8_t cover_after;
+} hp_fold;
+
+/* Component flags. */
+enum {
+    HP_COMP_PRESPLIT = 1, /* no two curves of the component cross except at shared vertices */
+};
+
+/*
+ * A component: the preprocessed boundary of one part in one view and setting - its curves
+ * sorted by first vertex (the paper's presorted priority queue, here a sorted array).
+ * Auxiliary curves that start at a boundary vertex (same x, y and z) join that boundary's QI;
+ * they must leave it behind the boundary's own surface (into the solid), which is the tie rule
+ * the renderer applies at such a junction.
+ */
+typedef struct hp_component {
+    const char *name; /* unique within a scene; also the depth tie order (see below) */
+    const hp_curve *curves;
+    const hp_vertex *verts;
+    const hp_fold *folds;
+    uint32_t ncurves, nverts, nfolds;
+    uint32_t flags;  /* HP_COMP_* */
+    int32_t bbox[4]; /* xmin, ymin, xmax, ymax of all vertices; filled by hp_component_bbox */
+} hp_component;
+
+/* Fills c->bbox from the vertices. */
+void hp_component_bbox(hp_component *c);
+
+/*
+ * A scene: any subset of components. Surfaces are indices 0 .. nsurfaces-1 shared by all
+ * components (the parts of the hand, or the surfaces of a scene file). Depth ties: where two
+ * boundaries of different components meet at exactly the same x, y and z, the component whose
+ * name sorts first (strcmp) is taken to be in front; output never depends on the order of
+ * components or curves in the arrays.
+ */
+typedef struct hp_scene {
+    const hp_component *const *components;
+    uint32_t ncomponents;
+    uint32_t nsurfaces;
+} hp_scene;
+
+/* Output: polygons in grid units; the region of a polygon is the even-odd fill of its rings. */
+typedef struct hp_ring {
+    uint32_t first; /* index of the first point in hp_result.xy (pairs of doubles) */
+    uint32_t count; /* number of points; the ring closes from the last back to the first */
+} hp_ring;
+
+typedef struct hp_polygon {
+    int32_t surface;
+    uint32_t
+        ring_first; /* rings [ring_first, ring_first+ring_count): outer (CCW) then holes (CW) */
+    uint32_t ring_count;
+} hp_polygon;
+
+typedef struct hp_stats {
+    uint32_t components, curves, segments, crossings, events;
+    uint32_t nodes, edges, faces;
+    uint64_t time_ns;
+} hp_stats;
+
+typedef struct hp_result {
+    const hp_polygon *polygons;
+    const hp_ring *rings;
+    const double *xy; /* x0, y0, x1, y1, ... */
+    uint32_t npolygons, nrings, npoints;
+    hp_stats stats;
+} hp_result;
+
+/* Render options. */
+enum {
+    HP_RENDER_NO_VALIDATE = 1, /* skip the input validator (data already validated at build) */
+};
+
+typedef struct hp_renderer hp_renderer;
+
+hp_renderer *hp_renderer_new(void);
+void hp_renderer_free(hp_renderer *r);
+
+/*
+ * Renders the visible polygons of `scene`. One polygon per connected visible region of a surface:
+ * outer ring counter-clockwise, holes clockwise, rings closed (last point != first) and simple,
+ * polygons sorted by (surface, lexicographically smallest vertex), each ring starting at its
+ * smallest vertex. Returns 0 and fills *out, or a negative HP_E* code with a message.
+ */
+int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result *out, char *err,
+              size_t errlen);
+
+/* Checks a scene without rendering it (what hp_render checks unless HP_RENDER_NO_VALIDATE). */
+int hp_validate(const hp_scene *scene, char *err, size_t errlen);
+
+const char *hp_strerror(int code);
+
+#endif

@@ -1,0 +1,127 @@
+/*
+ * merge.c - runtime step 1: combine the presorted curve lists of the scene's components.
+ *
+ * In:  a scene (components whose curves are each sorted by first vertex).
+ * Out: r->comps in canonical order (component names, so that nothing depends on input order),
+ *      r->comp_isolated (bounding box overlaps no other component's: never intersected with
+ *      anything), and r->curves, every curve of the scene in lexicographic order of its first
+ *      vertex - the sweep's start events. The components are only read (non-destructive): a
+ *      k-way merge over per-component cursors kept in a small binary heap.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "render_int.h"
+
+typedef struct cursor {
+    uint32_t comp, next; /* next curve index in that component */
+} cursor;
+
+static const hp_vertex *cursor_vertex(const hp_renderer_int *r, const cursor *c) {
+    const hp_component *k = r->comps[c->comp];
+    return &k->verts[k->curves[c->next].first];
+}
+
+/* Heap order: first vertex, then component rank (deterministic ties). */
+static int cursor_less(const hp_renderer_int *r, const cursor *a, const cursor *b) {
+    int c = hp_vert_cmp(cursor_vertex(r, a), cursor_vertex(r, b));
+    if (c) return c < 0;
+    return a->comp < b->comp;
+}
+
+static void sift_down(const hp_renderer_int *r, cursor *h, uint32_t n, uint32_t i) {
+    for (;;) {
+        uint32_t l = 2 * i + 1, m = i;
+        if (l < n && cursor_less(r, &h[l], &h[m])) m = l;
+        if (l + 1 < n && cursor_less(r, &h[l + 1], &h[m])) m = l + 1;
+        if (m == i) return;
+        cursor t = h[i];
+        h[i] = h[m];
+        h[m] = t;
+        i = m;
+    }
+}
+
+static int comp_name_cmp(const void *a, const void *b) {
+    const hp_component *x = *(const hp_component *const *)a, *y = *(const hp_component *const *)b;
+    return strcmp(x->name, y->name);
+}
+
+static int bbox_overlap(const int32_t *a, const int32_t *b) {
+    return a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
+}
+
+typedef struct xspan {
+    int32_t xmin;
+    uint32_t comp;
+} xspan;
+
+static int xspan_cmp(const void *a, const void *b) {
+    const xspan *x = a, *y = b;
+    if (x->xmin != y->xmin) return x->xmin < y->xmin ? -1 : 1;
+    return (x->comp > y->comp) - (x->comp < y->comp);
+}
+
+/* Marks components whose bounding box meets no other's: sort by xmin, scan forward. */
+static int mark_isolated(hp_renderer_int *r, uint32_t n) {
+    memset(r->comp_isolated, 1, n);
+    if (n < 2) return 0;
+    xspan *s = malloc(n * sizeof *s);
+    if (!s) return hp_fail(r, HP_ENOMEM, "out of memory");
+    for (uint32_t i = 0; i < n; i++) s[i] = (xspan){r->comps[i]->bbox[0], i};
+    qsort(s, n, sizeof *s, xspan_cmp);
+    for (uint32_t i = 0; i < n; i++) {
+        const int32_t *a = r->comps[s[i].comp]->bbox;
+        for (uint32_t j = i + 1; j < n && s[j].xmin <= a[2]; j++) {
+            const int32_t *b = r->comps[s[j].comp]->bbox;
+            if (bbox_overlap(a, b)) r->comp_isolated[s[i].comp] = r->comp_isolated[s[j].comp] = 0;
+        }
+    }
+    free(s);
+    return 0;
+}
+
+int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
+    uint32_t n = scene->ncomponents, total = 0;
+    r->scene = scene;
+    if (hp_grow(&r->comps, &r->comps_cap, n ? n : 1, sizeof *r->comps) ||
+        !(r->comp_isolated = realloc(r->comp_isolated, n ? n : 1)))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    for (uint32_t i = 0; i < n; i++) {
+        r->comps[i] = scene->components[i];
+        total += r->comps[i]->ncurves;
+    }
+    qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
+    int rc = mark_isolated(r, n);
+    if (rc) return rc;
+    if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+
+    cursor *heap = malloc((n ? n : 1) * sizeof *heap);
+    if (!heap) return hp_fail(r, HP_ENOMEM, "out of memory");
+    uint32_t hn = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (r->comps[i]->ncurves) heap[hn++] = (cursor){i, 0};
+    for (uint32_t i = hn / 2; i-- > 0;) sift_down(r, heap, hn, i);
+
+    uint32_t out = 0;
+    while (hn) {
+        cursor *top = &heap[0];
+        const hp_component *k = r->comps[top->comp];
+        const hp_curve *c = &k->curves[top->next];
+        hp_gcurve *g = &r->curves[out++];
+        g->v = &k->verts[c->first];
+        g->c = c;
+        g->folds = c->fold_count ? &k->folds[c->fold_first] : NULL;
+        g->comp = top->comp;
+        g->local = top->next;
+        g->above = c->above;
+        g->below = c->below;
+        g->aux = (c->flags & HP_CURVE_AUX) != 0;
+        if (++top->next == k->ncurves) heap[0] = heap[--hn];
+        sift_down(r, heap, hn, 0);
+    }
+    free(heap);
+    r->ncurves = out;
+    return 0;
+}

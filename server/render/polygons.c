@@ -1,0 +1,501 @@
+/*
+ * polygons.c - runtime step 4: visible polygon reconstruction.
+ *
+ * In:  the arrangement graph with the QI of every piece (qi.c).
+ * Out: the result polygons (r->out_*): one per connected visible region of a surface, outer ring
+ *      counter-clockwise, holes clockwise, in canonical order.
+ *
+ * First the surface lists: the faces of the graph are the cycles of half-edges (the face on the
+ * left of each; at a node the next half-edge is the one clockwise of the arriving one), and the
+ * face west of each seed node has the empty list. Crossing an edge from one face to the next
+ * removes the surfaces of the side left behind at their QI (deepest first) and inserts those of
+ * the side entered at theirs (nearest first). A breadth-first traversal over faces computes every
+ * face's list once and checks it on every other edge that reaches the face, so inconsistent
+ * input is reported instead of drawn. The paper keeps a list per wedge around each node; a face is
+ * a union of such wedges, which is the same information with less work.
+ *
+ * Then the rings: a half-edge bounds surface S when the face on its left shows S (list head) and
+ * the face on its right does not. Walking such half-edges while keeping S on the left (turning as
+ * far clockwise as possible at each node) traces each face-connected region's boundary; walks that
+ * pass a node twice are split there into simple rings, and a ring's orientation is the sign of its
+ * turn at its smallest vertex, which is exact. Regions are faces joined by edges with the same
+ * visible surface on both sides (union-find); each has one counter-clockwise ring and its holes.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "render_int.h"
+
+typedef struct layer {
+    int32_t surf;
+    uint32_t comp;
+} layer;
+
+typedef struct ring_rec {
+    uint32_t comp_root;
+    uint32_t first, count; /* half-edges in rw->ring_he */
+    uint32_t min_node;
+    int ccw;
+} ring_rec;
+
+typedef struct poly_ws {
+    uint32_t *face;    /* per half-edge: its left face */
+    uint32_t *next;    /* per half-edge: next half-edge of its face */
+    uint32_t *face_he; /* per face: one half-edge */
+    size_t face_cap, next_cap, face_he_cap;
+    uint32_t nfaces;
+    uint32_t *list_off, *list_len;
+    size_t list_off_cap, list_len_cap;
+    layer *pool;
+    size_t pool_cap;
+    uint32_t npool;
+    layer *tmp;
+    size_t tmp_cap;
+    uint32_t *queue;
+    size_t queue_cap;
+    int32_t *top;
+    size_t top_cap;
+    uint32_t *uf;
+    size_t uf_cap;
+    uint8_t *used;
+    size_t used_cap;
+    uint32_t *walk, *stack, *node_pos;
+    size_t walk_cap, stack_cap, node_pos_cap;
+    uint32_t *ring_he;
+    size_t ring_he_cap;
+    uint32_t nring_he;
+    ring_rec *rings;
+    size_t rings_cap;
+    uint32_t nrings;
+    uint32_t *order;
+    size_t order_cap;
+} poly_ws;
+
+/* ---- half-edges ---- */
+
+static inline uint32_t he_origin(const hp_renderer_int *r, uint32_t h) {
+    const hp_edge *e = &r->edges[h >> 1];
+    return (h & 1) ? e->head : e->tail;
+}
+static inline uint32_t he_dest(const hp_renderer_int *r, uint32_t h) {
+    const hp_edge *e = &r->edges[h >> 1];
+    return (h & 1) ? e->tail : e->head;
+}
+
+/* The half-edge leaving node v along rotation slot t. */
+static inline uint32_t he_out(const hp_renderer_int *r, uint32_t v, uint32_t t) {
+    uint32_t e = hp_rot_edge(r, &r->nodes[v], t);
+    return 2 * e + (r->edges[e].tail == v ? 0 : 1);
+}
+
+static inline uint32_t he_next(const hp_renderer_int *r, uint32_t h) {
+    const hp_edge *e = &r->edges[h >> 1];
+    uint32_t v = (h & 1) ? e->tail : e->head;
+    uint32_t s = (h & 1) ? e->slot_tail : e->slot_head;
+    uint32_t d = r->nodes[v].deg;
+    return he_out(r, v, (s + d - 1) % d);
+}
+
+static void he_dir(const hp_renderer_int *r, uint32_t h, int64_t *dx, int64_t *dy) {
+    const hp_edge *e = &r->edges[h >> 1];
+    *dx = (h & 1) ? -(int64_t)e->dx : e->dx;
+    *dy = (h & 1) ? -(int64_t)e->dy : e->dy;
+}
+
+/* ---- faces and surface lists ---- */
+
+static int label_faces(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nh = 2 * r->nedges;
+    if (hp_grow(&w->face, &w->face_cap, nh + 1, sizeof *w->face) ||
+        hp_grow(&w->next, &w->next_cap, nh + 1, sizeof *w->next))
+        return HP_ENOMEM;
+    for (uint32_t h = 0; h < nh; h++) {
+        w->face[h] = UINT32_MAX;
+        w->next[h] = he_next(r, h);
+    }
+    w->nfaces = 0;
+    for (uint32_t h = 0; h < nh; h++) {
+        if (w->face[h] != UINT32_MAX) continue;
+        if (hp_grow(&w->face_he, &w->face_he_cap, w->nfaces + 1, sizeof *w->face_he))
+            return HP_ENOMEM;
+        w->face_he[w->nfaces] = h;
+        for (uint32_t g = h; w->face[g] == UINT32_MAX; g = w->next[g]) w->face[g] = w->nfaces;
+        w->nfaces++;
+    }
+    return 0;
+}
+
+static int bad_list(hp_renderer_int *r, uint32_t h, const char *what) {
+    const hp_edge *e = &r->edges[h >> 1];
+    char name[160];
+    hp_curve_name(r, r->pieces[e->piece_first].curve, name, sizeof name);
+    const hp_pt *a = &r->nodes[e->tail].p;
+    return hp_fail(r, HP_ETOPOLOGY,
+                   "inconsistent surface list at the edge from (%.6g, %.6g) on %s: %s",
+                   (double)a->x / (double)a->w, (double)a->y / (double)a->w, name, what);
+}
+
+typedef struct op {
+    int32_t q;
+    layer l;
+} op;
+
+/* Crossing half-edge h from its left face to its right face: list `in` (n) -> w->tmp. */
+static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *in, uint32_t n,
+                      uint32_t *nout) {
+    const hp_edge *e = &r->edges[h >> 1];
+    int forward = !(h & 1); /* the left of a forward half-edge is the pieces' above side */
+    if (hp_grow(&w->tmp, &w->tmp_cap, n + e->npieces + 1, sizeof *w->tmp)) return HP_ENOMEM;
+    if (n) memcpy(w->tmp, in, n * sizeof *in);
+    uint32_t len = n;
+    op rem[8], ins[8];
+    op *rm = rem, *is = ins;
+    if (e->npieces > 8) {
+        rm = malloc(2 * e->npieces * sizeof *rm);
+        if (!rm) return HP_ENOMEM;
+        is = rm + e->npieces;
+    }
+    uint32_t nr = 0, ni = 0;
+    for (uint32_t i = 0; i < e->npieces; i++) {
+        const hp_piece *pc = &r->pieces[e->piece_first + i];
+        const hp_gcurve *g = &r->curves[pc->curve];
+        int32_t leave = forward ? g->above : g->below, enter = forward ? g->below : g->above;
+        int32_t ql = forward ? pc->q_above : pc->q_below, qe = forward ? pc->q_below : pc->q_above;
+        if (leave != HP_NONE) rm[nr++] = (op){ql, {leave, g->comp}};
+        if (enter != HP_NONE) is[ni++] = (op){qe, {enter, g->comp}};
+    }
+    int rc = 0;
+    /* removals deepest first, insertions nearest first (insertion sort: bundles are tiny) */
+    for (uint32_t i = 1; i < nr; i++)
+        for (uint32_t j = i; j > 0 && rm[j - 1].q < rm[j].q; j--) {
+            op t = rm[j];
+            rm[j] = rm[j - 1];
+            rm[j - 1] = t;
+        }
+    for (uint32_t i = 1; i < ni; i++)
+        for (uint32_t j = i; j > 0 && is[j - 1].q > is[j].q; j--) {
+            op t = is[j];
+            is[j] = is[j - 1];
+            is[j - 1] = t;
+        }
+    for (uint32_t i = 0; i < nr && !rc; i++) {
+        int32_t q = rm[i].q;
+        if (q < 0 || (uint32_t)q >= len || w->tmp[q].surf != rm[i].l.surf ||
+            w->tmp[q].comp != rm[i].l.comp) {
+            rc = bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
+            break;
+        }
+        memmove(w->tmp + q, w->tmp + q + 1, (len - q - 1) * sizeof *w->tmp);
+        len--;
+    }
+    for (uint32_t i = 0; i < ni && !rc; i++) {
+        int32_t q = is[i].q;
+        if (q < 0 || (uint32_t)q > len) {
+            rc = bad_list(r, h, "a boundary enters a surface below the bottom of the list");
+            break;
+        }
+        memmove(w->tmp + q + 1, w->tmp + q, (len - q) * sizeof *w->tmp);
+        w->tmp[q] = is[i].l;
+        len++;
+    }
+    if (rm != rem) free(rm);
+    *nout = len;
+    return rc;
+}
+
+static int same_list(const layer *a, const layer *b, uint32_t n) {
+    for (uint32_t i = 0; i < n; i++)
+        if (a[i].surf != b[i].surf || a[i].comp != b[i].comp) return 0;
+    return 1;
+}
+
+static int set_list(poly_ws *w, uint32_t f, const layer *l, uint32_t n) {
+    if (hp_grow(&w->pool, &w->pool_cap, w->npool + n + 1, sizeof *w->pool)) return HP_ENOMEM;
+    if (n) memcpy(w->pool + w->npool, l, n * sizeof *l);
+    w->list_off[f] = w->npool;
+    w->list_len[f] = n;
+    w->npool += n;
+    return 0;
+}
+
+static int surface_lists(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nf = w->nfaces;
+    if (hp_grow(&w->list_off, &w->list_off_cap, nf + 1, sizeof *w->list_off) ||
+        hp_grow(&w->list_len, &w->list_len_cap, nf + 1, sizeof *w->list_len) ||
+        hp_grow(&w->queue, &w->queue_cap, nf + 1, sizeof *w->queue))
+        return HP_ENOMEM;
+    for (uint32_t f = 0; f < nf; f++) w->list_len[f] = UINT32_MAX;
+    w->npool = 0;
+    uint32_t qh = 0, qt = 0;
+    for (uint32_t s = 0; s < r->nseeds; s++) {
+        uint32_t v = r->seed_nodes[s];
+        uint32_t f = w->face[he_out(r, v, r->nodes[v].deg - 1)];
+        if (w->list_len[f] == UINT32_MAX) {
+            set_list(w, f, NULL, 0);
+            w->queue[qt++] = f;
+        } else if (w->list_len[f] != 0) {
+            return bad_list(r, he_out(r, v, r->nodes[v].deg - 1), "the outside is covered");
+        }
+    }
+    while (qh < qt) {
+        uint32_t f = w->queue[qh++];
+        uint32_t h = w->face_he[f];
+        do {
+            uint32_t n;
+            int rc = cross_edge(r, w, h, w->pool + w->list_off[f], w->list_len[f], &n);
+            if (rc) return rc;
+            uint32_t g = w->face[h ^ 1];
+            if (w->list_len[g] == UINT32_MAX) {
+                if (set_list(w, g, w->tmp, n)) return HP_ENOMEM;
+                w->queue[qt++] = g;
+            } else if (w->list_len[g] != n || !same_list(w->pool + w->list_off[g], w->tmp, n)) {
+                return bad_list(r, h, "two paths give different depth orders");
+            }
+            h = w->next[h];
+        } while (h != w->face_he[f]);
+    }
+    for (uint32_t f = 0; f < nf; f++)
+        if (w->list_len[f] == UINT32_MAX)
+            return hp_fail(r, HP_ECONNECT, "a face of the arrangement is not reachable");
+    return 0;
+}
+
+/* ---- regions and rings ---- */
+
+static uint32_t uf_find(uint32_t *uf, uint32_t x) {
+    while (uf[x] != x) {
+        uf[x] = uf[uf[x]];
+        x = uf[x];
+    }
+    return x;
+}
+
+static int is_boundary(const poly_ws *w, uint32_t h) {
+    int32_t s = w->top[w->face[h]];
+    return s != HP_NONE && w->top[w->face[h ^ 1]] != s;
+}
+
+/* Next half-edge of the region's boundary walk: turn clockwise from the twin at the node. */
+static uint32_t walk_next(const hp_renderer_int *r, const poly_ws *w, uint32_t h) {
+    const hp_edge *e = &r->edges[h >> 1];
+    uint32_t v = (h & 1) ? e->tail : e->head;
+    uint32_t s = (h & 1) ? e->slot_tail : e->slot_head;
+    uint32_t d = r->nodes[v].deg;
+    for (uint32_t k = 1; k < d; k++) {
+        uint32_t g = he_out(r, v, (s + d - k) % d);
+        if (is_boundary(w, g)) return g;
+    }
+    return UINT32_MAX;
+}
+
+static int add_ring(hp_renderer_int *r, poly_ws *w, uint32_t root, const uint32_t *he, uint32_t n) {
+    if (hp_grow(&w->rings, &w->rings_cap, w->nrings + 1, sizeof *w->rings) ||
+        hp_grow(&w->ring_he, &w->ring_he_cap, w->nring_he + n, sizeof *w->ring_he))
+        return HP_ENOMEM;
+    ring_rec *rr = &w->rings[w->nrings++];
+    rr->comp_root = root;
+    rr->first = w->nring_he;
+    rr->count = n;
+    memcpy(w->ring_he + w->nring_he, he, n * sizeof *he);
+    w->nring_he += n;
+    /* orientation from the turn at the smallest vertex (node ids are in lexicographic order) */
+    uint32_t best = 0;
+    for (uint32_t i = 1; i < n; i++)
+        if (he_origin(r, he[i]) < he_origin(r, he[best])) best = i;
+    rr->min_node = he_origin(r, he[best]);
+    int64_t ix, iy, ox, oy;
+    he_dir(r, he[(best + n - 1) % n], &ix, &iy);
+    he_dir(r, he[best], &ox, &oy);
+    rr->ccw = hp_cross(ix, iy, ox, oy) > 0;
+    return 0;
+}
+
+/* Splits one closed walk at repeated nodes into simple rings. */
+static int split_walk(hp_renderer_int *r, poly_ws *w, uint32_t root, uint32_t n) {
+    uint32_t top = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t h = w->walk[i];
+        uint32_t v = he_origin(r, h);
+        if (w->node_pos[v] != UINT32_MAX) {
+            uint32_t at = w->node_pos[v];
+            int rc = add_ring(r, w, root, w->stack + at, top - at);
+            if (rc) return rc;
+            for (uint32_t j = at; j < top; j++) w->node_pos[he_origin(r, w->stack[j])] = UINT32_MAX;
+            top = at;
+        }
+        w->node_pos[v] = top;
+        w->stack[top++] = h;
+    }
+    int rc = top ? add_ring(r, w, root, w->stack, top) : 0;
+    for (uint32_t j = 0; j < top; j++) w->node_pos[he_origin(r, w->stack[j])] = UINT32_MAX;
+    return rc;
+}
+
+static int trace_rings(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nh = 2 * r->nedges, nf = w->nfaces;
+    if (hp_grow(&w->top, &w->top_cap, nf + 1, sizeof *w->top) ||
+        hp_grow(&w->uf, &w->uf_cap, nf + 1, sizeof *w->uf) ||
+        hp_grow(&w->used, &w->used_cap, nh + 1, 1) ||
+        hp_grow(&w->walk, &w->walk_cap, nh + 1, sizeof *w->walk) ||
+        hp_grow(&w->stack, &w->stack_cap, nh + 1, sizeof *w->stack) ||
+        hp_grow(&w->node_pos, &w->node_pos_cap, r->nnodes + 1, sizeof *w->node_pos))
+        return HP_ENOMEM;
+    for (uint32_t f = 0; f < nf; f++) {
+        w->top[f] = w->list_len[f] ? w->pool[w->list_off[f]].surf : HP_NONE;
+        w->uf[f] = f;
+    }
+    for (uint32_t e = 0; e < r->nedges; e++) {
+        uint32_t a = w->face[2 * e], b = w->face[2 * e + 1];
+        if (w->top[a] == w->top[b]) {
+            a = uf_find(w->uf, a);
+            b = uf_find(w->uf, b);
+            if (a != b) w->uf[a < b ? b : a] = a < b ? a : b;
+        }
+    }
+    memset(w->used, 0, nh);
+    for (uint32_t v = 0; v < r->nnodes; v++) w->node_pos[v] = UINT32_MAX;
+    w->nrings = w->nring_he = 0;
+    for (uint32_t h0 = 0; h0 < nh; h0++) {
+        if (w->used[h0] || !is_boundary(w, h0)) continue;
+        uint32_t n = 0, h = h0;
+        do {
+            if (h == UINT32_MAX || w->used[h] || n > nh)
+                return hp_fail(r, HP_EINTERNAL, "a region boundary does not close");
+            w->used[h] = 1;
+            w->walk[n++] = h;
+            h = walk_next(r, w, h);
+        } while (h != h0);
+        int rc = split_walk(r, w, uf_find(w->uf, w->face[h0]), n);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+/* ---- output ---- */
+
+static poly_ws *g_w;
+static int ring_order(const void *pa, const void *pb) {
+    const ring_rec *a = &g_w->rings[*(const uint32_t *)pa], *b = &g_w->rings[*(const uint32_t *)pb];
+    if (a->comp_root != b->comp_root) return a->comp_root < b->comp_root ? -1 : 1;
+    if (a->ccw != b->ccw) return a->ccw ? -1 : 1; /* outer ring first */
+    return (a->min_node > b->min_node) - (a->min_node < b->min_node);
+}
+
+typedef struct poly_key {
+    int32_t surface;
+    uint32_t min_node;
+    uint32_t ring_first; /* into order[] */
+    uint32_t nrings;
+} poly_key;
+
+static int poly_order(const void *pa, const void *pb) {
+    const poly_key *a = pa, *b = pb;
+    if (a->surface != b->surface) return a->surface < b->surface ? -1 : 1;
+    return (a->min_node > b->min_node) - (a->min_node < b->min_node);
+}
+
+static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
+    const uint32_t *he = w->ring_he + rr->first;
+    uint32_t n = rr->count, start = 0;
+    for (uint32_t i = 0; i < n; i++)
+        if (he_origin(r, he[i]) == rr->min_node) start = i;
+    if (hp_grow(&r->out_rings, &r->out_rings_cap, r->nout_rings + 1, sizeof *r->out_rings) ||
+        hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2 * (size_t)n, sizeof *r->out_xy))
+        return HP_ENOMEM;
+    hp_ring *ring = &r->out_rings[r->nout_rings++];
+    ring->first = r->nout_xy / 2;
+    ring->count = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        uint32_t i = (start + k) % n;
+        int64_t ix, iy, ox, oy;
+        he_dir(r, he[(i + n - 1) % n], &ix, &iy);
+        he_dir(r, he[i], &ox, &oy);
+        if (hp_cross(ix, iy, ox, oy) == 0) continue; /* straight through: not a vertex */
+        const hp_pt *p = &r->nodes[he_origin(r, he[i])].p;
+        r->out_xy[r->nout_xy++] = (double)p->x / (double)p->w;
+        r->out_xy[r->nout_xy++] = (double)p->y / (double)p->w;
+        ring->count++;
+    }
+    return 0;
+}
+
+static int emit(hp_renderer_int *r, poly_ws *w) {
+    r->nout_polys = r->nout_rings = r->nout_xy = 0;
+    uint32_t nr = w->nrings;
+    if (hp_grow(&w->order, &w->order_cap, nr + 1, sizeof *w->order)) return HP_ENOMEM;
+    for (uint32_t i = 0; i < nr; i++) w->order[i] = i;
+    g_w = w;
+    qsort(w->order, nr, sizeof *w->order, ring_order);
+    poly_key *keys = malloc((nr + 1) * sizeof *keys);
+    if (!keys) return HP_ENOMEM;
+    uint32_t np = 0;
+    for (uint32_t i = 0; i < nr;) {
+        uint32_t j = i + 1;
+        while (j < nr && w->rings[w->order[j]].comp_root == w->rings[w->order[i]].comp_root) j++;
+        const ring_rec *outer = &w->rings[w->order[i]];
+        if (!outer->ccw || (j > i + 1 && w->rings[w->order[i + 1]].ccw)) {
+            free(keys);
+            return hp_fail(r, HP_EINTERNAL, "a visible region has %s outer ring",
+                           outer->ccw ? "more than one" : "no");
+        }
+        uint32_t f = w->face[w->ring_he[outer->first]];
+        keys[np++] = (poly_key){w->top[f], outer->min_node, i, j - i};
+        i = j;
+    }
+    qsort(keys, np, sizeof *keys, poly_order);
+    int rc = 0;
+    for (uint32_t k = 0; k < np && !rc; k++) {
+        if (hp_grow(&r->out_polys, &r->out_polys_cap, r->nout_polys + 1, sizeof *r->out_polys)) {
+            rc = HP_ENOMEM;
+            break;
+        }
+        hp_polygon *pg = &r->out_polys[r->nout_polys++];
+        pg->surface = keys[k].surface;
+        pg->ring_first = r->nout_rings;
+        pg->ring_count = keys[k].nrings;
+        for (uint32_t i = 0; i < keys[k].nrings && !rc; i++)
+            rc = emit_ring(r, w, &w->rings[w->order[keys[k].ring_first + i]]);
+    }
+    free(keys);
+    return rc;
+}
+
+int hp_polygons(hp_renderer_int *r) {
+    poly_ws *w = r->poly;
+    if (!w) {
+        w = r->poly = calloc(1, sizeof *w);
+        if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
+    }
+    r->nout_polys = r->nout_rings = r->nout_xy = 0;
+    if (r->nedges == 0) return 0;
+    int rc = label_faces(r, w);
+    if (!rc) rc = surface_lists(r, w);
+    if (!rc) rc = trace_rings(r, w);
+    if (!rc) rc = emit(r, w);
+    if (rc == HP_ENOMEM) return hp_fail(r, rc, "out of memory");
+    return rc;
+}
+
+void hp_polygons_free(hp_renderer_int *r) {
+    poly_ws *w = r->poly;
+    if (!w) return;
+    free(w->face);
+    free(w->next);
+    free(w->face_he);
+    free(w->list_off);
+    free(w->list_len);
+    free(w->pool);
+    free(w->tmp);
+    free(w->queue);
+    free(w->top);
+    free(w->uf);
+    free(w->used);
+    free(w->walk);
+    free(w->stack);
+    free(w->node_pos);
+    free(w->ring_he);
+    free(w->rings);
+    free(w->order);
+    free(w);
+    r->poly = NULL;
+}

@@ -1,0 +1,133 @@
+/*
+ * render.c - the pipeline driver: validate, merge, sweep, QI, polygons; the renderer's life cycle.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "render_int.h"
+
+int hp_grow(void *arr, size_t *cap, size_t need, size_t esz) {
+    if (need <= *cap) return 0;
+    size_t n = *cap ? *cap : 16;
+    while (n < need) n *= 2;
+    void *p = realloc(*(void **)arr, n * esz);
+    if (!p) return HP_ENOMEM;
+    *(void **)arr = p;
+    *cap = n;
+    return 0;
+}
+
+int hp_fail(hp_renderer_int *r, int code, const char *fmt, ...) {
+    if (r->err && r->errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(r->err, r->errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+void hp_curve_name(const hp_renderer_int *r, uint32_t g, char *buf, size_t len) {
+    const hp_gcurve *c = &r->curves[g];
+    snprintf(buf, len, "component '%s' curve %u", r->comps[c->comp]->name, c->local);
+}
+
+void hp_component_bbox(hp_component *c) {
+    int32_t b[4] = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
+    for (uint32_t i = 0; i < c->nverts; i++) {
+        const hp_vertex *v = &c->verts[i];
+        if (v->x < b[0]) b[0] = v->x;
+        if (v->y < b[1]) b[1] = v->y;
+        if (v->x > b[2]) b[2] = v->x;
+        if (v->y > b[3]) b[3] = v->y;
+    }
+    memcpy(c->bbox, b, sizeof b);
+}
+
+const char *hp_strerror(int code) {
+    switch (code) {
+    case HP_OK:
+        return "ok";
+    case HP_EINVAL:
+        return "invalid scene";
+    case HP_ENOMEM:
+        return "out of memory";
+    case HP_ETOPOLOGY:
+        return "inconsistent depth order";
+    case HP_ECONNECT:
+        return "curve not connected (QI unknowable)";
+    case HP_EINTERNAL:
+        return "internal error";
+    default:
+        return "unknown error";
+    }
+}
+
+hp_renderer *hp_renderer_new(void) {
+    return calloc(1, sizeof(hp_renderer_int));
+}
+
+void hp_renderer_free(hp_renderer *r) {
+    if (!r) return;
+    hp_sweep_free(r);
+    hp_qi_free(r);
+    hp_polygons_free(r);
+    free(r->comps);
+    free(r->comp_isolated);
+    free(r->curves);
+    free(r->nodes);
+    free(r->edges);
+    free(r->pieces);
+    free(r->rot);
+    free(r->seed_nodes);
+    free(r->out_polys);
+    free(r->out_rings);
+    free(r->out_xy);
+    free(r);
+}
+
+static uint64_t now_ns(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result *out, char *err,
+              size_t errlen) {
+    char scratch[1];
+    uint64_t t0 = now_ns();
+    r->err = err ? err : scratch;
+    r->errlen = err ? errlen : sizeof scratch;
+    if (err && errlen) err[0] = 0;
+    memset(out, 0, sizeof *out);
+    int rc = 0;
+    if (!(options & HP_RENDER_NO_VALIDATE)) rc = hp_validate(scene, err, errlen);
+    if (!rc) rc = hp_merge(r, scene);
+    if (!rc) rc = hp_sweep(r);
+    if (!rc) rc = hp_qi(r);
+    if (!rc) rc = hp_polygons(r);
+    if (rc) {
+        r->err = NULL;
+        return rc;
+    }
+    out->polygons = r->out_polys;
+    out->rings = r->out_rings;
+    out->xy = r->out_xy;
+    out->npolygons = r->nout_polys;
+    out->nrings = r->nout_rings;
+    out->npoints = r->nout_xy / 2;
+    hp_stats *s = &out->stats;
+    s->components = scene->ncomponents;
+    s->curves = r->ncurves;
+    s->segments = r->nsegments;
+    s->crossings = r->ncrossings;
+    s->events = r->nnodes;
+    s->nodes = r->nnodes;
+    s->edges = r->nedges;
+    s->time_ns = now_ns() - t0;
+    r->err = NULL;
+    return 0;
+}

@@ -1,0 +1,128 @@
+/*
+ * render_int.h - the renderer's internal state, shared by the pipeline steps (internal).
+ *
+ * The hp_renderer owns every array here; each step appends to arrays that were cleared at the
+ * start of a render and grows them with hp_grow, so steady-state renders do not allocate.
+ * Steps return 0 or a negative HP_E* code and write their message with hp_fail.
+ *
+ * The arrangement graph the sweep produces:
+ *  - nodes in lexicographic order of their points (node id order is sweep order);
+ *  - edges from a node to a lexicographically larger node, each a bundle of one or more pieces of
+ *    collinear curves (overlapping pieces of curves from different components share an edge);
+ *  - at every node the rotation: its edge ends sorted counter-clockwise starting just after
+ *    straight down: first the edges leaving to larger nodes (bottom to top), then the edges
+ *    arriving from smaller nodes (top to bottom).
+ */
+#ifndef HP_RENDER_INT_H
+#define HP_RENDER_INT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "exact.h"
+#include "hp_render.h"
+
+/* A curve of the scene, after the merge: points at the component's data. */
+typedef struct hp_gcurve {
+    const hp_vertex *v; /* its first vertex */
+    const hp_curve *c;
+    const hp_fold *folds; /* its folds, c->fold_count of them */
+    uint32_t comp;        /* canonical rank of its component (name order) */
+    uint32_t local;       /* index within its component */
+    int32_t above, below;
+    uint8_t aux;
+} hp_gcurve;
+
+typedef struct hp_node {
+    hp_pt p;
+    uint32_t rot_first; /* rotation slots rot[rot_first .. rot_first+deg) */
+    uint32_t deg;
+    uint32_t nfwd;     /* the first nfwd slots are edges leaving to larger nodes */
+    uint32_t qi_first; /* QI bookkeeping of this node (qi.c), UINT32_MAX until touched */
+} hp_node;
+
+typedef struct hp_edge {
+    uint32_t tail, head; /* tail < head */
+    uint32_t slot_tail;  /* index of this edge in the tail's rotation (0-based within node) */
+    uint32_t slot_head;
+    uint32_t piece_first, npieces;
+    int32_t dx, dy; /* direction of the supporting segment(s), tail to head */
+} hp_edge;
+
+typedef struct hp_piece {
+    uint32_t curve;           /* global curve id */
+    uint32_t seg;             /* segment index within the curve */
+    int32_t q_above, q_below; /* QI on each side (qi.c); INT32_MIN unknown */
+} hp_piece;
+
+typedef struct hp_renderer {
+    /* scene after merge */
+    const hp_scene *scene;
+    const hp_component **comps; /* canonical (name) order */
+    uint8_t *comp_isolated;     /* bbox overlaps no other component's */
+    hp_gcurve *curves;
+    uint32_t ncurves;
+    size_t comps_cap, curves_cap;
+
+    /* arrangement */
+    hp_node *nodes;
+    hp_edge *edges;
+    hp_piece *pieces;
+    uint32_t *rot; /* edge id per rotation slot */
+    uint32_t nnodes, nedges, npieces, nrot;
+    size_t nodes_cap, edges_cap, pieces_cap, rot_cap;
+    uint32_t ncrossings, nsegments;
+    uint32_t *seed_nodes; /* nodes where QI is known to be 0 to the west */
+    uint32_t nseeds;
+    size_t seeds_cap;
+
+    /* sweep workspace (sweep.c) */
+    void *sweep;
+
+    /* QI workspace (qi.c) */
+    void *qi;
+
+    /* faces and polygons (polygons.c) */
+    void *poly;
+
+    /* result */
+    hp_polygon *out_polys;
+    hp_ring *out_rings;
+    double *out_xy;
+    uint32_t nout_polys, nout_rings, nout_xy;
+    size_t out_polys_cap, out_rings_cap, out_xy_cap;
+
+    char *err;
+    size_t errlen;
+} hp_renderer_int;
+
+/* Grows *arr (element size esz) so that it holds at least `need` elements. 0 or HP_ENOMEM. */
+int hp_grow(void *arr, size_t *cap, size_t need, size_t esz);
+
+/* Writes a message into the renderer's error buffer and returns code. */
+int hp_fail(hp_renderer_int *r, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Names a global curve for messages: "component 'palm' curve 12". */
+void hp_curve_name(const hp_renderer_int *r, uint32_t gcurve, char *buf, size_t len);
+
+/* The pipeline steps, in order. */
+int hp_merge(hp_renderer_int *r, const hp_scene *scene); /* merge.c */
+int hp_sweep(hp_renderer_int *r);                        /* sweep.c */
+int hp_qi(hp_renderer_int *r);                           /* qi.c */
+int hp_polygons(hp_renderer_int *r);                     /* polygons.c */
+void hp_sweep_free(hp_renderer_int *r);
+void hp_qi_free(hp_renderer_int *r);
+void hp_polygons_free(hp_renderer_int *r);
+
+/* Vertex k of global curve g. */
+static inline const hp_vertex *hp_cv(const hp_renderer_int *r, uint32_t g, uint32_t k) {
+    return r->curves[g].v + k;
+}
+
+/* The edge end at rotation slot s of node n: edge id. */
+static inline uint32_t hp_rot_edge(const hp_renderer_int *r, const hp_node *n, uint32_t s) {
+    return r->rot[n->rot_first + s];
+}
+
+#endif

@@ -1,0 +1,436 @@
+/*
+ * sweep.c - runtime step 2: the graph of boundary intersections (Bentley-Ottmann).
+ *
+ * In:  r->curves in order of first vertex (merge.c).
+ * Out: the arrangement graph of render_int.h: nodes at every event point in lexicographic order,
+ *      edges (bundles of collinear curve pieces) between them, and each node's rotation.
+ *
+ * X-structure: the merged start list plus two binary heaps, one of vertex events (the next
+ * vertex of every active curve: a change of direction or its end, integer points) and one of
+ * crossings of neighbouring curves (rational points). Every event at one point is handled as a
+ * group: the active curves through the point are contiguous in the Y-structure, found from any
+ * one of them (curve -> position back-pointers) by growing the range while neighbours pass
+ * through the point, so only a group made of curve starts alone needs a search. The group is
+ * replaced by its continuing and starting curves sorted by outgoing direction (the paper's small
+ * sort of the relevant subsequence), and only the group's two outer neighbours are tested for new
+ * crossings. Curves of one component are not tested against each other when the component is
+ * presplit, and components whose bounding box overlaps nothing are not tested at all.
+ *
+ * The Y-structure is an array of curve ids from bottom to top with a position per curve.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "render_int.h"
+
+typedef struct vevent {
+    int32_t x, y;
+    uint32_t curve;
+} vevent;
+
+typedef struct xevent {
+    hp_pt p;
+    uint32_t a, b;
+} xevent;
+
+typedef struct cstate {
+    uint32_t seg;       /* current segment: vertices seg, seg+1 */
+    uint32_t pos;       /* position in the Y array while active */
+    uint32_t last_node; /* node where the current piece began */
+    uint32_t last_slot; /* rotation slot of that node reserved for the piece's edge */
+} cstate;
+
+typedef struct sweep_ws {
+    vevent *vh;
+    xevent *xh;
+    size_t vh_cap, xh_cap;
+    uint32_t nvh, nxh;
+    cstate *cs;
+    size_t cs_cap;
+    uint32_t *y;
+    size_t y_cap;
+    uint32_t ny;
+    uint32_t *block, *list; /* scratch for one event group */
+    size_t block_cap, list_cap;
+} sweep_ws;
+
+/* ---- heaps ---- */
+
+static int vev_less(const vevent *a, const vevent *b) {
+    if (a->x != b->x) return a->x < b->x;
+    return a->y < b->y;
+}
+
+static int vpush(hp_renderer_int *r, sweep_ws *w, int32_t x, int32_t y, uint32_t curve) {
+    if (hp_grow(&w->vh, &w->vh_cap, w->nvh + 1, sizeof *w->vh)) return HP_ENOMEM;
+    (void)r;
+    uint32_t i = w->nvh++;
+    vevent e = {x, y, curve};
+    while (i > 0) {
+        uint32_t p = (i - 1) / 2;
+        if (!vev_less(&e, &w->vh[p])) break;
+        w->vh[i] = w->vh[p];
+        i = p;
+    }
+    w->vh[i] = e;
+    return 0;
+}
+
+static void vpop(sweep_ws *w) {
+    vevent e = w->vh[--w->nvh];
+    uint32_t n = w->nvh, i = 0;
+    for (;;) {
+        uint32_t l = 2 * i + 1;
+        if (l >= n) break;
+        if (l + 1 < n && vev_less(&w->vh[l + 1], &w->vh[l])) l++;
+        if (!vev_less(&w->vh[l], &e)) break;
+        w->vh[i] = w->vh[l];
+        i = l;
+    }
+    if (n) w->vh[i] = e;
+}
+
+static int xpush(sweep_ws *w, const hp_pt *p, uint32_t a, uint32_t b) {
+    if (hp_grow(&w->xh, &w->xh_cap, w->nxh + 1, sizeof *w->xh)) return HP_ENOMEM;
+    uint32_t i = w->nxh++;
+    xevent e = {*p, a, b};
+    while (i > 0) {
+        uint32_t q = (i - 1) / 2;
+        if (hp_pt_cmp(&e.p, &w->xh[q].p) >= 0) break;
+        w->xh[i] = w->xh[q];
+        i = q;
+    }
+    w->xh[i] = e;
+    return 0;
+}
+
+static void xpop(sweep_ws *w) {
+    xevent e = w->xh[--w->nxh];
+    uint32_t n = w->nxh, i = 0;
+    for (;;) {
+        uint32_t l = 2 * i + 1;
+        if (l >= n) break;
+        if (l + 1 < n && hp_pt_cmp(&w->xh[l + 1].p, &w->xh[l].p) < 0) l++;
+        if (hp_pt_cmp(&w->xh[l].p, &e.p) >= 0) break;
+        w->xh[i] = w->xh[l];
+        i = l;
+    }
+    if (n) w->xh[i] = e;
+}
+
+/* ---- segments of curves ---- */
+
+static inline const hp_vertex *seg_a(const hp_renderer_int *r, const sweep_ws *w, uint32_t c) {
+    return r->curves[c].v + w->cs[c].seg;
+}
+
+static inline int through(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, const hp_pt *p) {
+    const hp_vertex *a = seg_a(r, w, c);
+    return hp_orient(a, a + 1, p) == 0;
+}
+
+static void seg_dir(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, int64_t *dx,
+                    int64_t *dy) {
+    const hp_vertex *a = seg_a(r, w, c);
+    *dx = (int64_t)a[1].x - a[0].x;
+    *dy = (int64_t)a[1].y - a[0].y;
+}
+
+/* Tests neighbours a (below) and b (above) for a crossing after p and schedules it. */
+static int test_pair(hp_renderer_int *r, sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
+    const hp_gcurve *ga = &r->curves[a], *gb = &r->curves[b];
+    if (ga->comp == gb->comp) {
+        if (r->comps[ga->comp]->flags & HP_COMP_PRESPLIT) return 0;
+    } else if (r->comp_isolated[ga->comp] || r->comp_isolated[gb->comp]) {
+        return 0;
+    }
+    const hp_vertex *sa = seg_a(r, w, a), *sb = seg_a(r, w, b);
+    /* segment bounding boxes first: cheap rejection */
+    if (sa[1].x < sb[0].x || sb[1].x < sa[0].x) return 0;
+    int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
+    int32_t bylo = sb[0].y < sb[1].y ? sb[0].y : sb[1].y, byhi = sb[0].y ^ sb[1].y ^ bylo;
+    if (ayhi < bylo || byhi < aylo) return 0;
+    hp_pt q;
+    if (!hp_seg_intersect(sa, sa + 1, sb, sb + 1, &q)) return 0;
+    if (hp_pt_cmp(&q, p) <= 0) return 0;
+    return xpush(w, &q, a, b) ? HP_ENOMEM : 0;
+}
+
+/* ---- one event group ---- */
+
+typedef struct sort_ctx {
+    const hp_renderer_int *r;
+    const sweep_ws *w;
+} sort_ctx;
+
+static sort_ctx g_sort; /* qsort has no context argument; only used inside one call */
+
+static int by_direction(const void *pa, const void *pb) {
+    uint32_t a = *(const uint32_t *)pa, b = *(const uint32_t *)pb;
+    int64_t ax, ay, bx, by;
+    seg_dir(g_sort.r, g_sort.w, a, &ax, &ay);
+    seg_dir(g_sort.r, g_sort.w, b, &bx, &by);
+    int c = hp_dir_cmp(ax, ay, bx, by);
+    if (c) return c;
+    return (a > b) - (a < b);
+}
+
+/* Insertion sort for the usual tiny groups; qsort beyond. */
+static void sort_group(const hp_renderer_int *r, const sweep_ws *w, uint32_t *v, uint32_t n) {
+    g_sort.r = r;
+    g_sort.w = w;
+    if (n > 16) {
+        qsort(v, n, sizeof *v, by_direction);
+        return;
+    }
+    for (uint32_t i = 1; i < n; i++) {
+        uint32_t x = v[i], j = i;
+        while (j > 0 && by_direction(&v[j - 1], &x) > 0) {
+            v[j] = v[j - 1];
+            j--;
+        }
+        v[j] = x;
+    }
+}
+
+static uint32_t find_lower(const hp_renderer_int *r, const sweep_ws *w, const hp_pt *p) {
+    uint32_t lo = 0, hi = w->ny; /* first position whose segment p is not above */
+    while (lo < hi) {
+        uint32_t mid = (lo + hi) / 2;
+        const hp_vertex *a = seg_a(r, w, w->y[mid]);
+        if (hp_orient(a, a + 1, p) > 0)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+static int add_node(hp_renderer_int *r, const hp_pt *p, uint32_t deg, uint32_t nfwd, uint32_t *id) {
+    if (hp_grow(&r->nodes, &r->nodes_cap, r->nnodes + 1, sizeof *r->nodes) ||
+        hp_grow(&r->rot, &r->rot_cap, r->nrot + deg, sizeof *r->rot))
+        return HP_ENOMEM;
+    hp_node *n = &r->nodes[r->nnodes];
+    n->p = *p;
+    n->rot_first = r->nrot;
+    n->deg = deg;
+    n->nfwd = nfwd;
+    n->qi_first = UINT32_MAX;
+    for (uint32_t i = 0; i < deg; i++) r->rot[r->nrot + i] = UINT32_MAX;
+    r->nrot += deg;
+    *id = r->nnodes++;
+    return 0;
+}
+
+/* Creates the edges arriving at the new node from the block (top to bottom = rotation order). */
+static int add_incoming(hp_renderer_int *r, sweep_ws *w, uint32_t lo, uint32_t hi, uint32_t node,
+                        uint32_t nfwd) {
+    const uint32_t *oldseg = w->block; /* segments the pieces lie on, before advancing */
+    uint32_t slot = nfwd;
+    for (uint32_t i = hi; i > lo;) {
+        uint32_t c = w->y[i - 1];
+        uint32_t tail = w->cs[c].last_node, tslot = w->cs[c].last_slot;
+        if (hp_grow(&r->edges, &r->edges_cap, r->nedges + 1, sizeof *r->edges)) return HP_ENOMEM;
+        hp_edge *e = &r->edges[r->nedges];
+        e->tail = tail;
+        e->head = node;
+        e->slot_tail = tslot;
+        e->slot_head = slot;
+        e->piece_first = r->npieces;
+        e->npieces = 0;
+        const hp_vertex *a = r->curves[c].v + oldseg[i - 1 - lo];
+        e->dx = a[1].x - a[0].x;
+        e->dy = a[1].y - a[0].y;
+        while (i > lo && w->cs[w->y[i - 1]].last_node == tail) {
+            uint32_t cc = w->y[--i];
+            if (hp_grow(&r->pieces, &r->pieces_cap, r->npieces + 1, sizeof *r->pieces))
+                return HP_ENOMEM;
+            r->pieces[r->npieces++] = (hp_piece){cc, oldseg[i - lo], INT32_MIN, INT32_MIN};
+            e->npieces++;
+        }
+        r->rot[r->nodes[tail].rot_first + tslot] = r->nedges;
+        r->rot[r->nodes[node].rot_first + slot] = r->nedges;
+        r->nedges++;
+        slot++;
+    }
+    return 0;
+}
+
+static uint32_t count_groups(const hp_renderer_int *r, const sweep_ws *w, const uint32_t *v,
+                             uint32_t n, int outgoing) {
+    uint32_t g = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        if (i == 0) {
+            g++;
+            continue;
+        }
+        if (outgoing) {
+            int64_t ax, ay, bx, by;
+            seg_dir(r, w, v[i - 1], &ax, &ay);
+            seg_dir(r, w, v[i], &bx, &by);
+            if (hp_cross(ax, ay, bx, by) != 0) g++;
+        } else if (w->cs[v[i - 1]].last_node != w->cs[v[i]].last_node) {
+            g++;
+        }
+    }
+    return g;
+}
+
+static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t known,
+                        uint32_t *next_start, int crossing) {
+    uint32_t lo, hi;
+    if (known != UINT32_MAX) {
+        lo = w->cs[known].pos;
+        hi = lo + 1;
+        while (lo > 0 && through(r, w, w->y[lo - 1], p)) lo--;
+        while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+    } else {
+        lo = hi = find_lower(r, w, p);
+        while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+    }
+
+    /* incoming block, bottom to top, for the rotation (reversed there) */
+    uint32_t nin = count_groups(r, w, w->y + lo, hi - lo, 0);
+
+    /* continuing curves and new starts */
+    uint32_t n = 0;
+    if (hp_grow(&w->list, &w->list_cap, (hi - lo) + 1, sizeof *w->list) ||
+        hp_grow(&w->block, &w->block_cap, (hi - lo) + 1, sizeof *w->block))
+        return HP_ENOMEM;
+    for (uint32_t i = lo; i < hi; i++) {
+        uint32_t c = w->y[i];
+        w->block[i - lo] = w->cs[c].seg;
+        const hp_vertex *a = seg_a(r, w, c);
+        if (hp_vert_pt_cmp(a + 1, p) == 0) {
+            if (w->cs[c].seg + 2 == r->curves[c].c->count) continue; /* ends here */
+            w->cs[c].seg++;
+        }
+        w->list[n++] = c;
+    }
+    while (*next_start < r->ncurves && hp_vert_pt_cmp(r->curves[*next_start].v, p) == 0) {
+        if (hp_grow(&w->list, &w->list_cap, n + 1, sizeof *w->list)) return HP_ENOMEM;
+        uint32_t c = (*next_start)++;
+        w->cs[c].seg = 0;
+        w->list[n++] = c;
+        const hp_gcurve *g = &r->curves[c];
+        if (g->local == 0 && r->comp_isolated[g->comp] && r->nnodes > 0) {
+            if (hp_grow(&r->seed_nodes, &r->seeds_cap, r->nseeds + 1, sizeof *r->seed_nodes))
+                return HP_ENOMEM;
+            r->seed_nodes[r->nseeds++] = r->nnodes; /* the node made below */
+        }
+    }
+    sort_group(r, w, w->list, n);
+    uint32_t nout = count_groups(r, w, w->list, n, 1);
+
+    uint32_t node;
+    if (add_node(r, p, nout + nin, nout, &node)) return HP_ENOMEM;
+    if (add_incoming(r, w, lo, hi, node, nout)) return HP_ENOMEM;
+
+    /* replace y[lo, hi) by list[0, n) */
+    uint32_t old = hi - lo;
+    if (n != old) {
+        if (hp_grow(&w->y, &w->y_cap, w->ny - old + n, sizeof *w->y)) return HP_ENOMEM;
+        memmove(w->y + lo + n, w->y + hi, (w->ny - hi) * sizeof *w->y);
+        w->ny = w->ny - old + n;
+        for (uint32_t i = lo + n; i < w->ny; i++) w->cs[w->y[i]].pos = i;
+    }
+    uint32_t slot = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t c = w->list[i];
+        if (i > 0) {
+            int64_t ax, ay, bx, by;
+            seg_dir(r, w, w->list[i - 1], &ax, &ay);
+            seg_dir(r, w, c, &bx, &by);
+            if (hp_cross(ax, ay, bx, by) != 0) slot++;
+        }
+        w->y[lo + i] = c;
+        w->cs[c].pos = lo + i;
+        w->cs[c].last_node = node;
+        w->cs[c].last_slot = slot;
+        const hp_vertex *a = seg_a(r, w, c);
+        if (hp_vert_pt_cmp(a, p) == 0 && vpush(r, w, a[1].x, a[1].y, c)) return HP_ENOMEM;
+    }
+    if (crossing) r->ncrossings++;
+
+    /* new neighbours */
+    int rc = 0;
+    if (n) {
+        if (lo > 0) rc = test_pair(r, w, w->y[lo - 1], w->y[lo], p);
+        if (!rc && lo + n < w->ny) rc = test_pair(r, w, w->y[lo + n - 1], w->y[lo + n], p);
+    } else if (lo > 0 && lo < w->ny) {
+        rc = test_pair(r, w, w->y[lo - 1], w->y[lo], p);
+    }
+    return rc;
+}
+
+int hp_sweep(hp_renderer_int *r) {
+    sweep_ws *w = r->sweep;
+    if (!w) {
+        w = r->sweep = calloc(1, sizeof *w);
+        if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
+    }
+    w->nvh = w->nxh = w->ny = 0;
+    r->nnodes = r->nedges = r->npieces = r->nrot = r->ncrossings = r->nseeds = 0;
+    r->nsegments = 0;
+    if (hp_grow(&w->cs, &w->cs_cap, r->ncurves ? r->ncurves : 1, sizeof *w->cs) ||
+        hp_grow(&w->y, &w->y_cap, r->ncurves ? r->ncurves : 1, sizeof *w->y))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    for (uint32_t i = 0; i < r->ncurves; i++) r->nsegments += r->curves[i].c->count - 1;
+
+    uint32_t next_start = 0;
+    for (;;) {
+        /* the smallest pending point among starts, vertex events and crossings */
+        hp_pt p;
+        int have = 0;
+        if (next_start < r->ncurves) {
+            const hp_vertex *v = r->curves[next_start].v;
+            p = hp_pt_of(v->x, v->y);
+            have = 1;
+        }
+        if (w->nvh) {
+            hp_pt q = hp_pt_of(w->vh[0].x, w->vh[0].y);
+            if (!have || hp_pt_cmp(&q, &p) < 0) p = q;
+            have = 1;
+        }
+        if (w->nxh && (!have || hp_pt_cmp(&w->xh[0].p, &p) < 0)) {
+            p = w->xh[0].p;
+            have = 1;
+        }
+        if (!have) break;
+
+        uint32_t known = UINT32_MAX;
+        int crossing = 0;
+        while (w->nvh && w->vh[0].x == p.x && w->vh[0].y == p.y && p.w == 1) {
+            known = w->vh[0].curve;
+            vpop(w);
+        }
+        while (w->nxh && hp_pt_cmp(&w->xh[0].p, &p) == 0) {
+            known = w->xh[0].a;
+            crossing = 1;
+            xpop(w);
+        }
+        int rc = handle_group(r, w, &p, known, &next_start, crossing);
+        if (rc) return hp_fail(r, rc, "out of memory in the sweep");
+    }
+    if (r->nnodes) {
+        if (hp_grow(&r->seed_nodes, &r->seeds_cap, r->nseeds + 1, sizeof *r->seed_nodes))
+            return hp_fail(r, HP_ENOMEM, "out of memory");
+        r->seed_nodes[r->nseeds++] = 0;
+    }
+    for (uint32_t i = 0; i < r->nrot; i++)
+        if (r->rot[i] == UINT32_MAX) return hp_fail(r, HP_EINTERNAL, "sweep left an open edge");
+    return 0;
+}
+
+void hp_sweep_free(hp_renderer_int *r) {
+    sweep_ws *w = r->sweep;
+    if (!w) return;
+    free(w->vh);
+    free(w->xh);
+    free(w->cs);
+    free(w->y);
+    free(w->block);
+    free(w->list);
+    free(w);
+    r->sweep = NULL;
+}

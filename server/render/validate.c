@@ -1,0 +1,190 @@
+/*
+ * validate.c - the scene validator: rejects what the pipeline cannot render, with a message naming
+ * the component and curve.
+ *
+ * Checked here: unique non-empty names; vertices on the grid and strictly increasing
+ * lexicographically within each curve; surfaces in range, a boundary with at least one surface
+ * and not the same on both sides, an auxiliary curve with none; curves sorted by first vertex;
+ * folds in range, sorted, only on one-sided boundaries; boundaries that close: at every 3-D point,
+ * for every surface, as many boundary ends leave as arrive (walking with the surface on the
+ * left). What only the arrangement shows (a loop no curve connects, depth orders that contradict
+ * each other) is reported by the QI and polygon steps.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "exact.h"
+#include "hp_render.h"
+
+#define FAIL(...)                                                                                  \
+    do {                                                                                           \
+        if (err && errlen) snprintf(err, errlen, __VA_ARGS__);                                     \
+        rc = HP_EINVAL;                                                                            \
+        goto done;                                                                                 \
+    } while (0)
+
+typedef struct endpoint {
+    int32_t x, y, z;
+    int32_t surface;
+    int32_t delta; /* +1 a boundary leaves, -1 arrives (surface on the left) */
+    uint32_t curve;
+} endpoint;
+
+static int endpoint_cmp(const void *pa, const void *pb) {
+    const endpoint *a = pa, *b = pb;
+    if (a->x != b->x) return a->x < b->x ? -1 : 1;
+    if (a->y != b->y) return a->y < b->y ? -1 : 1;
+    if (a->z != b->z) return a->z < b->z ? -1 : 1;
+    if (a->surface != b->surface) return a->surface < b->surface ? -1 : 1;
+    return (a->curve > b->curve) - (a->curve < b->curve);
+}
+
+static int on_grid(const hp_vertex *v) {
+    return v->x >= -HP_GRID_MAX && v->x <= HP_GRID_MAX && v->y >= -HP_GRID_MAX &&
+           v->y <= HP_GRID_MAX && v->z >= -HP_GRID_MAX && v->z <= HP_GRID_MAX;
+}
+
+static int check_curve(const hp_component *k, uint32_t i, uint32_t nsurf, char *err,
+                       size_t errlen) {
+    int rc = 0;
+    const hp_curve *c = &k->curves[i];
+    const char *n = k->name;
+    if (c->count < 2 || c->first > k->nverts || c->count > k->nverts - c->first)
+        FAIL("component '%s' curve %u: vertex range out of bounds or fewer than 2 vertices", n, i);
+    for (uint32_t j = 0; j < c->count; j++) {
+        const hp_vertex *v = &k->verts[c->first + j];
+        if (!on_grid(v))
+            FAIL("component '%s' curve %u vertex %u: (%d, %d, %d) is off the grid (|v| <= %d)", n,
+                 i, j, v->x, v->y, v->z, HP_GRID_MAX);
+        if (j && hp_vert_cmp(v - 1, v) >= 0)
+            FAIL("component '%s' curve %u vertex %u: vertices are not in strictly increasing "
+                 "lexicographic order (x, then y)",
+                 n, i, j);
+    }
+    int aux = (c->flags & HP_CURVE_AUX) != 0;
+    for (int side = 0; side < 2; side++) {
+        int32_t s = side ? c->below : c->above;
+        if (s != HP_NONE && (s < 0 || (uint32_t)s >= nsurf))
+            FAIL("component '%s' curve %u: surface %d out of range (0..%u)", n, i, s, nsurf);
+    }
+    if (aux && (c->above != HP_NONE || c->below != HP_NONE))
+        FAIL("component '%s' curve %u: an auxiliary curve has no surface", n, i);
+    if (!aux && c->above == HP_NONE && c->below == HP_NONE)
+        FAIL("component '%s' curve %u: a boundary needs a surface on at least one side", n, i);
+    if (!aux && c->above == c->below)
+        FAIL("component '%s' curve %u: surface %d on both sides contradicts itself", n, i,
+             c->above);
+    if (c->fold_count) {
+        if (c->fold_first > k->nfolds || c->fold_count > k->nfolds - c->fold_first)
+            FAIL("component '%s' curve %u: fold range out of bounds", n, i);
+        if (aux || (c->above != HP_NONE && c->below != HP_NONE))
+            FAIL("component '%s' curve %u: folds are only allowed on one-sided boundaries", n, i);
+        for (uint32_t f = 0; f < c->fold_count; f++) {
+            const hp_fold *fd = &k->folds[c->fold_first + f];
+            if (fd->curve != i || fd->vertex >= c->count ||
+                (f && fd->vertex <= k->folds[c->fold_first + f - 1].vertex) ||
+                fd->cover_before < 0 || fd->cover_after < 0)
+                FAIL("component '%s' curve %u fold %u: bad curve, vertex order or cover", n, i, f);
+        }
+    }
+done:
+    return rc;
+}
+
+static int check_closure(const hp_component *k, char *err, size_t errlen) {
+    int rc = 0;
+    endpoint *e = malloc((4 * (size_t)k->ncurves + 1) * sizeof *e);
+    if (!e) {
+        if (err && errlen) snprintf(err, errlen, "out of memory");
+        return HP_ENOMEM;
+    }
+    size_t n = 0;
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        const hp_curve *c = &k->curves[i];
+        if (c->flags & HP_CURVE_AUX) continue;
+        const hp_vertex *a = &k->verts[c->first], *b = &k->verts[c->first + c->count - 1];
+        if (c->above != HP_NONE) { /* walked forward */
+            e[n++] = (endpoint){a->x, a->y, a->z, c->above, +1, i};
+            e[n++] = (endpoint){b->x, b->y, b->z, c->above, -1, i};
+        }
+        if (c->below != HP_NONE) { /* walked backward */
+            e[n++] = (endpoint){b->x, b->y, b->z, c->below, +1, i};
+            e[n++] = (endpoint){a->x, a->y, a->z, c->below, -1, i};
+        }
+    }
+    qsort(e, n, sizeof *e, endpoint_cmp);
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        int sum = 0;
+        while (j < n && e[j].x == e[i].x && e[j].y == e[i].y && e[j].z == e[i].z &&
+               e[j].surface == e[i].surface)
+            sum += e[j++].delta;
+        if (sum != 0)
+            FAIL("component '%s' curve %u: the boundary of surface %d does not close at (%d, %d, "
+                 "%d) (%d more %s than %s)",
+                 k->name, e[i].curve, e[i].surface, e[i].x, e[i].y, e[i].z, sum > 0 ? sum : -sum,
+                 sum > 0 ? "leave" : "arrive", sum > 0 ? "arrive" : "leave");
+        i = j;
+    }
+done:
+    free(e);
+    return rc;
+}
+
+static int check_component(const hp_component *k, uint32_t nsurf, char *err, size_t errlen) {
+    int rc = 0;
+    if (!k->name || !k->name[0]) FAIL("a component has no name");
+    if (k->ncurves && (!k->curves || !k->verts)) FAIL("component '%s': no curve data", k->name);
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        rc = check_curve(k, i, nsurf, err, errlen);
+        if (rc) goto done;
+        if (i && hp_vert_cmp(&k->verts[k->curves[i - 1].first], &k->verts[k->curves[i].first]) > 0)
+            FAIL("component '%s' curve %u: curves are not sorted by first vertex", k->name, i);
+    }
+    int32_t b[4] = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        const hp_curve *c = &k->curves[i];
+        for (uint32_t j = 0; j < c->count; j++) {
+            const hp_vertex *v = &k->verts[c->first + j];
+            if (v->x < b[0]) b[0] = v->x;
+            if (v->y < b[1]) b[1] = v->y;
+            if (v->x > b[2]) b[2] = v->x;
+            if (v->y > b[3]) b[3] = v->y;
+        }
+    }
+    if (k->ncurves &&
+        (b[0] < k->bbox[0] || b[1] < k->bbox[1] || b[2] > k->bbox[2] || b[3] > k->bbox[3]))
+        FAIL("component '%s': its bounding box does not contain its curves (hp_component_bbox)",
+             k->name);
+    rc = check_closure(k, err, errlen);
+done:
+    return rc;
+}
+
+static int name_cmp(const void *a, const void *b) {
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+int hp_validate(const hp_scene *scene, char *err, size_t errlen) {
+    int rc = 0;
+    const char **names = NULL;
+    if (!scene || (scene->ncomponents && !scene->components)) FAIL("no scene");
+    for (uint32_t i = 0; i < scene->ncomponents; i++) {
+        if (!scene->components[i]) FAIL("component %u is missing", i);
+        rc = check_component(scene->components[i], scene->nsurfaces, err, errlen);
+        if (rc) goto done;
+    }
+    names = malloc((scene->ncomponents + 1) * sizeof *names);
+    if (!names) {
+        if (err && errlen) snprintf(err, errlen, "out of memory");
+        return HP_ENOMEM;
+    }
+    for (uint32_t i = 0; i < scene->ncomponents; i++) names[i] = scene->components[i]->name;
+    qsort(names, scene->ncomponents, sizeof *names, name_cmp);
+    for (uint32_t i = 1; i < scene->ncomponents; i++)
+        if (!strcmp(names[i - 1], names[i])) FAIL("component name '%s' is used twice", names[i]);
+done:
+    free(names);
+    return rc;
+}

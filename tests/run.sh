@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds handpose twice (plain with -Werror, and with AddressSanitizer +
+# UBSan) and runs every test in both. This is the README's test command; .ci/run calls it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash docker/install-deps.sh build test
+jobs=$(nproc)
+for cfg in plain asan; do
+  dir=build/ci-$cfg
+  opts=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DHP_WERROR=ON)
+  [[ $cfg == asan ]] && opts+=(-DHP_SANITIZE=ON -DHP_BENCH=OFF)
+  echo "== $cfg build" >&2
+  cmake -S . -B "$dir" "${opts[@]}" >/dev/null
+  cmake --build "$dir" -j"$jobs"
+  echo "== $cfg tests" >&2
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$dir" --output-on-failure -j"$jobs"
+done

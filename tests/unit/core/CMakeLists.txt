@@ -1,0 +1,5 @@
+foreach(t test_render_basic test_build)
+  add_executable(${t} ${t}.c)
+  target_link_libraries(${t} PRIVATE hp_render hp_testsupport)
+  add_test(NAME ${t} COMMAND ${t})
+endforeach()
