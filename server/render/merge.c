@@ -3,10 +3,11 @@
  *
  * In:  a scene (components whose curves are each sorted by first vertex).
  * Out: r->comps in canonical order (component names, so that nothing depends on input order),
- *      r->comp_isolated (bounding box overlaps no other component's: never intersected with
- *      anything), and r->curves, every curve of the scene in lexicographic order of its first
- *      vertex - the sweep's start events. The components are only read (non-destructive): a
- *      k-way merge over per-component cursors kept in a small binary heap.
+ *      r->comp_cluster (the connected groups of components whose bounding boxes overlap: curves of
+ *      different groups are never intersected with each other, and each group's first event is
+ *      a point of known QI), and r->curves, every curve of the scene in lexicographic order of its
+ * first vertex - the sweep's start events. The components are only read (non-destructive): a k-way
+ * merge over per-component cursors kept in a small binary heap.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -62,9 +63,18 @@ static int xspan_cmp(const void *a, const void *b) {
     return (x->comp > y->comp) - (x->comp < y->comp);
 }
 
-/* Marks components whose bounding box meets no other's: sort by xmin, scan forward. */
-static int mark_isolated(hp_renderer_int *r, uint32_t n) {
-    memset(r->comp_isolated, 1, n);
+static uint32_t find(uint32_t *uf, uint32_t x) {
+    while (uf[x] != x) {
+        uf[x] = uf[uf[x]];
+        x = uf[x];
+    }
+    return x;
+}
+
+/* Groups components by bounding-box overlap: sort by xmin, scan forward, union-find. */
+static int mark_clusters(hp_renderer_int *r, uint32_t n) {
+    uint32_t *uf = r->comp_cluster;
+    for (uint32_t i = 0; i < n; i++) uf[i] = i;
     if (n < 2) return 0;
     xspan *s = malloc(n * sizeof *s);
     if (!s) return hp_fail(r, HP_ENOMEM, "out of memory");
@@ -74,10 +84,13 @@ static int mark_isolated(hp_renderer_int *r, uint32_t n) {
         const int32_t *a = r->comps[s[i].comp]->bbox;
         for (uint32_t j = i + 1; j < n && s[j].xmin <= a[2]; j++) {
             const int32_t *b = r->comps[s[j].comp]->bbox;
-            if (bbox_overlap(a, b)) r->comp_isolated[s[i].comp] = r->comp_isolated[s[j].comp] = 0;
+            if (!bbox_overlap(a, b)) continue;
+            uint32_t x = find(uf, s[i].comp), y = find(uf, s[j].comp);
+            if (x != y) uf[x > y ? x : y] = x < y ? x : y;
         }
     }
     free(s);
+    for (uint32_t i = 0; i < n; i++) uf[i] = find(uf, i);
     return 0;
 }
 
@@ -85,14 +98,16 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
     uint32_t n = scene->ncomponents, total = 0;
     r->scene = scene;
     if (hp_grow(&r->comps, &r->comps_cap, n ? n : 1, sizeof *r->comps) ||
-        !(r->comp_isolated = realloc(r->comp_isolated, n ? n : 1)))
+        !(r->comp_cluster = realloc(r->comp_cluster, (n ? n : 1) * sizeof *r->comp_cluster)) ||
+        !(r->cluster_seen = realloc(r->cluster_seen, n ? n : 1)))
         return hp_fail(r, HP_ENOMEM, "out of memory");
+    memset(r->cluster_seen, 0, n ? n : 1);
     for (uint32_t i = 0; i < n; i++) {
         r->comps[i] = scene->components[i];
         total += r->comps[i]->ncurves;
     }
     qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
-    int rc = mark_isolated(r, n);
+    int rc = mark_clusters(r, n);
     if (rc) return rc;
     if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves))
         return hp_fail(r, HP_ENOMEM, "out of memory");

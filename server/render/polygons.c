@@ -96,10 +96,16 @@ static inline uint32_t he_next(const hp_renderer_int *r, uint32_t h) {
     return he_out(r, v, (s + d - 1) % d);
 }
 
-static void he_dir(const hp_renderer_int *r, uint32_t h, int64_t *dx, int64_t *dy) {
+/* Direction of half-edge h where it leaves its origin, and where it arrives at its destination. */
+static void he_dir_out(const hp_renderer_int *r, uint32_t h, int64_t *dx, int64_t *dy) {
     const hp_edge *e = &r->edges[h >> 1];
-    *dx = (h & 1) ? -(int64_t)e->dx : e->dx;
-    *dy = (h & 1) ? -(int64_t)e->dy : e->dy;
+    *dx = (h & 1) ? -(int64_t)e->hdx : e->dx;
+    *dy = (h & 1) ? -(int64_t)e->hdy : e->dy;
+}
+static void he_dir_in(const hp_renderer_int *r, uint32_t h, int64_t *dx, int64_t *dy) {
+    const hp_edge *e = &r->edges[h >> 1];
+    *dx = (h & 1) ? -(int64_t)e->dx : e->hdx;
+    *dy = (h & 1) ? -(int64_t)e->dy : e->hdy;
 }
 
 /* ---- faces and surface lists ---- */
@@ -304,8 +310,8 @@ static int add_ring(hp_renderer_int *r, poly_ws *w, uint32_t root, const uint32_
         if (he_origin(r, he[i]) < he_origin(r, he[best])) best = i;
     rr->min_node = he_origin(r, he[best]);
     int64_t ix, iy, ox, oy;
-    he_dir(r, he[(best + n - 1) % n], &ix, &iy);
-    he_dir(r, he[best], &ox, &oy);
+    he_dir_in(r, he[(best + n - 1) % n], &ix, &iy);
+    he_dir_out(r, he[best], &ox, &oy);
     rr->ccw = hp_cross(ix, iy, ox, oy) > 0;
     return 0;
 }
@@ -394,6 +400,26 @@ static int poly_order(const void *pa, const void *pb) {
     return (a->min_node > b->min_node) - (a->min_node < b->min_node);
 }
 
+/* The vertices inside a single curve's edge, in the half-edge's direction (turns only). */
+static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
+    const hp_edge *e = &r->edges[h >> 1];
+    const hp_piece *pc = &r->pieces[e->piece_first];
+    uint32_t nb = pc->seg_head - pc->seg;
+    if (!nb) return 0;
+    if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2 * (size_t)nb, sizeof *r->out_xy))
+        return HP_ENOMEM;
+    const hp_vertex *v = r->curves[pc->curve].v;
+    for (uint32_t j = 0; j < nb; j++) {
+        uint32_t k = (h & 1) ? pc->seg_head - j : pc->seg + 1 + j;
+        const hp_vertex *a = &v[k - 1], *b = &v[k], *c = &v[k + 1];
+        if (hp_cross(b->x - a->x, b->y - a->y, c->x - b->x, c->y - b->y) == 0) continue;
+        r->out_xy[r->nout_xy++] = b->x;
+        r->out_xy[r->nout_xy++] = b->y;
+        ring->count++;
+    }
+    return 0;
+}
+
 static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
     const uint32_t *he = w->ring_he + rr->first;
     uint32_t n = rr->count, start = 0;
@@ -408,13 +434,15 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
     for (uint32_t k = 0; k < n; k++) {
         uint32_t i = (start + k) % n;
         int64_t ix, iy, ox, oy;
-        he_dir(r, he[(i + n - 1) % n], &ix, &iy);
-        he_dir(r, he[i], &ox, &oy);
-        if (hp_cross(ix, iy, ox, oy) == 0) continue; /* straight through: not a vertex */
-        const hp_pt *p = &r->nodes[he_origin(r, he[i])].p;
-        r->out_xy[r->nout_xy++] = (double)p->x / (double)p->w;
-        r->out_xy[r->nout_xy++] = (double)p->y / (double)p->w;
-        ring->count++;
+        he_dir_in(r, he[(i + n - 1) % n], &ix, &iy);
+        he_dir_out(r, he[i], &ox, &oy);
+        if (hp_cross(ix, iy, ox, oy) != 0) { /* straight through is not a vertex */
+            const hp_pt *p = &r->nodes[he_origin(r, he[i])].p;
+            r->out_xy[r->nout_xy++] = (double)p->x / (double)p->w;
+            r->out_xy[r->nout_xy++] = (double)p->y / (double)p->w;
+            ring->count++;
+        }
+        if (emit_bends(r, he[i], ring)) return HP_ENOMEM;
     }
     return 0;
 }

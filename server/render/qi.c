@@ -2,7 +2,7 @@
  * qi.c - runtime step 3: quantitative invisibility of every curve piece (Appel).
  *
  * In:  the arrangement graph (sweep.c) and the seed nodes where the region just west of the node
- *      is empty (the scene's first event, and the first event of every isolated component).
+ *      is empty (the first event of every group of components whose bounding boxes overlap).
  * Out: q_above and q_below of every piece: the number of layers in front of the piece's sheet,
  *      measured just above and just below it (for a boundary, the side of its surface is its
  *      index in the depth-ordered surface list there).
@@ -97,7 +97,7 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
             uint32_t pid = e->piece_first + i;
             const hp_piece *pc = &r->pieces[pid];
             const hp_gcurve *g = &r->curves[pc->curve];
-            const hp_vertex *a = g->v + pc->seg;
+            const hp_vertex *a = g->v + (is_tail ? pc->seg : pc->seg_head);
             at_node *x = &w->an[k++];
             x->piece = pid;
             x->slot = s;
@@ -113,7 +113,7 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
             if (g->c->fold_count) {
                 const hp_vertex *at = is_tail ? a : a + 1;
                 if (hp_vert_pt_cmp(at, &nd->p) == 0)
-                    x->cover = fold_cover(g, pc->seg + (is_tail ? 0 : 1), !is_tail);
+                    x->cover = fold_cover(g, is_tail ? pc->seg : pc->seg_head + 1, !is_tail);
             }
         }
     }

@@ -76,7 +76,8 @@ void hp_renderer_free(hp_renderer *r) {
     hp_qi_free(r);
     hp_polygons_free(r);
     free(r->comps);
-    free(r->comp_isolated);
+    free(r->comp_cluster);
+    free(r->cluster_seen);
     free(r->curves);
     free(r->nodes);
     free(r->edges);

@@ -8,7 +8,9 @@
  * The arrangement graph the sweep produces:
  *  - nodes in lexicographic order of their points (node id order is sweep order);
  *  - edges from a node to a lexicographically larger node, each a bundle of one or more pieces of
- *    collinear curves (overlapping pieces of curves from different components share an edge);
+ *    collinear curves (overlapping pieces of curves from different components share an edge), or
+ *    a single curve's run of segments through vertices where nothing else happens (a pure change
+ *    of direction makes no node);
  *  - at every node the rotation: its edge ends sorted counter-clockwise starting just after
  *    straight down: first the edges leaving to larger nodes (bottom to top), then the edges
  *    arriving from smaller nodes (top to bottom).
@@ -46,12 +48,14 @@ typedef struct hp_edge {
     uint32_t slot_tail;  /* index of this edge in the tail's rotation (0-based within node) */
     uint32_t slot_head;
     uint32_t piece_first, npieces;
-    int32_t dx, dy; /* direction of the supporting segment(s), tail to head */
+    int32_t dx, dy;   /* direction of the first segment, leaving the tail */
+    int32_t hdx, hdy; /* direction of the last segment, arriving at the head */
 } hp_edge;
 
 typedef struct hp_piece {
     uint32_t curve;           /* global curve id */
-    uint32_t seg;             /* segment index within the curve */
+    uint32_t seg;             /* segment index within the curve at the tail */
+    uint32_t seg_head;        /* at the head: > seg only for a single curve's bends */
     int32_t q_above, q_below; /* QI on each side (qi.c); INT32_MIN unknown */
 } hp_piece;
 
@@ -59,7 +63,8 @@ typedef struct hp_renderer {
     /* scene after merge */
     const hp_scene *scene;
     const hp_component **comps; /* canonical (name) order */
-    uint8_t *comp_isolated;     /* bbox overlaps no other component's */
+    uint32_t *comp_cluster;     /* connected group of the bbox-overlap graph, as its least rank */
+    uint8_t *cluster_seen;      /* per cluster: its first event has been made a seed */
     hp_gcurve *curves;
     uint32_t ncurves;
     size_t comps_cap, curves_cap;

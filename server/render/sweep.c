@@ -14,7 +14,7 @@
  * replaced by its continuing and starting curves sorted by outgoing direction (the paper's small
  * sort of the relevant subsequence), and only the group's two outer neighbours are tested for new
  * crossings. Curves of one component are not tested against each other when the component is
- * presplit, and components whose bounding box overlaps nothing are not tested at all.
+ * presplit, and curves of components in different bounding-box groups (merge.c) never are.
  *
  * The Y-structure is an array of curve ids from bottom to top with a position per curve.
  */
@@ -35,6 +35,7 @@ typedef struct xevent {
 
 typedef struct cstate {
     uint32_t seg;       /* current segment: vertices seg, seg+1 */
+    uint32_t piece_seg; /* segment the current piece began on */
     uint32_t pos;       /* position in the Y array while active */
     uint32_t last_node; /* node where the current piece began */
     uint32_t last_slot; /* rotation slot of that node reserved for the piece's edge */
@@ -141,7 +142,7 @@ static int test_pair(hp_renderer_int *r, sweep_ws *w, uint32_t a, uint32_t b, co
     const hp_gcurve *ga = &r->curves[a], *gb = &r->curves[b];
     if (ga->comp == gb->comp) {
         if (r->comps[ga->comp]->flags & HP_COMP_PRESPLIT) return 0;
-    } else if (r->comp_isolated[ga->comp] || r->comp_isolated[gb->comp]) {
+    } else if (r->comp_cluster[ga->comp] != r->comp_cluster[gb->comp]) {
         return 0;
     }
     const hp_vertex *sa = seg_a(r, w, a), *sb = seg_a(r, w, b);
@@ -193,6 +194,19 @@ static void sort_group(const hp_renderer_int *r, const sweep_ws *w, uint32_t *v,
     }
 }
 
+/* Whether curve c's vertex at p is a plain change of direction: not its end, no fold there, and
+ * no curve starting at p. */
+static int pure_bend(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, const hp_pt *p,
+                     uint32_t next_start) {
+    const hp_gcurve *g = &r->curves[c];
+    uint32_t k = w->cs[c].seg + 1; /* the vertex at p */
+    if (k + 1 >= g->c->count || hp_vert_pt_cmp(g->v + k, p) != 0) return 0;
+    if (next_start < r->ncurves && hp_vert_pt_cmp(r->curves[next_start].v, p) == 0) return 0;
+    for (uint32_t i = 0; i < g->c->fold_count; i++)
+        if (g->folds[i].vertex == k) return 0;
+    return 1;
+}
+
 static uint32_t find_lower(const hp_renderer_int *r, const sweep_ws *w, const hp_pt *p) {
     uint32_t lo = 0, hi = w->ny; /* first position whose segment p is not above */
     while (lo < hi) {
@@ -230,6 +244,7 @@ static int add_incoming(hp_renderer_int *r, sweep_ws *w, uint32_t lo, uint32_t h
     for (uint32_t i = hi; i > lo;) {
         uint32_t c = w->y[i - 1];
         uint32_t tail = w->cs[c].last_node, tslot = w->cs[c].last_slot;
+        const hp_vertex *t = r->curves[c].v + w->cs[c].piece_seg;
         if (hp_grow(&r->edges, &r->edges_cap, r->nedges + 1, sizeof *r->edges)) return HP_ENOMEM;
         hp_edge *e = &r->edges[r->nedges];
         e->tail = tail;
@@ -239,13 +254,17 @@ static int add_incoming(hp_renderer_int *r, sweep_ws *w, uint32_t lo, uint32_t h
         e->piece_first = r->npieces;
         e->npieces = 0;
         const hp_vertex *a = r->curves[c].v + oldseg[i - 1 - lo];
-        e->dx = a[1].x - a[0].x;
-        e->dy = a[1].y - a[0].y;
-        while (i > lo && w->cs[w->y[i - 1]].last_node == tail) {
+        e->dx = t[1].x - t[0].x;
+        e->dy = t[1].y - t[0].y;
+        e->hdx = a[1].x - a[0].x;
+        e->hdy = a[1].y - a[0].y;
+        while (i > lo && w->cs[w->y[i - 1]].last_node == tail &&
+               w->cs[w->y[i - 1]].last_slot == tslot) {
             uint32_t cc = w->y[--i];
             if (hp_grow(&r->pieces, &r->pieces_cap, r->npieces + 1, sizeof *r->pieces))
                 return HP_ENOMEM;
-            r->pieces[r->npieces++] = (hp_piece){cc, oldseg[i - lo], INT32_MIN, INT32_MIN};
+            r->pieces[r->npieces++] =
+                (hp_piece){cc, w->cs[cc].piece_seg, oldseg[i - lo], INT32_MIN, INT32_MIN};
             e->npieces++;
         }
         r->rot[r->nodes[tail].rot_first + tslot] = r->nedges;
@@ -269,7 +288,8 @@ static uint32_t count_groups(const hp_renderer_int *r, const sweep_ws *w, const 
             seg_dir(r, w, v[i - 1], &ax, &ay);
             seg_dir(r, w, v[i], &bx, &by);
             if (hp_cross(ax, ay, bx, by) != 0) g++;
-        } else if (w->cs[v[i - 1]].last_node != w->cs[v[i]].last_node) {
+        } else if (w->cs[v[i - 1]].last_node != w->cs[v[i]].last_node ||
+                   w->cs[v[i - 1]].last_slot != w->cs[v[i]].last_slot) {
             g++;
         }
     }
@@ -284,6 +304,16 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         hi = lo + 1;
         while (lo > 0 && through(r, w, w->y[lo - 1], p)) lo--;
         while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+        if (hi - lo == 1 && !crossing && pure_bend(r, w, known, p, *next_start)) {
+            /* one curve changes direction and nothing else happens here: no node */
+            cstate *cs = &w->cs[known];
+            cs->seg++;
+            const hp_vertex *a = seg_a(r, w, known);
+            if (vpush(r, w, a[1].x, a[1].y, known)) return HP_ENOMEM;
+            int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], known, p) : 0;
+            if (!rc && hi < w->ny) rc = test_pair(r, w, known, w->y[hi], p);
+            return rc;
+        }
     } else {
         lo = hi = find_lower(r, w, p);
         while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
@@ -312,8 +342,9 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         uint32_t c = (*next_start)++;
         w->cs[c].seg = 0;
         w->list[n++] = c;
-        const hp_gcurve *g = &r->curves[c];
-        if (g->local == 0 && r->comp_isolated[g->comp] && r->nnodes > 0) {
+        uint32_t cl = r->comp_cluster[r->curves[c].comp];
+        if (!r->cluster_seen[cl]) { /* nothing of another group covers its first point */
+            r->cluster_seen[cl] = 1;
             if (hp_grow(&r->seed_nodes, &r->seeds_cap, r->nseeds + 1, sizeof *r->seed_nodes))
                 return HP_ENOMEM;
             r->seed_nodes[r->nseeds++] = r->nnodes; /* the node made below */
@@ -347,6 +378,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         w->cs[c].pos = lo + i;
         w->cs[c].last_node = node;
         w->cs[c].last_slot = slot;
+        w->cs[c].piece_seg = w->cs[c].seg;
         const hp_vertex *a = seg_a(r, w, c);
         if (hp_vert_pt_cmp(a, p) == 0 && vpush(r, w, a[1].x, a[1].y, c)) return HP_ENOMEM;
     }
@@ -411,11 +443,6 @@ int hp_sweep(hp_renderer_int *r) {
         }
         int rc = handle_group(r, w, &p, known, &next_start, crossing);
         if (rc) return hp_fail(r, rc, "out of memory in the sweep");
-    }
-    if (r->nnodes) {
-        if (hp_grow(&r->seed_nodes, &r->seeds_cap, r->nseeds + 1, sizeof *r->seed_nodes))
-            return hp_fail(r, HP_ENOMEM, "out of memory");
-        r->seed_nodes[r->nseeds++] = 0;
     }
     for (uint32_t i = 0; i < r->nrot; i++)
         if (r->rot[i] == UINT32_MAX) return hp_fail(r, HP_EINTERNAL, "sweep left an open edge");

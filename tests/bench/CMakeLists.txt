@@ -1,0 +1,7 @@
+if(HP_BENCH)
+  add_library(hp_scenegen STATIC scenegen.c)
+  target_include_directories(hp_scenegen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hp_scenegen PUBLIC hp_render)
+  add_executable(bench_render bench_render.c)
+  target_link_libraries(bench_render PRIVATE hp_scenegen)
+endif()
