@@ -27,6 +27,10 @@ endif()
 
 find_package(PkgConfig REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
+# Imported targets used by several directories (api/, store/, tests/).
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET GLOBAL libcjson)
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET GLOBAL libmicrohttpd)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET GLOBAL sqlite3)
 
 enable_testing()
 add_subdirectory(server)

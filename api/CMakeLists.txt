@@ -1,6 +1,4 @@
 # api/: JSON (cJSON), SVG and the HTTP service (libmicrohttpd). Each concern in its own .cmake.
-pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
-pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 include(${CMAKE_CURRENT_SOURCE_DIR}/scenefile.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/http.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/routes.cmake OPTIONAL)

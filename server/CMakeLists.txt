@@ -17,3 +17,8 @@ foreach(sub model search vision)
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# The handpose binary: main.c dispatches to the subcommands.
+# Libraries of later layers (store/, api/) are defined after this file; CMake resolves the names.
+add_executable(handpose main.c cmd_render.c)
+target_link_libraries(handpose PRIVATE hp_scenefile hp_render)

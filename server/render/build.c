@@ -269,8 +269,9 @@ static int proper_cross(const hp_vertex *a, const hp_vertex *b, const hp_vertex 
     return o1 * o2 < 0 && o3 * o4 < 0;
 }
 
-/* Whether the component's curves cross only at shared points (then the sweep may skip tests
- * between them). Sorted by xmin, each segment is tested against the ones overlapping it in x. */
+/* Whether the component's boundary curves cross only at shared points (then the sweep may skip
+ * tests between them; auxiliary curves are always tested). Sorted by xmin, each segment is tested
+ * against the ones overlapping it in x. */
 static int is_presplit(const hp_component *k) {
     size_t ns = 0;
     for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count - 1;
@@ -278,7 +279,8 @@ static int is_presplit(const hp_component *k) {
     if (!s) return 0;
     size_t m = 0;
     for (uint32_t i = 0; i < k->ncurves; i++)
-        for (uint32_t j = 0; j + 1 < k->curves[i].count; j++) {
+        for (uint32_t j = 0; j + 1 < k->curves[i].count && !(k->curves[i].flags & HP_CURVE_AUX);
+             j++) {
             const hp_vertex *v = &k->verts[k->curves[i].first + j];
             s[m++] = (segref){v[0].x, v[1].x, i, j};
         }

@@ -84,7 +84,7 @@ typedef struct hp_fold {
 
 /* Component flags. */
 enum {
-    HP_COMP_PRESPLIT = 1, /* no two curves of the component cross except at shared vertices */
+    HP_COMP_PRESPLIT = 1, /* no two boundary curves cross except at shared points */
 };
 
 /*

@@ -312,6 +312,23 @@ static int add_ring(hp_renderer_int *r, poly_ws *w, uint32_t root, const uint32_
     int64_t ix, iy, ox, oy;
     he_dir_in(r, he[(best + n - 1) % n], &ix, &iy);
     he_dir_out(r, he[best], &ox, &oy);
+    /* the smallest point may also be a bend inside a single curve's edge */
+    hp_pt bp = r->nodes[rr->min_node].p;
+    for (uint32_t i = 0; i < n; i++) {
+        const hp_edge *e = &r->edges[he[i] >> 1];
+        const hp_piece *pc = &r->pieces[e->piece_first];
+        const hp_vertex *v = r->curves[pc->curve].v;
+        for (uint32_t k = pc->seg + 1; k <= pc->seg_head; k++) {
+            if (hp_vert_pt_cmp(&v[k], &bp) >= 0) continue;
+            bp = hp_pt_of(v[k].x, v[k].y);
+            int back = he[i] & 1;
+            const hp_vertex *a = back ? &v[k + 1] : &v[k - 1], *c = back ? &v[k - 1] : &v[k + 1];
+            ix = v[k].x - a->x;
+            iy = v[k].y - a->y;
+            ox = c->x - v[k].x;
+            oy = c->y - v[k].y;
+        }
+    }
     rr->ccw = hp_cross(ix, iy, ox, oy) > 0;
     return 0;
 }
@@ -400,6 +417,25 @@ static int poly_order(const void *pa, const void *pb) {
     return (a->min_node > b->min_node) - (a->min_node < b->min_node);
 }
 
+static void reverse_points(double *xy, uint32_t a, uint32_t b) { /* points [a, b) */
+    while (b > a + 1) {
+        b--;
+        double x = xy[2 * a], y = xy[2 * a + 1];
+        xy[2 * a] = xy[2 * b];
+        xy[2 * a + 1] = xy[2 * b + 1];
+        xy[2 * b] = x;
+        xy[2 * b + 1] = y;
+        a++;
+    }
+}
+
+/* Rotates m points so that point `lo` comes first. */
+static void rotate_points(double *xy, uint32_t m, uint32_t lo) {
+    reverse_points(xy, 0, lo);
+    reverse_points(xy, lo, m);
+    reverse_points(xy, 0, m);
+}
+
 /* The vertices inside a single curve's edge, in the half-edge's direction (turns only). */
 static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
     const hp_edge *e = &r->edges[h >> 1];
@@ -436,14 +472,25 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
         int64_t ix, iy, ox, oy;
         he_dir_in(r, he[(i + n - 1) % n], &ix, &iy);
         he_dir_out(r, he[i], &ox, &oy);
-        if (hp_cross(ix, iy, ox, oy) != 0) { /* straight through is not a vertex */
-            const hp_pt *p = &r->nodes[he_origin(r, he[i])].p;
+        uint32_t v = he_origin(r, he[i]);
+        /* straight through is not a vertex, unless another ring touches there */
+        if (hp_cross(ix, iy, ox, oy) != 0 || w->node_pos[v] > 1) {
+            if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
+                return HP_ENOMEM;
+            const hp_pt *p = &r->nodes[v].p;
             r->out_xy[r->nout_xy++] = (double)p->x / (double)p->w;
             r->out_xy[r->nout_xy++] = (double)p->y / (double)p->w;
             ring->count++;
         }
         if (emit_bends(r, he[i], ring)) return HP_ENOMEM;
     }
+    /* start at the smallest point, which may be a bend */
+    double *xy = r->out_xy + 2 * (size_t)ring->first;
+    uint32_t m = ring->count, lo = 0;
+    for (uint32_t i = 1; i < m; i++)
+        if (xy[2 * i] < xy[2 * lo] || (xy[2 * i] == xy[2 * lo] && xy[2 * i + 1] < xy[2 * lo + 1]))
+            lo = i;
+    if (lo) rotate_points(xy, m, lo);
     return 0;
 }
 
@@ -452,6 +499,9 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
     uint32_t nr = w->nrings;
     if (hp_grow(&w->order, &w->order_cap, nr + 1, sizeof *w->order)) return HP_ENOMEM;
     for (uint32_t i = 0; i < nr; i++) w->order[i] = i;
+    /* how often rings pass each node: a point where rings touch stays a vertex of both */
+    memset(w->node_pos, 0, r->nnodes * sizeof *w->node_pos);
+    for (uint32_t i = 0; i < w->nring_he; i++) w->node_pos[he_origin(r, w->ring_he[i])]++;
     g_w = w;
     qsort(w->order, nr, sizeof *w->order, ring_order);
     poly_key *keys = malloc((nr + 1) * sizeof *keys);

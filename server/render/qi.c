@@ -64,8 +64,6 @@ typedef struct qi_ws {
     uint32_t nstack;
 } qi_ws;
 
-static const hp_renderer_int *g_r; /* for qsort's comparator only */
-
 static int cmp_key(const void *pa, const void *pb) {
     const at_node *a = pa, *b = pb;
     int c = hp_depth_cmp(&a->depth, &b->depth);
@@ -121,6 +119,16 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
     return 0;
 }
 
+static int self_overlap(hp_renderer_int *r, uint32_t piece, uint32_t node) {
+    char name[160];
+    hp_curve_name(r, r->pieces[piece].curve, name, sizeof name);
+    const hp_pt *p = &r->nodes[node].p;
+    return hp_fail(r, HP_ETOPOLOGY,
+                   "%s: the surface overlaps itself at (%.6g, %.6g) (two sheets of one component "
+                   "at the same depth)",
+                   name, (double)p->x / (double)p->w, (double)p->y / (double)p->w);
+}
+
 /* Prefix sum of acc over slots [0, gap). */
 static int32_t prefix(const int32_t *acc, uint32_t gap) {
     int32_t s = 0;
@@ -135,8 +143,19 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     uint32_t k;
     int rc = gather(r, w, n, &k);
     if (rc) return rc;
-    g_r = r;
-    qsort(w->an, k, sizeof *w->an, cmp_key);
+    if (k <= 16) { /* the usual small node: insertion sort */
+        for (uint32_t i = 1; i < k; i++) {
+            at_node x = w->an[i];
+            uint32_t j = i;
+            while (j > 0 && cmp_key(&w->an[j - 1], &x) > 0) {
+                w->an[j] = w->an[j - 1];
+                j--;
+            }
+            w->an[j] = x;
+        }
+    } else {
+        qsort(w->an, k, sizeof *w->an, cmp_key);
+    }
     uint32_t d = nd->deg;
     if (hp_grow(&w->acc, &w->acc_cap, d, sizeof *w->acc) ||
         hp_grow(&w->wsum, &w->wsum_cap, d, sizeof *w->wsum))
@@ -169,11 +188,14 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
         /* this class's own winding, for the classes behind it at the same depth */
         memset(w->wsum, 0, d * sizeof *w->wsum);
         for (uint32_t m = i; m < j; m++) w->wsum[w->an[m].slot] += w->an[m].contrib;
-        int32_t run = 0, lowest = 0;
+        int32_t run = 0, lowest = 0, highest = 0;
         for (uint32_t t = 0; t < d; t++) {
             run += w->wsum[t];
             if (run < lowest) lowest = run;
+            if (run > highest) highest = run;
         }
+        if (highest - lowest > 1) /* two sheets of one component overlap at the same depth */
+            return self_overlap(r, w->an[i].piece, n);
         tsum += -lowest;
         for (uint32_t m = i; m < j; m++) w->acc[w->an[m].slot] += w->an[m].contrib;
         i = j;
@@ -242,8 +264,10 @@ int hp_qi(hp_renderer_int *r) {
     for (uint32_t i = 0; i < 2 * r->npieces; i++) w->pe[i].level = UINT32_MAX;
 
     /* Every node is prepared up front: simple, and each is needed anyway. */
-    for (uint32_t n = 0; n < r->nnodes; n++)
-        if (prepare_node(r, w, n)) return hp_fail(r, HP_ENOMEM, "out of memory");
+    for (uint32_t n = 0; n < r->nnodes; n++) {
+        int rc = prepare_node(r, w, n);
+        if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
+    }
 
     for (uint32_t s = 0; s < r->nseeds; s++) {
         const hp_node *nd = &r->nodes[r->seed_nodes[s]];

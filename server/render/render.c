@@ -9,7 +9,7 @@
 
 #include "render_int.h"
 
-int hp_grow(void *arr, size_t *cap, size_t need, size_t esz) {
+int hp_grow_slow(void *arr, size_t *cap, size_t need, size_t esz) {
     if (need <= *cap) return 0;
     size_t n = *cap ? *cap : 16;
     while (n < need) n *= 2;

@@ -102,7 +102,10 @@ typedef struct hp_renderer {
 } hp_renderer_int;
 
 /* Grows *arr (element size esz) so that it holds at least `need` elements. 0 or HP_ENOMEM. */
-int hp_grow(void *arr, size_t *cap, size_t need, size_t esz);
+int hp_grow_slow(void *arr, size_t *cap, size_t need, size_t esz);
+static inline int hp_grow(void *arr, size_t *cap, size_t need, size_t esz) {
+    return need <= *cap ? 0 : hp_grow_slow(arr, cap, need, esz);
+}
 
 /* Writes a message into the renderer's error buffer and returns code. */
 int hp_fail(hp_renderer_int *r, int code, const char *fmt, ...)

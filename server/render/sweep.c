@@ -141,7 +141,7 @@ static void seg_dir(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, int
 static int test_pair(hp_renderer_int *r, sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
     const hp_gcurve *ga = &r->curves[a], *gb = &r->curves[b];
     if (ga->comp == gb->comp) {
-        if (r->comps[ga->comp]->flags & HP_COMP_PRESPLIT) return 0;
+        if ((r->comps[ga->comp]->flags & HP_COMP_PRESPLIT) && !ga->aux && !gb->aux) return 0;
     } else if (r->comp_cluster[ga->comp] != r->comp_cluster[gb->comp]) {
         return 0;
     }

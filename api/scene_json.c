@@ -1,0 +1,556 @@
+/* scene_json.c - see scene_json.h. */
+#include "scene_json.h"
+
+#include <cjson/cJSON.h>
+#include <ctype.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hp_build.h"
+#include "svg.h"
+
+struct hp_scenefile {
+    double unit, zunit;
+    uint32_t nsurfaces, surfcap;
+    char **surf_names;
+    char (*surf_colors)[8];
+    uint32_t ncomponents;
+    hp_component **comps;
+    const hp_component **cptrs; /* the same, as the scene wants them */
+    hp_scene scene;
+};
+
+/* Parse state: the file, the error buffer and the maxima that choose the default units. */
+typedef struct parse_ctx {
+    hp_scenefile *sf;
+    char *err;
+    size_t errlen;
+    double maxxy, maxz;
+    int pass; /* 1: check structure and measure, 2: quantise and build */
+} parse_ctx;
+
+#define PATHLEN 160
+
+static int fail(parse_ctx *c, int code, const char *fmt, ...) {
+    if (c->err && c->errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(c->err, c->errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+/* Rejects keys not in `allowed` (NULL-terminated) and keys given twice: cJSON keeps both. */
+static int check_keys(parse_ctx *c, const cJSON *obj, const char *const *allowed,
+                      const char *path) {
+    for (const cJSON *it = obj->child; it; it = it->next) {
+        int ok = 0;
+        for (const char *const *a = allowed; *a; a++)
+            if (strcmp(it->string, *a) == 0) ok = 1;
+        if (!ok) return fail(c, HP_EINVAL, "%s: unknown key \"%s\"", path, it->string);
+        for (const cJSON *p = obj->child; p != it; p = p->next)
+            if (strcmp(p->string, it->string) == 0)
+                return fail(c, HP_EINVAL, "%s: duplicate key \"%s\"", path, it->string);
+    }
+    return 0;
+}
+
+static int32_t surface_find(const hp_scenefile *sf, const char *name) {
+    for (uint32_t i = 0; i < sf->nsurfaces; i++)
+        if (strcmp(sf->surf_names[i], name) == 0) return (int32_t)i;
+    return HP_NONE;
+}
+
+static int32_t surface_add(parse_ctx *c, const char *name, const char *color) {
+    hp_scenefile *sf = c->sf;
+    if (sf->nsurfaces == sf->surfcap) {
+        uint32_t cap = sf->surfcap ? 2 * sf->surfcap : 8;
+        char **n = realloc(sf->surf_names, cap * sizeof *n);
+        if (!n) return HP_ENOMEM;
+        sf->surf_names = n;
+        char(*col)[8] = realloc(sf->surf_colors, cap * sizeof *col);
+        if (!col) return HP_ENOMEM;
+        sf->surf_colors = col;
+        sf->surfcap = cap;
+    }
+    char *copy = strdup(name);
+    if (!copy) return HP_ENOMEM;
+    uint32_t i = sf->nsurfaces;
+    sf->surf_names[i] = copy;
+    if (color && strlen(color) == 4) {
+        /* "#rgb" -> "#rrggbb" so that every colour has one spelling. */
+        snprintf(sf->surf_colors[i], 8, "#%c%c%c%c%c%c", color[1], color[1], color[2], color[2],
+                 color[3], color[3]);
+    } else {
+        snprintf(sf->surf_colors[i], 8, "%s", color ? color : hp_svg_default_color(i));
+    }
+    for (char *p = sf->surf_colors[i]; *p; p++) *p = (char)tolower((unsigned char)*p);
+    sf->nsurfaces++;
+    return (int32_t)i;
+}
+
+static int parse_surfaces(parse_ctx *c, const cJSON *arr) {
+    static const char *const keys[] = {"id", "color", NULL};
+    if (!cJSON_IsArray(arr)) return fail(c, HP_EINVAL, "surfaces: expected an array");
+    int i = 0;
+    for (const cJSON *s = arr->child; s; s = s->next, i++) {
+        char path[PATHLEN];
+        snprintf(path, sizeof path, "surfaces[%d]", i);
+        if (!cJSON_IsObject(s)) return fail(c, HP_EINVAL, "%s: expected an object", path);
+        int rc = check_keys(c, s, keys, path);
+        if (rc) return rc;
+        const cJSON *id = cJSON_GetObjectItemCaseSensitive(s, "id");
+        const cJSON *col = cJSON_GetObjectItemCaseSensitive(s, "color");
+        if (!cJSON_IsString(id) || !id->valuestring[0])
+            return fail(c, HP_EINVAL, "%s.id: expected a non-empty string", path);
+        if (col && (!cJSON_IsString(col) || !hp_svg_color_valid(col->valuestring)))
+            return fail(c, HP_EINVAL, "%s.color: expected \"#rgb\" or \"#rrggbb\" (surface \"%s\")",
+                        path, id->valuestring);
+        if (surface_find(c->sf, id->valuestring) != HP_NONE)
+            return fail(c, HP_EINVAL, "%s.id: duplicate surface \"%s\"", path, id->valuestring);
+        int32_t k = surface_add(c, id->valuestring, col ? col->valuestring : NULL);
+        if (k < 0) return fail(c, k, "%s: out of memory", path);
+    }
+    return 0;
+}
+
+/* A surface reference: a string (added on first use) or null/absent for none. */
+static int parse_side(parse_ctx *c, const cJSON *v, const char *path, const char *cname,
+                      int32_t *out) {
+    *out = HP_NONE;
+    if (!v || cJSON_IsNull(v)) return 0;
+    if (!cJSON_IsString(v) || !v->valuestring[0])
+        return fail(c, HP_EINVAL, "%s: expected a surface id or null (component \"%s\")", path,
+                    cname);
+    int32_t k = surface_find(c->sf, v->valuestring);
+    if (k == HP_NONE) k = surface_add(c, v->valuestring, NULL);
+    if (k < 0) return fail(c, k, "%s: out of memory", path);
+    *out = k;
+    return 0;
+}
+
+static int quantise(parse_ctx *c, double v, double unit, const char *path, const char *cname,
+                    int32_t *out) {
+    double q = v / unit;
+    long long r = fabs(q) < 4e9 ? llround(q) : (long long)4e9;
+    if (r > HP_GRID_MAX || r < -HP_GRID_MAX)
+        return fail(
+            c, HP_EINVAL,
+            "%s: coordinate %.17g is beyond the grid (%d units of %.17g) (component \"%s\")", path,
+            v, HP_GRID_MAX, unit, cname);
+    *out = (int32_t)r;
+    return 0;
+}
+
+/*
+ * "points": pass 1 checks the shape and records the maxima, pass 2 fills pts (n entries).
+ */
+static int parse_points(parse_ctx *c, const cJSON *arr, const char *path, const char *cname,
+                        hp_vertex *pts, size_t *n) {
+    if (!cJSON_IsArray(arr))
+        return fail(c, HP_EINVAL, "%s: expected an array of points (component \"%s\")", path,
+                    cname);
+    size_t i = 0;
+    for (const cJSON *p = arr->child; p; p = p->next, i++) {
+        char pp[PATHLEN];
+        snprintf(pp, sizeof pp, "%s[%zu]", path, i);
+        if (!cJSON_IsArray(p))
+            return fail(c, HP_EINVAL, "%s: expected [x, y] or [x, y, z] (component \"%s\")", pp,
+                        cname);
+        double v[3] = {0, 0, 0};
+        int k = 0;
+        for (const cJSON *x = p->child; x; x = x->next, k++) {
+            if (k >= 3)
+                return fail(c, HP_EINVAL, "%s: more than 3 coordinates (component \"%s\")", pp,
+                            cname);
+            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
+                return fail(c, HP_EINVAL, "%s[%d]: expected a finite number (component \"%s\")", pp,
+                            k, cname);
+            v[k] = x->valuedouble;
+        }
+        if (k < 2)
+            return fail(c, HP_EINVAL, "%s: fewer than 2 coordinates (component \"%s\")", pp, cname);
+        if (c->pass == 1) {
+            if (fabs(v[0]) > c->maxxy) c->maxxy = fabs(v[0]);
+            if (fabs(v[1]) > c->maxxy) c->maxxy = fabs(v[1]);
+            if (fabs(v[2]) > c->maxz) c->maxz = fabs(v[2]);
+        } else {
+            int rc = quantise(c, v[0], c->sf->unit, pp, cname, &pts[i].x);
+            if (!rc) rc = quantise(c, v[1], c->sf->unit, pp, cname, &pts[i].y);
+            if (!rc) rc = quantise(c, v[2], c->sf->zunit, pp, cname, &pts[i].z);
+            if (rc) return rc;
+        }
+    }
+    *n = i;
+    return 0;
+}
+
+/* Grows a scratch array to hold n elements. */
+static int reserve(void **buf, size_t *cap, size_t n, size_t size) {
+    if (n <= *cap) return 0;
+    size_t cap2 = *cap ? *cap : 64;
+    while (cap2 < n) cap2 *= 2;
+    void *p = realloc(*buf, cap2 * size);
+    if (!p) return HP_ENOMEM;
+    *buf = p;
+    *cap = cap2;
+    return 0;
+}
+
+typedef struct scratch {
+    hp_vertex *pts;
+    size_t ptscap;
+    int8_t *qi;
+    size_t qicap;
+} scratch;
+
+static int parse_boundary(parse_ctx *c, const cJSON *b, const char *path, const char *cname,
+                          hp_builder *bld, scratch *s) {
+    static const char *const keys[] = {"points", "closed", "left", "right", "qi_step", NULL};
+    if (!cJSON_IsObject(b))
+        return fail(c, HP_EINVAL, "%s: expected an object (component \"%s\")", path, cname);
+    int rc = check_keys(c, b, keys, path);
+    if (rc) return rc;
+    char sub[120];
+    const cJSON *pts = cJSON_GetObjectItemCaseSensitive(b, "points");
+    const cJSON *closed = cJSON_GetObjectItemCaseSensitive(b, "closed");
+    const cJSON *qi = cJSON_GetObjectItemCaseSensitive(b, "qi_step");
+    if (!pts) return fail(c, HP_EINVAL, "%s: missing \"points\" (component \"%s\")", path, cname);
+    if (closed && !cJSON_IsBool(closed))
+        return fail(c, HP_EINVAL, "%s.closed: expected true or false (component \"%s\")", path,
+                    cname);
+    int32_t left, right;
+    snprintf(sub, sizeof sub, "%s.left", path);
+    if ((rc = parse_side(c, cJSON_GetObjectItemCaseSensitive(b, "left"), sub, cname, &left)))
+        return rc;
+    snprintf(sub, sizeof sub, "%s.right", path);
+    if ((rc = parse_side(c, cJSON_GetObjectItemCaseSensitive(b, "right"), sub, cname, &right)))
+        return rc;
+    size_t npts = (size_t)cJSON_GetArraySize(pts);
+    if (c->pass == 2 && reserve((void **)&s->pts, &s->ptscap, npts, sizeof *s->pts))
+        return fail(c, HP_ENOMEM, "%s: out of memory", path);
+    snprintf(sub, sizeof sub, "%s.points", path);
+    if ((rc = parse_points(c, pts, sub, cname, s->pts, &npts))) return rc;
+    if (qi) {
+        if (!cJSON_IsArray(qi) || (size_t)cJSON_GetArraySize(qi) != npts)
+            return fail(c, HP_EINVAL,
+                        "%s.qi_step: expected an array of %zu integers, one per point "
+                        "(component \"%s\")",
+                        path, npts, cname);
+        if (c->pass == 2 && reserve((void **)&s->qi, &s->qicap, npts, 1))
+            return fail(c, HP_ENOMEM, "%s: out of memory", path);
+        size_t i = 0;
+        for (const cJSON *q = qi->child; q; q = q->next, i++) {
+            double v = cJSON_IsNumber(q) ? q->valuedouble : NAN;
+            if (!(v >= -127 && v <= 127) || v != floor(v))
+                return fail(c, HP_EINVAL,
+                            "%s.qi_step[%zu]: expected an integer in -127..127 (component \"%s\")",
+                            path, i, cname);
+            if (c->pass == 2) s->qi[i] = (int8_t)v;
+        }
+    }
+    if (c->pass == 1) return 0;
+    char msg[256];
+    msg[0] = 0;
+    rc = hp_builder_boundary(bld, s->pts, npts, closed && cJSON_IsTrue(closed), left, right,
+                             qi ? s->qi : NULL, msg, sizeof msg);
+    if (rc) return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
+    return 0;
+}
+
+static int parse_aux(parse_ctx *c, const cJSON *a, const char *path, const char *cname,
+                     hp_builder *bld, scratch *s) {
+    static const char *const keys[] = {"points", NULL};
+    if (!cJSON_IsObject(a))
+        return fail(c, HP_EINVAL, "%s: expected an object (component \"%s\")", path, cname);
+    int rc = check_keys(c, a, keys, path);
+    if (rc) return rc;
+    const cJSON *pts = cJSON_GetObjectItemCaseSensitive(a, "points");
+    if (!pts) return fail(c, HP_EINVAL, "%s: missing \"points\" (component \"%s\")", path, cname);
+    size_t npts = (size_t)cJSON_GetArraySize(pts);
+    if (c->pass == 2 && reserve((void **)&s->pts, &s->ptscap, npts, sizeof *s->pts))
+        return fail(c, HP_ENOMEM, "%s: out of memory", path);
+    char sub[120];
+    snprintf(sub, sizeof sub, "%s.points", path);
+    if ((rc = parse_points(c, pts, sub, cname, s->pts, &npts))) return rc;
+    if (c->pass == 1) return 0;
+    char msg[256];
+    msg[0] = 0;
+    rc = hp_builder_aux(bld, s->pts, npts, msg, sizeof msg);
+    if (rc) return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
+    return 0;
+}
+
+static int parse_component(parse_ctx *c, const cJSON *comp, int idx, scratch *s) {
+    static const char *const keys[] = {"name", "boundaries", "aux", NULL};
+    char path[40], sub[80];
+    snprintf(path, sizeof path, "components[%d]", idx);
+    if (!cJSON_IsObject(comp)) return fail(c, HP_EINVAL, "%s: expected an object", path);
+    int rc = check_keys(c, comp, keys, path);
+    if (rc) return rc;
+    const cJSON *name = cJSON_GetObjectItemCaseSensitive(comp, "name");
+    if (!cJSON_IsString(name) || !name->valuestring[0])
+        return fail(c, HP_EINVAL, "%s.name: expected a non-empty string", path);
+    const char *cname = name->valuestring;
+    const cJSON *bnds = cJSON_GetObjectItemCaseSensitive(comp, "boundaries");
+    const cJSON *aux = cJSON_GetObjectItemCaseSensitive(comp, "aux");
+    if (bnds && !cJSON_IsArray(bnds))
+        return fail(c, HP_EINVAL, "%s.boundaries: expected an array (component \"%s\")", path,
+                    cname);
+    if (aux && !cJSON_IsArray(aux))
+        return fail(c, HP_EINVAL, "%s.aux: expected an array (component \"%s\")", path, cname);
+    hp_builder *bld = NULL;
+    if (c->pass == 2) {
+        bld = hp_builder_new(cname);
+        if (!bld) return fail(c, HP_ENOMEM, "%s: out of memory", path);
+    }
+    int i = 0;
+    for (const cJSON *b = bnds ? bnds->child : NULL; b && !rc; b = b->next, i++) {
+        snprintf(sub, sizeof sub, "%s.boundaries[%d]", path, i);
+        rc = parse_boundary(c, b, sub, cname, bld, s);
+    }
+    i = 0;
+    for (const cJSON *a = aux ? aux->child : NULL; a && !rc; a = a->next, i++) {
+        snprintf(sub, sizeof sub, "%s.aux[%d]", path, i);
+        rc = parse_aux(c, a, sub, cname, bld, s);
+    }
+    if (!rc && c->pass == 2) {
+        char msg[256];
+        msg[0] = 0;
+        hp_component *out = NULL;
+        rc = hp_builder_finish(bld, &out, msg, sizeof msg);
+        if (rc) {
+            rc = fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
+        } else {
+            hp_component_bbox(out);
+            c->sf->comps[c->sf->ncomponents++] = out;
+        }
+    }
+    hp_builder_free(bld);
+    return rc;
+}
+
+/* The smallest power of two u with m / u <= HP_GRID_MAX (1 for m == 0). */
+double hp_scenefile_default_unit(double m) {
+    if (!(m > 0)) return 1.0;
+    int e;
+    frexp(m, &e);
+    int k = e - HP_GRID_BITS;
+    while (m / ldexp(1.0, k) > HP_GRID_MAX) k++;
+    while (k > -1074 && m / ldexp(1.0, k - 1) <= HP_GRID_MAX) k--;
+    return ldexp(1.0, k);
+}
+
+static int parse_grid(parse_ctx *c, const cJSON *g) {
+    static const char *const keys[] = {"unit", "zunit", NULL};
+    if (!cJSON_IsObject(g)) return fail(c, HP_EINVAL, "grid: expected an object");
+    int rc = check_keys(c, g, keys, "grid");
+    if (rc) return rc;
+    const char *names[2] = {"unit", "zunit"};
+    double *dst[2] = {&c->sf->unit, &c->sf->zunit};
+    for (int i = 0; i < 2; i++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(g, names[i]);
+        if (!v) continue;
+        if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble) || !(v->valuedouble > 0))
+            return fail(c, HP_EINVAL, "grid.%s: expected a finite number > 0", names[i]);
+        *dst[i] = v->valuedouble;
+    }
+    return 0;
+}
+
+static int parse_root(parse_ctx *c, const cJSON *root) {
+    static const char *const keys[] = {"surfaces", "components", "grid", NULL};
+    if (!cJSON_IsObject(root)) return fail(c, HP_EINVAL, "(root): expected an object");
+    int rc = check_keys(c, root, keys, "(root)");
+    if (rc) return rc;
+    const cJSON *surfs = cJSON_GetObjectItemCaseSensitive(root, "surfaces");
+    const cJSON *comps = cJSON_GetObjectItemCaseSensitive(root, "components");
+    const cJSON *grid = cJSON_GetObjectItemCaseSensitive(root, "grid");
+    if (!comps) return fail(c, HP_EINVAL, "(root): missing \"components\"");
+    if (!cJSON_IsArray(comps)) return fail(c, HP_EINVAL, "components: expected an array");
+    if (surfs && (rc = parse_surfaces(c, surfs))) return rc;
+    if (grid && (rc = parse_grid(c, grid))) return rc;
+
+    /* Component names are unique: they are the depth tie order. */
+    int i = 0;
+    for (const cJSON *a = comps->child; a; a = a->next, i++) {
+        const cJSON *na = cJSON_IsObject(a) ? cJSON_GetObjectItemCaseSensitive(a, "name") : NULL;
+        if (!cJSON_IsString(na)) continue; /* reported with its path below */
+        int j = 0;
+        for (const cJSON *b = comps->child; b != a; b = b->next, j++) {
+            const cJSON *nb =
+                cJSON_IsObject(b) ? cJSON_GetObjectItemCaseSensitive(b, "name") : NULL;
+            if (cJSON_IsString(nb) && strcmp(na->valuestring, nb->valuestring) == 0)
+                return fail(c, HP_EINVAL,
+                            "components[%d].name: duplicate component \"%s\" (as "
+                            "components[%d])",
+                            i, na->valuestring, j);
+        }
+    }
+    scratch s = {0};
+    c->pass = 1;
+    i = 0;
+    for (const cJSON *a = comps->child; a && !rc; a = a->next, i++)
+        rc = parse_component(c, a, i, &s);
+    if (rc) return rc;
+    /* Pass 1 added the unlisted surfaces; pass 2 finds them again by name. */
+    if (c->sf->unit == 0) c->sf->unit = hp_scenefile_default_unit(c->maxxy);
+    if (c->sf->zunit == 0) c->sf->zunit = hp_scenefile_default_unit(c->maxz);
+    size_t n = (size_t)cJSON_GetArraySize(comps);
+    c->sf->comps = calloc(n ? n : 1, sizeof *c->sf->comps);
+    c->sf->cptrs = calloc(n ? n : 1, sizeof *c->sf->cptrs);
+    if (!c->sf->comps || !c->sf->cptrs) return fail(c, HP_ENOMEM, "components: out of memory");
+    c->pass = 2;
+    i = 0;
+    for (const cJSON *a = comps->child; a && !rc; a = a->next, i++)
+        rc = parse_component(c, a, i, &s);
+    free(s.pts);
+    free(s.qi);
+    return rc;
+}
+
+int hp_scenefile_parse(const char *json, size_t len, hp_scenefile **out, char *err, size_t errlen) {
+    *out = NULL;
+    if (err && errlen) err[0] = 0;
+    hp_scenefile *sf = calloc(1, sizeof *sf);
+    parse_ctx c = {.sf = sf, .err = err, .errlen = errlen};
+    if (!sf) return fail(&c, HP_ENOMEM, "out of memory");
+    /* cJSON's "require NUL-terminated" wants the NUL inside the length: parse a terminated
+     * copy, and refuse an embedded NUL that would hide the rest of the input. */
+    if (memchr(json, 0, len)) {
+        free(sf);
+        return fail(&c, HP_EINVAL, "(root): invalid JSON: NUL byte in the input");
+    }
+    char *text = malloc(len + 1);
+    if (!text) {
+        free(sf);
+        return fail(&c, HP_ENOMEM, "out of memory");
+    }
+    memcpy(text, json, len);
+    text[len] = 0;
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1);
+    int rc;
+    if (!root) {
+        /* end points at the fault when cJSON could tell, never past the input. */
+        size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0;
+        rc = fail(&c, HP_EINVAL, "(root): invalid JSON near byte %zu", off);
+    } else {
+        rc = parse_root(&c, root);
+        cJSON_Delete(root);
+    }
+    free(text);
+    if (rc) {
+        hp_scenefile_free(sf);
+        return rc;
+    }
+    for (uint32_t i = 0; i < sf->ncomponents; i++) sf->cptrs[i] = sf->comps[i];
+    sf->scene.components = sf->cptrs;
+    sf->scene.ncomponents = sf->ncomponents;
+    sf->scene.nsurfaces = sf->nsurfaces;
+    *out = sf;
+    return 0;
+}
+
+void hp_scenefile_free(hp_scenefile *sf) {
+    if (!sf) return;
+    for (uint32_t i = 0; i < sf->ncomponents; i++) hp_component_free(sf->comps[i]);
+    for (uint32_t i = 0; i < sf->nsurfaces; i++) free(sf->surf_names[i]);
+    free(sf->surf_names);
+    free(sf->surf_colors);
+    free(sf->comps);
+    free(sf->cptrs);
+    free(sf);
+}
+
+const hp_scene *hp_scenefile_scene(const hp_scenefile *sf) {
+    return &sf->scene;
+}
+uint32_t hp_scenefile_nsurfaces(const hp_scenefile *sf) {
+    return sf->nsurfaces;
+}
+double hp_scenefile_unit(const hp_scenefile *sf) {
+    return sf->unit;
+}
+double hp_scenefile_zunit(const hp_scenefile *sf) {
+    return sf->zunit;
+}
+
+const char *hp_scenefile_surface_name(const hp_scenefile *sf, uint32_t surface) {
+    return surface < sf->nsurfaces ? sf->surf_names[surface] : NULL;
+}
+
+const char *hp_scenefile_surface_color(const hp_scenefile *sf, uint32_t surface) {
+    return surface < sf->nsurfaces ? sf->surf_colors[surface] : NULL;
+}
+
+int32_t hp_scenefile_surface_index(const hp_scenefile *sf, const char *name) {
+    return surface_find(sf, name);
+}
+
+/* A JSON string; UTF-8 passes through, control characters become \u escapes. */
+static void put_json_string(FILE *f, const char *s) {
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (ch == '"' || ch == '\\')
+            fprintf(f, "\\%c", ch);
+        else if (ch < 0x20)
+            fprintf(f, "\\u%04x", ch);
+        else
+            fputc(ch, f);
+    }
+    fputc('"', f);
+}
+
+int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *res) {
+    fputs("{\"polygons\": [", f);
+    for (uint32_t p = 0; p < res->npolygons; p++) {
+        const hp_polygon *pg = &res->polygons[p];
+        const char *name =
+            pg->surface >= 0 ? hp_scenefile_surface_name(sf, (uint32_t)pg->surface) : NULL;
+        fputs(p ? ",\n  {\"surface\": " : "\n  {\"surface\": ", f);
+        if (name)
+            put_json_string(f, name);
+        else
+            fputs("null", f);
+        fputs(", \"rings\": [", f);
+        for (uint32_t r = 0; r < pg->ring_count; r++) {
+            const hp_ring *ring = &res->rings[pg->ring_first + r];
+            fputs(r ? ", [" : "[", f);
+            for (uint32_t k = 0; k < ring->count; k++) {
+                const double *pt = &res->xy[2 * (size_t)(ring->first + k)];
+                /* Grid values times a power of two: exact, and %.17g round-trips. */
+                fprintf(f, "%s[%.17g, %.17g]", k ? ", " : "", pt[0] * sf->unit, pt[1] * sf->unit);
+            }
+            fputc(']', f);
+        }
+        fputs("]}", f);
+    }
+    const hp_stats *st = &res->stats;
+    fprintf(f,
+            "%s],\n \"stats\": {\"components\": %u, \"curves\": %u, \"segments\": %u, "
+            "\"crossings\": %u, \"events\": %u, \"time_us\": %llu}}\n",
+            res->npolygons ? "\n " : "", st->components, st->curves, st->segments, st->crossings,
+            st->events, (unsigned long long)(st->time_ns / 1000));
+    return ferror(f) ? -1 : 0;
+}
+
+int hp_scenefile_write_svg(FILE *f, const hp_scenefile *sf, const hp_result *res) {
+    hp_svg_style st = {
+        .unit = sf->unit,
+        .nsurfaces = sf->nsurfaces,
+        .names = (const char *const *)sf->surf_names,
+    };
+    /* surf_colors is an array of char[8], not of pointers: pass pointers to them. */
+    const char **cols = malloc((sf->nsurfaces ? sf->nsurfaces : 1) * sizeof *cols);
+    if (!cols) return -1;
+    for (uint32_t i = 0; i < sf->nsurfaces; i++) cols[i] = sf->surf_colors[i];
+    st.colors = cols;
+    int rc = hp_svg_write(f, res, &st);
+    free(cols);
+    return rc;
+}

@@ -1,0 +1,101 @@
+/* svg.c - see svg.h. */
+#include "svg.h"
+
+#include <ctype.h>
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+/* ColorBrewer Set1: distinct on screen and in print. */
+static const char *const palette[] = {"#e41a1c", "#377eb8", "#4daf4a", "#984ea3", "#ff7f00",
+                                      "#ffff33", "#a65628", "#f781bf", "#999999"};
+
+const char *hp_svg_default_color(uint32_t i) {
+    return palette[i % (sizeof palette / sizeof palette[0])];
+}
+
+int hp_svg_color_valid(const char *c) {
+    if (!c || c[0] != '#') return 0;
+    size_t n = strlen(c + 1);
+    if (n != 3 && n != 6) return 0;
+    for (size_t i = 1; i <= n; i++)
+        if (!isxdigit((unsigned char)c[i])) return 0;
+    return 1;
+}
+
+static void put_xml_escaped(FILE *f, const char *s) {
+    for (; *s; s++) {
+        unsigned char ch = (unsigned char)*s;
+        switch (ch) {
+        case '<':
+            fputs("&lt;", f);
+            break;
+        case '>':
+            fputs("&gt;", f);
+            break;
+        case '&':
+            fputs("&amp;", f);
+            break;
+        case '"':
+            fputs("&quot;", f);
+            break;
+        case '\'':
+            fputs("&apos;", f);
+            break;
+        default:
+            /* XML 1.0 forbids most control characters even as references. */
+            if (ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r')
+                fputc('?', f);
+            else
+                fputc(ch, f);
+        }
+    }
+}
+
+int hp_svg_write(FILE *f, const hp_result *res, const hp_svg_style *style) {
+    double unit = style && style->unit > 0 && isfinite(style->unit) ? style->unit : 1.0;
+    double xmin = DBL_MAX, ymin = DBL_MAX, xmax = -DBL_MAX, ymax = -DBL_MAX;
+    for (uint32_t i = 0; i < res->npoints; i++) {
+        double x = res->xy[2 * i] * unit, y = res->xy[2 * i + 1] * unit;
+        if (x < xmin) xmin = x;
+        if (x > xmax) xmax = x;
+        if (y < ymin) ymin = y;
+        if (y > ymax) ymax = y;
+    }
+    if (res->npoints == 0) xmin = ymin = 0, xmax = ymax = 1;
+    double w = xmax - xmin, h = ymax - ymin;
+    double m = 0.02 * (w > h ? w : h);
+    if (!(m > 0)) m = unit; /* a degenerate extent still gets a visible box */
+    /* y up: the path negates y, so the box spans -ymax .. -ymin. */
+    fprintf(f,
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"%.10g %.10g %.10g %.10g\">\n",
+            xmin - m, -ymax - m, w + 2 * m, h + 2 * m);
+    for (uint32_t p = 0; p < res->npolygons; p++) {
+        const hp_polygon *pg = &res->polygons[p];
+        uint32_t s = pg->surface >= 0 ? (uint32_t)pg->surface : 0;
+        const char *color = NULL;
+        if (style && style->colors && s < style->nsurfaces) color = style->colors[s];
+        if (!hp_svg_color_valid(color)) color = hp_svg_default_color(s);
+        fprintf(f, "<path fill=\"%s\" fill-rule=\"evenodd\" stroke=\"none\" d=\"", color);
+        for (uint32_t r = 0; r < pg->ring_count; r++) {
+            const hp_ring *ring = &res->rings[pg->ring_first + r];
+            for (uint32_t k = 0; k < ring->count; k++) {
+                const double *pt = &res->xy[2 * (size_t)(ring->first + k)];
+                /* + 0.0 turns -0 into 0 */
+                fprintf(f, "%s%.10g %.10g", k ? " L" : (r ? " M" : "M"), pt[0] * unit + 0.0,
+                        -pt[1] * unit + 0.0);
+            }
+            fputs(" Z", f);
+        }
+        fputs("\">", f);
+        if (style && style->names && s < style->nsurfaces && style->names[s]) {
+            fputs("<title>", f);
+            put_xml_escaped(f, style->names[s]);
+            fputs("</title>", f);
+        }
+        fputs("</path>\n", f);
+    }
+    fputs("</svg>\n", f);
+    return ferror(f) ? -1 : 0;
+}

@@ -1,0 +1,34 @@
+/*
+ * hp_tri.h - triangle/segment proximity primitives in double precision, shared by the mesh
+ * checks and the collision table.
+ *
+ * Ownership: pure functions on caller-owned points (3 doubles each); nothing is kept.
+ * Errors: none; degenerate input gives a finite but meaningless distance.
+ *
+ * Robustness: these are not exact predicates. They are used only where a margin separates the
+ * answers that matter (a clearance of 0.25 mm, or meshes designed with millimetre gaps), and
+ * every borderline case errs towards "touching": a segment that lies on a triangle's plane is
+ * left to the distance terms, which see it at distance 0 when it overlaps.
+ */
+#ifndef HP_TRI_H
+#define HP_TRI_H
+
+/* Squared distance from p to triangle abc. */
+double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3],
+                          const double c[3]);
+
+/* Squared distance between segments p1q1 and p2q2. */
+double hp_tri_seg_dist2(const double p1[3], const double q1[3], const double p2[3],
+                        const double q2[3]);
+
+/* 1 if segment pq crosses (or touches) triangle abc; 0 if not or if pq lies in abc's plane. */
+int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], const double b[3],
+                       const double c[3]);
+
+/* 1 if the triangles intersect (including coplanar overlap and touching). */
+int hp_tri_tri_intersect(const double *const a[3], const double *const b[3]);
+
+/* Squared distance between two triangles (0 when they intersect). */
+double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]);
+
+#endif

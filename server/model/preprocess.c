@@ -1,0 +1,437 @@
+/*
+ * preprocess.c - one closed mesh in one view -> a renderer component (see hp_preprocess.h).
+ *
+ * Boundary loops: an edge of a front-facing triangle whose twin is not front-facing, oriented
+ * with its triangle on the left. The loop continues at the far vertex by turning through the
+ * fan of front-facing triangles around it until the next boundary edge; the fan's projected
+ * angle tells a fold: more than a full turn means the sheet overlaps itself next to the vertex,
+ * and the lap nearer the viewer covers the boundary piece of the other lap (QI step +1 if the
+ * leaving piece is covered, -1 if the arriving one is).
+ *
+ * Auxiliary curves: from one vertex of each loop straight to its core point (inside the solid,
+ * so behind the front sheet, which is the renderer's junction rule) and along the core tree to
+ * its root or to a core point an earlier loop already reached; extra core points (the palm's
+ * hubs) are joined to the root. A finger is joined to the palm by one segment through free space
+ * between a finger loop vertex and a palm loop vertex that leaves both outside their sheets in
+ * projection and meets neither mesh.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hp_preprocess.h"
+
+#define TAU 6.283185307179586
+
+/*
+ * A triangle counts as front-facing only when its normal's z component exceeds this fraction of
+ * its length. Near the silhouette, nearly edge-on triangles rounded onto the grid fold over their
+ * neighbours and their fans sweep more than a full turn; the fold rule above does not yet give
+ * consistent depth orders for those, so they are culled. The cost: a band of about 3% of a
+ * tube's radius along each silhouette is missing (see the README, issue notes).
+ */
+#define HP_PRE_MIN_FACING 0.25
+
+static int fail(char *err, size_t errlen, int code, const char *msg, const char *name) {
+    if (err && errlen) snprintf(err, errlen, "%s: %s", name ? name : "mesh", msg);
+    return code;
+}
+
+typedef struct ekey {
+    uint64_t key;
+    uint32_t idx;
+} ekey;
+
+static int ekey_cmp(const void *a, const void *b) {
+    uint64_t x = ((const ekey *)a)->key, y = ((const ekey *)b)->key;
+    return (x > y) - (x < y);
+}
+
+int hp_pre_topo_build(const hp_mesh *m, hp_pre_topo *out, char *err, size_t errlen) {
+    memset(out, 0, sizeof *out);
+    size_t ne = 3 * (size_t)m->nt;
+    ekey *k = malloc((ne + 1) * sizeof *k);
+    out->twin = malloc((ne + 1) * sizeof *out->twin);
+    if (!k || !out->twin) {
+        free(k);
+        hp_pre_topo_free(out);
+        return fail(err, errlen, HP_ENOMEM, "out of memory", NULL);
+    }
+    for (uint32_t t = 0; t < m->nt; t++)
+        for (int e = 0; e < 3; e++) {
+            uint64_t a = m->tri[3 * t + e], b = m->tri[3 * t + (e + 1) % 3];
+            k[3 * t + e] = (ekey){a << 32 | b, 3 * t + (uint32_t)e};
+        }
+    qsort(k, ne, sizeof *k, ekey_cmp);
+    for (size_t i = 0; i < ne; i++) {
+        uint32_t idx = k[i].idx, t = idx / 3, e = idx % 3;
+        uint64_t a = m->tri[3 * t + e], b = m->tri[3 * t + (e + 1) % 3];
+        ekey want = {b << 32 | a, 0};
+        ekey *hit = bsearch(&want, k, ne, sizeof *k, ekey_cmp);
+        if (!hit) {
+            free(k);
+            hp_pre_topo_free(out);
+            return fail(err, errlen, HP_EINVAL, "mesh is not closed (an edge has no twin)", NULL);
+        }
+        out->twin[idx] = hit->idx;
+    }
+    free(k);
+    out->nt = m->nt;
+    out->nv = m->nv;
+    return 0;
+}
+
+void hp_pre_topo_free(hp_pre_topo *t) {
+    if (!t) return;
+    free(t->twin);
+    t->twin = NULL;
+}
+
+void hp_pre_quantise(const double *rot, const double p[3], hp_vertex *out) {
+    double v[3];
+    for (int i = 0; i < 3; i++)
+        v[i] = rot ? rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] : p[i];
+    out->x = (int32_t)lround(v[0] * HP_MODEL_SCALE);
+    out->y = (int32_t)lround(v[1] * HP_MODEL_SCALE);
+    out->z = (int32_t)lround(v[2] * HP_MODEL_SCALE);
+}
+
+/* ---- the boundary ---- */
+
+typedef struct ctx {
+    const hp_pre_input *in;
+    const hp_mesh *m;
+    hp_vertex *q;      /* quantised view-space vertices */
+    uint8_t *front;    /* per triangle */
+    uint8_t *visited;  /* per triangle edge */
+    uint32_t *loop_v;  /* vertices of the loop being chained */
+    int8_t *loop_step; /* QI step at each of them */
+    size_t loop_cap;
+} ctx;
+
+static inline uint32_t tv(const ctx *c, uint32_t t, uint32_t e) {
+    return c->m->tri[3 * t + e % 3];
+}
+
+static int is_boundary(const ctx *c, uint32_t h) {
+    return c->front[h / 3] && !c->front[c->in->topo->twin[h] / 3];
+}
+
+static double angle_at(const ctx *c, uint32_t v, uint32_t a, uint32_t b) {
+    double ax = (double)c->q[a].x - c->q[v].x, ay = (double)c->q[a].y - c->q[v].y;
+    double bx = (double)c->q[b].x - c->q[v].x, by = (double)c->q[b].y - c->q[v].y;
+    return atan2(fabs(ax * by - ay * bx), ax * bx + ay * by);
+}
+
+/* z gradient of triangle t's plane in view space (grid units). */
+static void zgrad(const ctx *c, uint32_t t, double g[2]) {
+    const hp_vertex *a = &c->q[tv(c, t, 0)], *b = &c->q[tv(c, t, 1)], *d = &c->q[tv(c, t, 2)];
+    double ux = b->x - a->x, uy = b->y - a->y, uz = b->z - a->z;
+    double vx = d->x - a->x, vy = d->y - a->y, vz = d->z - a->z;
+    double det = ux * vy - uy * vx;
+    g[0] = det ? (uz * vy - uy * vz) / det : 0;
+    g[1] = det ? (ux * vz - uz * vx) / det : 0;
+}
+
+/*
+ * From boundary edge h (u -> v), turns through the front fan around v to the next boundary
+ * edge; returns it and the QI step at v (0, or +-1 at a fold).
+ */
+static uint32_t next_boundary(ctx *c, uint32_t h, int *step, hp_pre_stats *st) {
+    const uint32_t *twin = c->in->topo->twin;
+    uint32_t t = h / 3, e = h % 3, v = tv(c, t, e + 1);
+    uint32_t first_t = t, first_e = e;
+    double theta = 0;
+    for (;;) {
+        uint32_t x = tv(c, t, e), w = tv(c, t, e + 2);
+        theta += angle_at(c, v, x, w);
+        uint32_t ne = 3 * t + (e + 1) % 3;
+        uint32_t tw = twin[ne];
+        if (!c->front[tw / 3]) break;
+        t = tw / 3;
+        e = tw % 3;
+    }
+    uint32_t out = 3 * t + (e + 1) % 3;
+    *step = 0;
+    if (theta <= TAU + 1e-9) return out;
+    double excess = theta - TAU;
+    if (excess >= TAU) { /* more than two laps: not modelled */
+        st->folds_skipped++;
+        return out;
+    }
+    /* the doubly covered sector: sweep angles [0, excess] (lap A) and [TAU, theta] (lap B) */
+    double sa = excess / 2, sb = TAU + excess / 2, s = 0;
+    double inx = (double)c->q[tv(c, first_t, first_e)].x - c->q[v].x;
+    double iny = (double)c->q[tv(c, first_t, first_e)].y - c->q[v].y;
+    double th_in = atan2(iny, inx), phi = th_in - sa;
+    double dx = cos(phi), dy = sin(phi);
+    uint32_t ta = UINT32_MAX, tb = UINT32_MAX;
+    t = first_t;
+    e = first_e;
+    for (;;) {
+        uint32_t x = tv(c, t, e), w = tv(c, t, e + 2);
+        double a = angle_at(c, v, x, w);
+        if (ta == UINT32_MAX && s + a >= sa) ta = t;
+        if (tb == UINT32_MAX && s + a >= sb) tb = t;
+        s += a;
+        uint32_t tw = twin[3 * t + (e + 1) % 3];
+        if (!c->front[tw / 3]) break;
+        t = tw / 3;
+        e = tw % 3;
+    }
+    if (tb == UINT32_MAX) tb = t;
+    if (ta == UINT32_MAX) ta = first_t;
+    double ga[2], gb[2];
+    zgrad(c, ta, ga);
+    zgrad(c, tb, gb);
+    *step = ga[0] * dx + ga[1] * dy > gb[0] * dx + gb[1] * dy ? +1 : -1;
+    st->folds++;
+    return out;
+}
+
+/* ---- auxiliary curves ---- */
+
+static int inside_wedge(int64_t ax, int64_t ay, int64_t bx, int64_t by, int64_t dx, int64_t dy) {
+    /* strictly inside the counter-clockwise wedge from a to b, or on one of its rays */
+    int64_t ad = ax * dy - ay * dx, db = dx * by - dy * bx, ab = ax * by - ay * bx;
+    if (ad == 0 && ax * dx + ay * dy > 0) return 1;
+    if (db == 0 && bx * dx + by * dy > 0) return 1;
+    if (ab > 0) return ad > 0 && db > 0;
+    return ad > 0 || db > 0;
+}
+
+/* Whether direction d leaves vertex v outside the sheet left of prev -> v -> next. */
+static int outside_sheet(const hp_vertex *v, const hp_vertex *prev, const hp_vertex *next,
+                         int64_t dx, int64_t dy) {
+    int64_t ox = (int64_t)next->x - v->x, oy = (int64_t)next->y - v->y;
+    int64_t ix = (int64_t)prev->x - v->x, iy = (int64_t)prev->y - v->y;
+    return !inside_wedge(ox, oy, ix, iy, dx, dy);
+}
+
+static void to_view(const double *rot, const double *p, double out[3]) {
+    for (int i = 0; i < 3; i++)
+        out[i] = rot ? rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] : p[i];
+}
+
+/* Does segment p-q (view space, mm) pass through a triangle of mesh m (away from its ends)? */
+static int seg_hits_mesh(const hp_mesh *m, const double *rot, const double p[3],
+                         const double q[3]) {
+    double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    for (uint32_t t = 0; t < m->nt; t++) {
+        double a[3], b[3], c[3];
+        to_view(rot, &m->v[3 * m->tri[3 * t]], a);
+        to_view(rot, &m->v[3 * m->tri[3 * t + 1]], b);
+        to_view(rot, &m->v[3 * m->tri[3 * t + 2]], c);
+        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        double h[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
+                       d[0] * e2[1] - d[1] * e2[0]};
+        double det = e1[0] * h[0] + e1[1] * h[1] + e1[2] * h[2];
+        if (fabs(det) < 1e-12) continue;
+        double f = 1 / det, s[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+        double u = f * (s[0] * h[0] + s[1] * h[1] + s[2] * h[2]);
+        if (u < -1e-9 || u > 1 + 1e-9) continue;
+        double qq[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
+                        s[0] * e1[1] - s[1] * e1[0]};
+        double v = f * (d[0] * qq[0] + d[1] * qq[1] + d[2] * qq[2]);
+        if (v < -1e-9 || u + v > 1 + 1e-9) continue;
+        double tt = f * (e2[0] * qq[0] + e2[1] * qq[1] + e2[2] * qq[2]);
+        if (tt > 1e-4 && tt < 1 - 1e-4) return 1;
+    }
+    return 0;
+}
+
+typedef struct cand {
+    double d2;
+    uint32_t loopv; /* index into the anchor list of this component */
+    uint32_t anchor;
+} cand;
+
+static int cand_cmp(const void *a, const void *b) {
+    double x = ((const cand *)a)->d2, y = ((const cand *)b)->d2;
+    return (x > y) - (x < y);
+}
+
+/* ---- driver ---- */
+
+static int add_core_path(hp_builder *b, const hp_pre_input *in, const hp_vertex *start,
+                         uint32_t core, uint8_t *used, char *err, size_t errlen) {
+    hp_vertex path[512];
+    size_t n = 0;
+    if (start) path[n++] = *start;
+    for (uint32_t k = core;; k = (uint32_t)in->core_parent[k]) {
+        if (n == 512) return fail(err, errlen, HP_EINVAL, "core path too long", in->name);
+        hp_pre_quantise(in->rot, &in->core[3 * k], &path[n++]);
+        if (used[k] || in->core_parent[k] < 0) break;
+        used[k] = 1;
+    }
+    if (n < 2) return 0;
+    return hp_builder_aux(b, path, n, err, errlen);
+}
+
+int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **anchors_out,
+                  uint32_t *nanchors_out, hp_pre_stats *stats, char *err, size_t errlen) {
+    const hp_mesh *m = in->mesh;
+    hp_pre_stats st = {0};
+    ctx c = {in, m, NULL, NULL, NULL, NULL, NULL, 0};
+    hp_builder *b = hp_builder_new(in->name);
+    hp_pre_anchor *anc = NULL;
+    uint8_t *used = NULL;
+    size_t nanc = 0, anc_cap = 0;
+    int rc = 0;
+    *out = NULL;
+    if (anchors_out) *anchors_out = NULL;
+    c.q = malloc((m->nv + 1) * sizeof *c.q);
+    c.front = calloc(m->nt + 1, 1);
+    c.visited = calloc(3 * (size_t)m->nt + 1, 1);
+    used = calloc(in->ncore + 1, 1);
+    if (!b || !c.q || !c.front || !c.visited || !used) {
+        rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+        goto done;
+    }
+    for (uint32_t i = 0; i < m->nv; i++) hp_pre_quantise(in->rot, &m->v[3 * i], &c.q[i]);
+    for (uint32_t t = 0; t < m->nt; t++) {
+        const hp_vertex *a = &c.q[tv(&c, t, 0)], *p = &c.q[tv(&c, t, 1)], *d = &c.q[tv(&c, t, 2)];
+        int64_t area = ((int64_t)p->x - a->x) * ((int64_t)d->y - a->y) -
+                       ((int64_t)p->y - a->y) * ((int64_t)d->x - a->x);
+        /* clearly front-facing only: a nearly edge-on triangle is culled, since rounding onto
+         * the grid could fold it over its neighbours with no consistent depth order */
+        double ux = (double)p->x - a->x, uy = (double)p->y - a->y, uz = (double)p->z - a->z;
+        double vx = (double)d->x - a->x, vy = (double)d->y - a->y, vz = (double)d->z - a->z;
+        double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+        double len = sqrt(nx * nx + ny * ny + nz * nz);
+        c.front[t] = area > 0 && nz > HP_PRE_MIN_FACING * len;
+        st.front += c.front[t];
+    }
+
+    for (uint32_t h0 = 0; h0 < 3 * m->nt; h0++) {
+        if (c.visited[h0] || !is_boundary(&c, h0)) continue;
+        size_t n = 0;
+        uint32_t h = h0;
+        do {
+            if (c.visited[h] || n > 3 * (size_t)m->nt) {
+                rc = fail(err, errlen, HP_EINTERNAL, "boundary chain does not close", in->name);
+                goto done;
+            }
+            c.visited[h] = 1;
+            if (n + 1 > c.loop_cap) {
+                c.loop_cap = c.loop_cap ? 2 * c.loop_cap : 256;
+                c.loop_v = realloc(c.loop_v, c.loop_cap * sizeof *c.loop_v);
+                c.loop_step = realloc(c.loop_step, c.loop_cap);
+                if (!c.loop_v || !c.loop_step) {
+                    rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+                    goto done;
+                }
+            }
+            int step;
+            uint32_t nx = next_boundary(&c, h, &step, &st);
+            c.loop_v[n] = tv(&c, h / 3, h % 3 + 1); /* the far vertex of h */
+            c.loop_step[n++] = (int8_t)step;
+            h = nx;
+        } while (h != h0);
+        st.loops++;
+        hp_vertex *pts = malloc(n * sizeof *pts);
+        if (!pts) {
+            rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+            goto done;
+        }
+        for (size_t i = 0; i < n; i++) pts[i] = c.q[c.loop_v[i]];
+        rc = hp_builder_boundary(b, pts, n, 1, in->surface, HP_NONE, c.loop_step, err, errlen);
+        /* anchors: loop vertices distinct from both neighbours, with no fold */
+        for (size_t i = 0; !rc && i < n; i++) {
+            const hp_vertex *pv = &pts[(i + n - 1) % n], *v = &pts[i], *nv = &pts[(i + 1) % n];
+            if (c.loop_step[i] || (pv->x == v->x && pv->y == v->y) ||
+                (nv->x == v->x && nv->y == v->y))
+                continue;
+            if (nanc == anc_cap) {
+                anc_cap = anc_cap ? 2 * anc_cap : 256;
+                hp_pre_anchor *na = realloc(anc, anc_cap * sizeof *anc);
+                if (!na) {
+                    rc = HP_ENOMEM;
+                    break;
+                }
+                anc = na;
+            }
+            anc[nanc++] = (hp_pre_anchor){*v, *pv, *nv};
+        }
+        /* this loop's link to the core, from its first usable vertex */
+        if (!rc && in->core && in->ncore) {
+            for (size_t i = 0; i < n; i++) {
+                const hp_vertex *pv = &pts[(i + n - 1) % n], *v = &pts[i], *nv = &pts[(i + 1) % n];
+                if (c.loop_step[i] || (pv->x == v->x && pv->y == v->y) ||
+                    (nv->x == v->x && nv->y == v->y))
+                    continue;
+                hp_vertex cq;
+                uint32_t core = in->vertex_core[c.loop_v[i]];
+                hp_pre_quantise(in->rot, &in->core[3 * core], &cq);
+                if (cq.x == v->x && cq.y == v->y) continue;
+                rc = add_core_path(b, in, v, core, used, err, errlen);
+                break;
+            }
+        }
+        free(pts);
+        if (rc) goto done;
+    }
+    for (uint32_t i = 0; !rc && in->core && i < in->nextra; i++)
+        rc = add_core_path(b, in, NULL, in->extra_core[i], used, err, errlen);
+    if (rc) goto done;
+
+    if (in->anchors && in->nanchors) { /* the link to the other component through free space */
+        size_t nc = (size_t)nanc * in->nanchors;
+        cand *cs = malloc((nc + 1) * sizeof *cs);
+        if (!cs) {
+            rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+            goto done;
+        }
+        size_t k = 0;
+        for (uint32_t i = 0; i < nanc; i++)
+            for (uint32_t j = 0; j < in->nanchors; j++) {
+                double dx = (double)anc[i].v.x - in->anchors[j].v.x;
+                double dy = (double)anc[i].v.y - in->anchors[j].v.y;
+                double dz = (double)anc[i].v.z - in->anchors[j].v.z;
+                cs[k++] = (cand){dx * dx + dy * dy + dz * dz, i, j};
+            }
+        qsort(cs, k, sizeof *cs, cand_cmp);
+        int found = 0;
+        for (size_t i = 0; i < k && i < 400 && !found; i++) {
+            const hp_pre_anchor *a = &anc[cs[i].loopv], *p = &in->anchors[cs[i].anchor];
+            int64_t dx = (int64_t)p->v.x - a->v.x, dy = (int64_t)p->v.y - a->v.y;
+            if ((dx == 0 && dy == 0) || !outside_sheet(&a->v, &a->prev, &a->next, dx, dy) ||
+                !outside_sheet(&p->v, &p->prev, &p->next, -dx, -dy))
+                continue;
+            double pa[3] = {a->v.x / HP_MODEL_SCALE, a->v.y / HP_MODEL_SCALE,
+                            a->v.z / HP_MODEL_SCALE};
+            double pb[3] = {p->v.x / HP_MODEL_SCALE, p->v.y / HP_MODEL_SCALE,
+                            p->v.z / HP_MODEL_SCALE};
+            if (seg_hits_mesh(m, in->rot, pa, pb)) continue;
+            if (in->anchor_mesh && seg_hits_mesh(in->anchor_mesh, in->rot, pa, pb)) continue;
+            hp_vertex link[2] = {a->v, p->v};
+            rc = hp_builder_aux(b, link, 2, err, errlen);
+            found = 1;
+        }
+        free(cs);
+        if (rc) goto done;
+        if (!found) {
+            rc = fail(err, errlen, HP_ECONNECT, "no clear link to the palm's boundary", in->name);
+            goto done;
+        }
+    }
+    rc = hp_builder_finish(b, out, err, errlen);
+    if (!rc && anchors_out) {
+        *anchors_out = anc;
+        *nanchors_out = (uint32_t)nanc;
+        anc = NULL;
+    }
+done:
+    if (stats) *stats = st;
+    hp_builder_free(b);
+    free(anc);
+    free(used);
+    free(c.q);
+    free(c.front);
+    free(c.visited);
+    free(c.loop_v);
+    free(c.loop_step);
+    return rc;
+}

@@ -1,0 +1,170 @@
+/*
+ * pose_check.c - a diagnostic, not yet a test: whole hand poses through the full pipeline (every
+ * part preprocessed in a view with loops, folds, auxiliary curves and the link to the palm),
+ * rendered by the object-space renderer and compared with a z-buffer rasterisation of the full
+ * meshes. The goal (issue 3) is labels agreeing on >= 99.5% of covered pixels with every
+ * disagreement on a boundary pixel; it prints how many poses miss it. Environment: HP_POSES
+ * (default 60), HP_PIXELS (512), HP_PARTMASK (parts to include, bit per part, default 63).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hp_collide.h"
+#include "hp_hand.h"
+#include "hp_preprocess.h"
+#include "hp_test.h"
+#include "hp_views.h"
+#include "rt_zbuf.h"
+
+typedef struct part_cache {
+    hp_part_mesh pm;
+    hp_pre_topo topo;
+} part_cache;
+
+static part_cache cache[HP_NPARTS][HP_HAND_MAX_SETTINGS];
+
+static uint64_t rng = 88172645463325252ull;
+static uint32_t rnd(uint32_t n) {
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (uint32_t)(rng % n);
+}
+
+static void add_tris(rt_tri **t, size_t *n, size_t *cap, const hp_part_mesh *pm, const double *rot,
+                     int label) {
+    for (uint32_t i = 0; i < pm->mesh.nt; i++) {
+        if (*n == *cap) *t = realloc(*t, (*cap = *cap ? 2 * *cap : 4096) * sizeof **t);
+        rt_tri *x = &(*t)[(*n)++];
+        for (int k = 0; k < 3; k++) {
+            hp_vertex q;
+            hp_pre_quantise(rot, &pm->mesh.v[3 * pm->mesh.tri[3 * i + k]], &q);
+            x->x[k] = q.x;
+            x->y[k] = q.y;
+            x->z[k] = q.z;
+        }
+        x->label = label;
+    }
+}
+
+int main(void) {
+    int poses = getenv("HP_POSES") ? atoi(getenv("HP_POSES")) : 60;
+    int npx = getenv("HP_PIXELS") ? atoi(getenv("HP_PIXELS")) : 512;
+    int mask = getenv("HP_PARTMASK") ? atoi(getenv("HP_PARTMASK")) : 63; /* parts to include */
+    char err[512];
+    for (int p = 0; p < HP_NPARTS; p++)
+        for (int s = 0; s < hp_hand_nsettings(p); s++) {
+            REQUIRE(hp_hand_part_mesh(p, s, NULL, &cache[p][s].pm, err, sizeof err) == 0);
+            REQUIRE(hp_pre_topo_build(&cache[p][s].pm.mesh, &cache[p][s].topo, err, sizeof err) ==
+                    0);
+        }
+    hp_view views[130];
+    double radius;
+    REQUIRE(hp_views_generate(130, views, &radius) == 0);
+    hp_collide_result col;
+    REQUIRE(hp_collide_table(NULL, &col, err, sizeof err) == 0);
+
+    hp_renderer *r = hp_renderer_new();
+    rt_tri *tris = NULL;
+    size_t ntris = 0, tcap = 0;
+    int failures = 0, tried = 0;
+    double worst = 1;
+    for (int k = 0; k < poses; k++) {
+        int set[HP_NPARTS] = {0};
+        do {
+            for (int p = 1; p < HP_NPARTS; p++) set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
+        } while (hp_collide_combination_ok(&col, set, NULL, 0) != 1);
+        const hp_view *v = &views[rnd(130)];
+        hp_component *comps[HP_NPARTS] = {0};
+        hp_pre_anchor *anchors = NULL;
+        uint32_t nanch = 0;
+        int ok = 1;
+        int np = 0;
+        for (int p = 0; p < HP_NPARTS && ok; p++) {
+            if (!(mask >> p & 1)) continue;
+            part_cache *pc = &cache[p][set[p]];
+            uint32_t extra[HP_NPARTS];
+            uint32_t nextra = 0;
+            if (p == HP_PART_PALM)
+                for (int f = 1; f < HP_NPARTS; f++) extra[nextra++] = pc->pm.hub[f];
+            hp_pre_input in = {&pc->pm.mesh,
+                               &pc->topo,
+                               v->rot,
+                               p,
+                               hp_hand_part_name(p),
+                               pc->pm.core,
+                               pc->pm.ncore,
+                               pc->pm.core_parent,
+                               pc->pm.vertex_core,
+                               extra,
+                               nextra,
+                               p ? anchors : NULL,
+                               p ? nanch : 0,
+                               p ? &cache[0][0].pm.mesh : NULL};
+            if (!(mask & 1)) in.anchors = NULL, in.nanchors = 0;
+            int rc = hp_preprocess(&in, &comps[np++], p ? NULL : &anchors, p ? NULL : &nanch, NULL,
+                                   err, sizeof err);
+            CHECKF(rc == 0, "pose %d view %d: preprocess %s: %s", k, (int)(v - views),
+                   hp_hand_part_name(p), err);
+            if (rc) ok = 0;
+        }
+        if (ok) {
+            hp_scene sc = {(const hp_component *const *)comps, (uint32_t)np, HP_NPARTS};
+            hp_result res;
+            int rc = hp_render(r, &sc, 0, &res, err, sizeof err);
+            CHECKF(rc == 0, "pose %d view %d settings %d %d %d %d %d: render: %s", k,
+                   (int)(v - views), set[1], set[2], set[3], set[4], set[5], err);
+            if (!rc) {
+                ntris = 0;
+                for (int p = 0; p < HP_NPARTS; p++)
+                    if (mask >> p & 1)
+                        add_tris(&tris, &ntris, &tcap, &cache[p][set[p]].pm, v->rot, p);
+                double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+                for (size_t i = 0; i < ntris; i++)
+                    for (int j = 0; j < 3; j++) {
+                        lo[0] = fmin(lo[0], tris[i].x[j]);
+                        hi[0] = fmax(hi[0], tris[i].x[j]);
+                        lo[1] = fmin(lo[1], tris[i].y[j]);
+                        hi[1] = fmax(hi[1], tris[i].y[j]);
+                    }
+                double side = fmax(hi[0] - lo[0], hi[1] - lo[1]) * 1.02;
+                double cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
+                rt_image za, zb;
+                rt_image_init(&za, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+                rt_image_init(&zb, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+                rt_zbuf_triangles(&za, tris, ntris);
+                rt_zbuf_result(&zb, &res);
+                rt_zcmp cmp = rt_zbuf_compare(&za, &zb);
+                if (cmp.fraction < worst) worst = cmp.fraction;
+                CHECKF(cmp.fraction >= 0.995 && cmp.interior == 0,
+                       "pose %d view %d settings %d %d %d %d %d: agreement %.5f, %zu interior "
+                       "disagreements (first at %d,%d)",
+                       k, (int)(v - views), set[1], set[2], set[3], set[4], set[5], cmp.fraction,
+                       cmp.interior, cmp.first_i, cmp.first_j);
+                if (cmp.fraction < 0.995 || cmp.interior) failures++;
+                rt_image_free(&za);
+                rt_image_free(&zb);
+            } else {
+                failures++;
+            }
+        } else {
+            failures++;
+        }
+        tried++;
+        for (int p = 0; p < HP_NPARTS; p++) hp_component_free(comps[p]);
+        free(anchors);
+    }
+    printf("poses: %d tried, %d failed, worst agreement %.5f at %d px\n", tried, failures, worst,
+           npx);
+    free(tris);
+    hp_renderer_free(r);
+    hp_collide_result_free(&col);
+    for (int p = 0; p < HP_NPARTS; p++)
+        for (int s = 0; s < hp_hand_nsettings(p); s++) {
+            hp_part_mesh_free(&cache[p][s].pm);
+            hp_pre_topo_free(&cache[p][s].topo);
+        }
+    return hp_test_report("pose_check");
+}

@@ -1,0 +1,6 @@
+# Unit tests of server/model: one program per file.
+foreach(t test_mesh test_views test_collide test_preprocess)
+  add_executable(model_${t} ${t}.c)
+  target_link_libraries(model_${t} PRIVATE hp_model hp_testsupport)
+  add_test(NAME model_${t} COMMAND model_${t})
+endforeach()
