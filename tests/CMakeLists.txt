@@ -10,3 +10,12 @@ foreach(dir ${hp_test_dirs})
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Whole hand poses against the z-buffer oracle: a fixed-seed subset in CI (`pose_check` with
+# HP_POSES=2000 is the full run the README reports).
+if(TARGET hp_model)
+  add_executable(pose_check bench/pose_check.c)
+  target_link_libraries(pose_check PRIVATE hp_model rt_support_base hp_testsupport)
+  add_test(NAME model_pose_render COMMAND pose_check)
+  set_tests_properties(model_pose_render PROPERTIES ENVIRONMENT "HP_POSES=100;HP_PIXELS=1024;HP_MAX_FAIL_PCT=10")
+endif()

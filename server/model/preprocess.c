@@ -26,12 +26,13 @@
 
 /*
  * A triangle counts as front-facing only when its normal's z component exceeds this fraction of
- * its length. Near the silhouette, nearly edge-on triangles rounded onto the grid fold over their
- * neighbours and their fans sweep more than a full turn; the fold rule above does not yet give
- * consistent depth orders for those, so they are culled. The cost: a band of about 3% of a
- * tube's radius along each silhouette is missing (see the README, issue notes).
+ * its length: a triangle within about a tenth of a degree of edge-on is culled. Rounded onto the
+ * grid, such slivers can fold over their neighbours with no consistent depth order; culling them
+ * moves the silhouette inward by well under a pixel of any image size the system uses.
  */
-#define HP_PRE_MIN_FACING 0.25
+#ifndef HP_PRE_MIN_FACING
+#define HP_PRE_MIN_FACING 0.002
+#endif
 
 static int fail(char *err, size_t errlen, int code, const char *msg, const char *name) {
     if (err && errlen) snprintf(err, errlen, "%s: %s", name ? name : "mesh", msg);
@@ -102,11 +103,11 @@ void hp_pre_quantise(const double *rot, const double p[3], hp_vertex *out) {
 typedef struct ctx {
     const hp_pre_input *in;
     const hp_mesh *m;
-    hp_vertex *q;      /* quantised view-space vertices */
-    uint8_t *front;    /* per triangle */
-    uint8_t *visited;  /* per triangle edge */
-    uint32_t *loop_v;  /* vertices of the loop being chained */
-    int8_t *loop_step; /* QI step at each of them */
+    hp_vertex *q;                 /* quantised view-space vertices */
+    uint8_t *front;               /* per triangle */
+    uint8_t *visited;             /* per triangle edge */
+    uint32_t *loop_v;             /* vertices of the loop being chained */
+    int8_t *loop_cin, *loop_cout; /* covers of the arriving and leaving edge at each of them */
     size_t loop_cap;
 } ctx;
 
@@ -135,59 +136,136 @@ static void zgrad(const ctx *c, uint32_t t, double g[2]) {
 }
 
 /*
- * From boundary edge h (u -> v), turns through the front fan around v to the next boundary
- * edge; returns it and the QI step at v (0, or +-1 at a fold).
+ * The fan of boundary edge h (u -> v): the front-facing triangles around v from h's triangle,
+ * turning clockwise, to the next boundary edge. Records each triangle with the sweep angles it
+ * spans (measured clockwise from the direction v -> u) and returns the next boundary edge.
  */
-static uint32_t next_boundary(ctx *c, uint32_t h, int *step, hp_pre_stats *st) {
+typedef struct fan_tri {
+    uint32_t t;
+    double s0, s1;
+} fan_tri;
+
+typedef struct fans {
+    fan_tri *tri;
+    size_t n, cap;
+    uint32_t *first, *count, *next; /* per boundary edge (triangle edge index) */
+} fans;
+
+static int walk_fan(ctx *c, fans *f, uint32_t h) {
     const uint32_t *twin = c->in->topo->twin;
     uint32_t t = h / 3, e = h % 3, v = tv(c, t, e + 1);
-    uint32_t first_t = t, first_e = e;
-    double theta = 0;
+    double s = 0;
+    f->first[h] = (uint32_t)f->n;
     for (;;) {
-        uint32_t x = tv(c, t, e), w = tv(c, t, e + 2);
-        theta += angle_at(c, v, x, w);
-        uint32_t ne = 3 * t + (e + 1) % 3;
-        uint32_t tw = twin[ne];
-        if (!c->front[tw / 3]) break;
-        t = tw / 3;
-        e = tw % 3;
-    }
-    uint32_t out = 3 * t + (e + 1) % 3;
-    *step = 0;
-    if (theta <= TAU + 1e-9) return out;
-    double excess = theta - TAU;
-    if (excess >= TAU) { /* more than two laps: not modelled */
-        st->folds_skipped++;
-        return out;
-    }
-    /* the doubly covered sector: sweep angles [0, excess] (lap A) and [TAU, theta] (lap B) */
-    double sa = excess / 2, sb = TAU + excess / 2, s = 0;
-    double inx = (double)c->q[tv(c, first_t, first_e)].x - c->q[v].x;
-    double iny = (double)c->q[tv(c, first_t, first_e)].y - c->q[v].y;
-    double th_in = atan2(iny, inx), phi = th_in - sa;
-    double dx = cos(phi), dy = sin(phi);
-    uint32_t ta = UINT32_MAX, tb = UINT32_MAX;
-    t = first_t;
-    e = first_e;
-    for (;;) {
+        if (f->n == f->cap) {
+            f->cap = f->cap ? 2 * f->cap : 1024;
+            fan_tri *nt = realloc(f->tri, f->cap * sizeof *nt);
+            if (!nt) return HP_ENOMEM;
+            f->tri = nt;
+        }
         uint32_t x = tv(c, t, e), w = tv(c, t, e + 2);
         double a = angle_at(c, v, x, w);
-        if (ta == UINT32_MAX && s + a >= sa) ta = t;
-        if (tb == UINT32_MAX && s + a >= sb) tb = t;
+        f->tri[f->n++] = (fan_tri){t, s, s + a};
         s += a;
         uint32_t tw = twin[3 * t + (e + 1) % 3];
-        if (!c->front[tw / 3]) break;
+        if (!c->front[tw / 3] || f->n - f->first[h] > c->m->nt) break;
         t = tw / 3;
         e = tw % 3;
     }
-    if (tb == UINT32_MAX) tb = t;
-    if (ta == UINT32_MAX) ta = first_t;
-    double ga[2], gb[2];
-    zgrad(c, ta, ga);
-    zgrad(c, tb, gb);
-    *step = ga[0] * dx + ga[1] * dy > gb[0] * dx + gb[1] * dy ? +1 : -1;
-    st->folds++;
-    return out;
+    f->count[h] = (uint32_t)(f->n - f->first[h]);
+    f->next[h] = 3 * t + (e + 1) % 3;
+    return 0;
+}
+
+static double dir_angle(const ctx *c, uint32_t from, uint32_t to) {
+    return atan2((double)c->q[to].y - c->q[from].y, (double)c->q[to].x - c->q[from].x);
+}
+
+/*
+ * Cover of a boundary edge at vertex v: the number of front-facing triangles of the fans at v
+ * (other passages of the boundary through v, or the second lap of the edge's own fan where it
+ * sweeps more than a full turn) that lie across the edge's direction and in front of the edge.
+ * All those planes pass through v, so the nearer one rises faster along the edge. The edge's
+ * own triangle only touches its direction and is excluded.
+ */
+static int piece_cover(const ctx *c, const fans *f, const uint32_t *pass, uint32_t npass,
+                       uint32_t v, uint32_t far, uint32_t own) {
+    double ex = (double)c->q[far].x - c->q[v].x, ey = (double)c->q[far].y - c->q[v].y;
+    double len = sqrt(ex * ex + ey * ey);
+    if (len == 0) return 0;
+    double dx = ex / len, dy = ey / len, phi = atan2(ey, ex);
+    double edge_rate = ((double)c->q[far].z - c->q[v].z) / len, g[2];
+    int cover = 0;
+    for (uint32_t k = 0; k < npass; k++) {
+        uint32_t h = pass[k];
+        uint32_t u = tv(c, h / 3, h % 3);
+        double d = fmod(dir_angle(c, v, u) - phi, TAU);
+        if (d < 0) d += TAU;
+        for (uint32_t i = 0; i < f->count[h]; i++) {
+            const fan_tri *ft = &f->tri[f->first[h] + i];
+            if (ft->t == own) continue;
+            int across = 0;
+            for (double dd = d; dd < ft->s1; dd += TAU)
+                if (dd > ft->s0 + 1e-12 && dd < ft->s1 - 1e-12) across = 1;
+            if (!across) continue;
+            zgrad(c, ft->t, g);
+            if (g[0] * dx + g[1] * dy > edge_rate) cover++;
+        }
+    }
+    return cover;
+}
+
+typedef struct vpass {
+    uint32_t v, h;
+} vpass;
+
+static int vpass_cmp(const void *a, const void *b) {
+    const vpass *x = a, *y = b;
+    if (x->v != y->v) return x->v < y->v ? -1 : 1;
+    return (x->h > y->h) - (x->h < y->h);
+}
+
+/* Computes the fans of all boundary edges and, per edge h, the covers of h and of next[h] at
+ * their shared vertex. */
+static int compute_covers(ctx *c, fans *f, int8_t *cin, int8_t *cout, hp_pre_stats *st) {
+    uint32_t ne = 3 * c->m->nt;
+    size_t np = 0;
+    vpass *vp = malloc((ne + 1) * sizeof *vp);
+    if (!vp) return HP_ENOMEM;
+    for (uint32_t h = 0; h < ne; h++) {
+        if (!is_boundary(c, h)) continue;
+        if (walk_fan(c, f, h)) {
+            free(vp);
+            return HP_ENOMEM;
+        }
+        vp[np++] = (vpass){tv(c, h / 3, h % 3 + 1), h};
+    }
+    qsort(vp, np, sizeof *vp, vpass_cmp);
+    uint32_t *pass = malloc((np + 1) * sizeof *pass);
+    if (!pass) {
+        free(vp);
+        return HP_ENOMEM;
+    }
+    for (size_t i = 0; i < np;) {
+        size_t j = i;
+        while (j < np && vp[j].v == vp[i].v) j++;
+        uint32_t n = (uint32_t)(j - i), v = vp[i].v;
+        for (uint32_t k = 0; k < n; k++) pass[k] = vp[i + k].h;
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t h = pass[k], nx = f->next[h];
+            const fan_tri *ft = &f->tri[f->first[h]];
+            double sweep = ft[f->count[h] - 1].s1;
+            int a = piece_cover(c, f, pass, n, v, tv(c, h / 3, h % 3), ft[0].t);
+            int b = piece_cover(c, f, pass, n, v, tv(c, nx / 3, nx % 3 + 1), ft[f->count[h] - 1].t);
+            cin[h] = (int8_t)(a > 127 ? 127 : a);
+            cout[h] = (int8_t)(b > 127 ? 127 : b);
+            if (sweep > TAU + 1e-9) st->folds++;
+        }
+        i = j;
+    }
+    free(pass);
+    free(vp);
+    return 0;
 }
 
 /* ---- auxiliary curves ---- */
@@ -274,7 +352,7 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
                   uint32_t *nanchors_out, hp_pre_stats *stats, char *err, size_t errlen) {
     const hp_mesh *m = in->mesh;
     hp_pre_stats st = {0};
-    ctx c = {in, m, NULL, NULL, NULL, NULL, NULL, 0};
+    ctx c = {in, m, NULL, NULL, NULL, NULL, NULL, NULL, 0};
     hp_builder *b = hp_builder_new(in->name);
     hp_pre_anchor *anc = NULL;
     uint8_t *used = NULL;
@@ -305,6 +383,16 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
         st.front += c.front[t];
     }
 
+    fans fn = {0};
+    int8_t *ecin = calloc(3 * (size_t)m->nt + 1, 1), *ecout = calloc(3 * (size_t)m->nt + 1, 1);
+    fn.first = malloc((3 * (size_t)m->nt + 1) * sizeof *fn.first);
+    fn.count = calloc(3 * (size_t)m->nt + 1, sizeof *fn.count);
+    fn.next = malloc((3 * (size_t)m->nt + 1) * sizeof *fn.next);
+    if (!ecin || !ecout || !fn.first || !fn.count || !fn.next ||
+        compute_covers(&c, &fn, ecin, ecout, &st)) {
+        rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+        goto loops_done;
+    }
     for (uint32_t h0 = 0; h0 < 3 * m->nt; h0++) {
         if (c.visited[h0] || !is_boundary(&c, h0)) continue;
         size_t n = 0;
@@ -312,23 +400,23 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
         do {
             if (c.visited[h] || n > 3 * (size_t)m->nt) {
                 rc = fail(err, errlen, HP_EINTERNAL, "boundary chain does not close", in->name);
-                goto done;
+                goto loops_done;
             }
             c.visited[h] = 1;
             if (n + 1 > c.loop_cap) {
                 c.loop_cap = c.loop_cap ? 2 * c.loop_cap : 256;
                 c.loop_v = realloc(c.loop_v, c.loop_cap * sizeof *c.loop_v);
-                c.loop_step = realloc(c.loop_step, c.loop_cap);
-                if (!c.loop_v || !c.loop_step) {
+                c.loop_cin = realloc(c.loop_cin, c.loop_cap);
+                c.loop_cout = realloc(c.loop_cout, c.loop_cap);
+                if (!c.loop_v || !c.loop_cin || !c.loop_cout) {
                     rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
-                    goto done;
+                    goto loops_done;
                 }
             }
-            int step;
-            uint32_t nx = next_boundary(&c, h, &step, &st);
             c.loop_v[n] = tv(&c, h / 3, h % 3 + 1); /* the far vertex of h */
-            c.loop_step[n++] = (int8_t)step;
-            h = nx;
+            c.loop_cin[n] = ecin[h];
+            c.loop_cout[n++] = ecout[h];
+            h = fn.next[h];
         } while (h != h0);
         st.loops++;
         hp_vertex *pts = malloc(n * sizeof *pts);
@@ -337,11 +425,12 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
             goto done;
         }
         for (size_t i = 0; i < n; i++) pts[i] = c.q[c.loop_v[i]];
-        rc = hp_builder_boundary(b, pts, n, 1, in->surface, HP_NONE, c.loop_step, err, errlen);
+        rc = hp_builder_boundary_covers(b, pts, n, 1, in->surface, HP_NONE, c.loop_cin, c.loop_cout,
+                                        err, errlen);
         /* anchors: loop vertices distinct from both neighbours, with no fold */
         for (size_t i = 0; !rc && i < n; i++) {
             const hp_vertex *pv = &pts[(i + n - 1) % n], *v = &pts[i], *nv = &pts[(i + 1) % n];
-            if (c.loop_step[i] || (pv->x == v->x && pv->y == v->y) ||
+            if (c.loop_cin[i] || c.loop_cout[i] || (pv->x == v->x && pv->y == v->y) ||
                 (nv->x == v->x && nv->y == v->y))
                 continue;
             if (nanc == anc_cap) {
@@ -359,7 +448,7 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
         if (!rc && in->core && in->ncore) {
             for (size_t i = 0; i < n; i++) {
                 const hp_vertex *pv = &pts[(i + n - 1) % n], *v = &pts[i], *nv = &pts[(i + 1) % n];
-                if (c.loop_step[i] || (pv->x == v->x && pv->y == v->y) ||
+                if (c.loop_cin[i] || c.loop_cout[i] || (pv->x == v->x && pv->y == v->y) ||
                     (nv->x == v->x && nv->y == v->y))
                     continue;
                 hp_vertex cq;
@@ -371,8 +460,16 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
             }
         }
         free(pts);
-        if (rc) goto done;
+        if (rc) goto loops_done;
     }
+loops_done:
+    free(ecin);
+    free(ecout);
+    free(fn.tri);
+    free(fn.first);
+    free(fn.count);
+    free(fn.next);
+    if (rc) goto done;
     for (uint32_t i = 0; !rc && in->core && i < in->nextra; i++)
         rc = add_core_path(b, in, NULL, in->extra_core[i], used, err, errlen);
     if (rc) goto done;
@@ -394,7 +491,7 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
             }
         qsort(cs, k, sizeof *cs, cand_cmp);
         int found = 0;
-        for (size_t i = 0; i < k && i < 400 && !found; i++) {
+        for (size_t i = 0; i < k && !found; i++) {
             const hp_pre_anchor *a = &anc[cs[i].loopv], *p = &in->anchors[cs[i].anchor];
             int64_t dx = (int64_t)p->v.x - a->v.x, dy = (int64_t)p->v.y - a->v.y;
             if ((dx == 0 && dy == 0) || !outside_sheet(&a->v, &a->prev, &a->next, dx, dy) ||
@@ -432,6 +529,7 @@ done:
     free(c.front);
     free(c.visited);
     free(c.loop_v);
-    free(c.loop_step);
+    free(c.loop_cin);
+    free(c.loop_cout);
     return rc;
 }

@@ -4,7 +4,7 @@
  *
  * A walk is cut wherever its lexicographic direction reverses; a run walked backwards is stored
  * reversed with its sides swapped, so every curve runs in increasing order with `above` on its
- * left. QI steps along the walk become fold covers on the segment they cover.
+ * left. Covers of the walk's segments (folds) move onto the curve vertices they belong to.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -31,8 +31,8 @@ struct hp_builder {
     size_t nfolds, folds_cap;
     /* scratch for one walk */
     hp_vertex *walk;
-    int32_t *step;
-    size_t walk_cap, step_cap;
+    int32_t *cin, *cout; /* covers of the arriving and leaving segment at each walk point */
+    size_t walk_cap, cin_cap, cout_cap;
 };
 
 static int grow(void *arr, size_t *cap, size_t need, size_t esz) {
@@ -74,7 +74,8 @@ void hp_builder_free(hp_builder *b) {
     free(b->curves);
     free(b->folds);
     free(b->walk);
-    free(b->step);
+    free(b->cin);
+    free(b->cout);
     free(b);
 }
 
@@ -87,27 +88,32 @@ static int on_grid(const hp_vertex *v) {
            v->y <= HP_GRID_MAX && v->z >= -HP_GRID_MAX && v->z <= HP_GRID_MAX;
 }
 
-/* Copies the walk without repeated points (equal x, y); steps of dropped points add up. */
-static int load_walk(hp_builder *b, const hp_vertex *pts, size_t n, int closed,
-                     const int8_t *qi_step, size_t *out, char *err, size_t errlen) {
+/* Copies the walk without repeated points (equal x, y): a dropped point's arriving cover stays
+ * with the point it merges into, its leaving cover replaces that point's. */
+static int load_walk(hp_builder *b, const hp_vertex *pts, size_t n, int closed, const int8_t *cin,
+                     const int8_t *cout, size_t *out, char *err, size_t errlen) {
     if (grow(&b->walk, &b->walk_cap, n + 1, sizeof *b->walk) ||
-        grow(&b->step, &b->step_cap, n + 1, sizeof *b->step))
+        grow(&b->cin, &b->cin_cap, n + 1, sizeof *b->cin) ||
+        grow(&b->cout, &b->cout_cap, n + 1, sizeof *b->cout))
         return fail(err, errlen, HP_ENOMEM, "out of memory");
     size_t m = 0;
     for (size_t i = 0; i < n; i++) {
         if (!on_grid(&pts[i]))
             return fail(err, errlen, HP_EINVAL, "point %zu (%d, %d, %d) is off the grid", i,
                         pts[i].x, pts[i].y, pts[i].z);
-        int32_t s = qi_step ? qi_step[i] : 0;
+        int32_t ci = cin ? cin[i] : 0, co = cout ? cout[i] : 0;
+        if (ci < 0 || co < 0)
+            return fail(err, errlen, HP_EINVAL, "point %zu: a negative QI cover", i);
         if (m && pts[i].x == b->walk[m - 1].x && pts[i].y == b->walk[m - 1].y) {
-            b->step[m - 1] += s;
+            b->cout[m - 1] = co;
             continue;
         }
         b->walk[m] = pts[i];
-        b->step[m++] = s;
+        b->cin[m] = ci;
+        b->cout[m++] = co;
     }
     if (closed && m > 1 && b->walk[0].x == b->walk[m - 1].x && b->walk[0].y == b->walk[m - 1].y) {
-        b->step[0] += b->step[m - 1];
+        b->cin[0] = b->cin[m - 1];
         m--;
     }
     *out = m;
@@ -151,17 +157,14 @@ static int emit_run(hp_builder *b, size_t m, size_t s, size_t len, int forward, 
         size_t wi = (s + (forward ? k : len - 1 - k)) % m;
         b->verts[b->nverts++] = b->walk[wi];
     }
-    /* QI steps of the walk's points inside this run, as covers of the segment they cover */
+    /* covers of the walk's segments at the run's points, on the curve's own vertices */
     for (size_t k = 0; k < len; k++) {
         size_t wi = (s + k) % m;
-        int32_t st = b->step[wi];
-        if (!st) continue;
         uint32_t cv = (uint32_t)(forward ? k : len - 1 - k); /* curve vertex of walk point */
         int rc = 0;
-        if (st > 0 && k + 1 < len) /* the walk's outgoing segment is covered */
-            rc = add_fold(b, c, cv, !forward, st);
-        else if (st < 0 && k > 0) /* the walk's incoming segment is covered */
-            rc = add_fold(b, c, cv, forward, -st);
+        /* the arriving segment ends at cv in a forward run and starts there in a backward one */
+        if (b->cin[wi] && k > 0) rc = add_fold(b, c, cv, forward, b->cin[wi]);
+        if (!rc && b->cout[wi] && k + 1 < len) rc = add_fold(b, c, cv, !forward, b->cout[wi]);
         if (rc) return rc;
     }
     return 0;
@@ -198,19 +201,18 @@ static int add_walk(hp_builder *b, size_t m, int closed, int32_t left, int32_t r
     return 0;
 }
 
-int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int closed, int32_t left,
-                        int32_t right, const int8_t *qi_step, char *err, size_t errlen) {
+int hp_builder_boundary_covers(hp_builder *b, const hp_vertex *pts, size_t n, int closed,
+                               int32_t left, int32_t right, const int8_t *cover_in,
+                               const int8_t *cover_out, char *err, size_t errlen) {
     if (left == HP_NONE && right == HP_NONE)
         return fail(err, errlen, HP_EINVAL, "a boundary needs a surface on at least one side");
     if (left == right)
         return fail(err, errlen, HP_EINVAL,
-                    "surface %d on both sides of a boundary contradicts "
-                    "itself",
-                    left);
-    if (qi_step && left != HP_NONE && right != HP_NONE)
+                    "surface %d on both sides of a boundary contradicts itself", left);
+    if ((cover_in || cover_out) && left != HP_NONE && right != HP_NONE)
         return fail(err, errlen, HP_EINVAL, "a QI step (fold) needs a one-sided boundary");
     size_t m;
-    int rc = load_walk(b, pts, n, closed, qi_step, &m, err, errlen);
+    int rc = load_walk(b, pts, n, closed, cover_in, cover_out, &m, err, errlen);
     if (rc) return rc;
     if (m < (closed ? 3u : 2u))
         return fail(err, errlen, HP_EINVAL, "a %s boundary needs at least %d distinct points",
@@ -219,9 +221,25 @@ int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int close
     return rc ? fail(err, errlen, rc, "out of memory") : 0;
 }
 
+int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int closed, int32_t left,
+                        int32_t right, const int8_t *qi_step, char *err, size_t errlen) {
+    if (!qi_step)
+        return hp_builder_boundary_covers(b, pts, n, closed, left, right, NULL, NULL, err, errlen);
+    /* a step along the walk covers the leaving segment (+) or the arriving one (-) */
+    int8_t *cov = malloc(2 * (n ? n : 1));
+    if (!cov) return fail(err, errlen, HP_ENOMEM, "out of memory");
+    for (size_t i = 0; i < n; i++) {
+        cov[i] = (int8_t)(qi_step[i] < 0 ? -qi_step[i] : 0);
+        cov[n + i] = (int8_t)(qi_step[i] > 0 ? qi_step[i] : 0);
+    }
+    int rc = hp_builder_boundary_covers(b, pts, n, closed, left, right, cov, cov + n, err, errlen);
+    free(cov);
+    return rc;
+}
+
 int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen) {
     size_t m;
-    int rc = load_walk(b, pts, n, 0, NULL, &m, err, errlen);
+    int rc = load_walk(b, pts, n, 0, NULL, NULL, &m, err, errlen);
     if (rc) return rc;
     if (m < 2) return fail(err, errlen, HP_EINVAL, "an auxiliary curve needs 2 distinct points");
     rc = add_walk(b, m, 0, HP_NONE, HP_NONE, HP_CURVE_AUX);

@@ -32,6 +32,15 @@ void hp_builder_free(hp_builder *b);
 int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int closed, int32_t left,
                         int32_t right, const int8_t *qi_step, char *err, size_t errlen);
 
+/*
+ * As hp_builder_boundary, with the folds given as absolute covers: cover_in[i] (cover_out[i]) is
+ * the number of layers of the component's own sheet at point i that cover the walk's segment
+ * arriving at (leaving) point i on its surface side. Either array may be NULL.
+ */
+int hp_builder_boundary_covers(hp_builder *b, const hp_vertex *pts, size_t n, int closed,
+                               int32_t left, int32_t right, const int8_t *cover_in,
+                               const int8_t *cover_out, char *err, size_t errlen);
+
 /* Adds an auxiliary polyline (no surface). */
 int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen);
 

@@ -70,10 +70,10 @@ typedef struct hp_curve {
  * A fold (Appel's cusp): at vertex `vertex` of curve `curve` the front-facing sheet of the
  * component folds over itself, so a piece of boundary leaving that vertex runs under the
  * component's own sheet with no crossing in the graph. `cover_before` (`cover_after`) is the
- * number of layers of the component's own sheet at that vertex that cover the segment ending
- * (starting) there on its surface side, beyond what any crossing accounts for. Only
- * preprocessing, which still has the triangles, can know it. Folds of a curve are sorted by
- * vertex. A fold is only allowed on a boundary with one surface.
+ * number of layers of the component's own sheet at that vertex lying across the segment ending
+ * (starting) there, in front of it, beyond what any crossing accounts for. Only preprocessing,
+ * which still has the triangles, can know it. Folds of a curve are sorted by vertex. A fold is
+ * only allowed on a boundary with one surface.
  */
 typedef struct hp_fold {
     uint32_t curve;  /* index of the curve in its component */

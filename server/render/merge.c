@@ -43,6 +43,23 @@ static void sift_down(const hp_renderer_int *r, cursor *h, uint32_t n, uint32_t 
     }
 }
 
+/* A planar component (every boundary vertex at one depth) can never cover a point twice. */
+static uint8_t is_flat(const hp_component *k) {
+    int have = 0;
+    int32_t z = 0;
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        const hp_curve *c = &k->curves[i];
+        if (c->flags & HP_CURVE_AUX) continue;
+        for (uint32_t j = 0; j < c->count; j++) {
+            int32_t vz = k->verts[c->first + j].z;
+            if (have && vz != z) return 0;
+            z = vz;
+            have = 1;
+        }
+    }
+    return 1;
+}
+
 static int comp_name_cmp(const void *a, const void *b) {
     const hp_component *x = *(const hp_component *const *)a, *y = *(const hp_component *const *)b;
     return strcmp(x->name, y->name);
@@ -99,7 +116,8 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
     r->scene = scene;
     if (hp_grow(&r->comps, &r->comps_cap, n ? n : 1, sizeof *r->comps) ||
         !(r->comp_cluster = realloc(r->comp_cluster, (n ? n : 1) * sizeof *r->comp_cluster)) ||
-        !(r->cluster_seen = realloc(r->cluster_seen, n ? n : 1)))
+        !(r->cluster_seen = realloc(r->cluster_seen, n ? n : 1)) ||
+        !(r->comp_flat = realloc(r->comp_flat, n ? n : 1)))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     memset(r->cluster_seen, 0, n ? n : 1);
     for (uint32_t i = 0; i < n; i++) {
@@ -107,6 +125,7 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         total += r->comps[i]->ncurves;
     }
     qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
+    for (uint32_t i = 0; i < n; i++) r->comp_flat[i] = is_flat(r->comps[i]);
     int rc = mark_clusters(r, n);
     if (rc) return rc;
     if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves))

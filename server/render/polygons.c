@@ -263,6 +263,16 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
     for (uint32_t f = 0; f < nf; f++)
         if (w->list_len[f] == UINT32_MAX)
             return hp_fail(r, HP_ECONNECT, "a face of the arrangement is not reachable");
+    for (uint32_t f = 0; f < nf; f++) { /* a planar component covering a point twice */
+        const layer *l = w->pool + w->list_off[f];
+        for (uint32_t i = 1; i < w->list_len[f]; i++)
+            for (uint32_t j = 0; j < i; j++)
+                if (l[i].comp == l[j].comp && r->comp_flat[l[i].comp])
+                    return hp_fail(r, HP_ETOPOLOGY,
+                                   "component '%s': its surface overlaps itself (a planar "
+                                   "component covers a region twice)",
+                                   r->comps[l[i].comp]->name);
+    }
     return 0;
 }
 

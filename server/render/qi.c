@@ -14,12 +14,14 @@
  * nearer first, ties by component name rank: the documented tie rule. For a class K, the QI in a
  * direction around the node changes only where a ray of a class in front of K is crossed (+1
  * entering its surface, -1 leaving it); between classes at the same depth it changes by the
- * layers of the nearer class present there. Folds (cusps) add their cover on the surface side.
+ * layers of the nearer class present there. Folds (cusps) add their cover: a lap of the piece's
+ * own sheet lying across the piece where it leaves the node.
  * So at each (node, depth) every piece end's QI is an unknown base plus a known offset. A
  * depth-first traversal from the seeds fixes bases from pieces already known (a piece's QI is
  * the same at both of its ends), and checks every redundant equation: a mismatch means
  * inconsistent depth data (surfaces that intersect, wrong folds) and is reported, not ignored.
  */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -42,8 +44,7 @@ typedef struct at_node { /* scratch: one piece end at the node being prepared */
     uint32_t rank;
     int contrib; /* crossing its ray counter-clockwise: +1 enters a surface, -1 leaves one */
     uint32_t gap_above, gap_below;
-    int cover;
-    int cover_above; /* the cover is on the above side */
+    int cover; /* layers of the piece's own component folded over it here (folds) */
 } at_node;
 
 typedef struct qi_ws {
@@ -107,7 +108,6 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
             x->gap_above = is_tail ? (s + 1) % nd->deg : s;
             x->gap_below = is_tail ? s : (s + 1) % nd->deg;
             x->cover = 0;
-            x->cover_above = g->above != HP_NONE;
             if (g->c->fold_count) {
                 const hp_vertex *at = is_tail ? a : a + 1;
                 if (hp_vert_pt_cmp(at, &nd->p) == 0)
@@ -178,8 +178,9 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
             const at_node *x = &w->an[m];
             pend *pe = &w->pe[2 * x->piece + (x->is_tail ? 0 : 1)];
             pe->level = L;
-            pe->c_above = tsum + prefix(w->acc, x->gap_above) + (x->cover_above ? x->cover : 0);
-            pe->c_below = tsum + prefix(w->acc, x->gap_below) + (x->cover_above ? 0 : x->cover);
+            /* a fold's lap lies across the piece's ray: it covers both sides */
+            pe->c_above = tsum + prefix(w->acc, x->gap_above) + x->cover;
+            pe->c_below = tsum + prefix(w->acc, x->gap_below) + x->cover;
             if (hp_grow(&w->members, &w->members_cap, w->nmembers + 1, sizeof *w->members))
                 return HP_ENOMEM;
             w->members[w->nmembers++] = 2 * x->piece + (x->is_tail ? 0 : 1);
@@ -194,7 +195,8 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
             if (run < lowest) lowest = run;
             if (run > highest) highest = run;
         }
-        if (highest - lowest > 1) /* two sheets of one component overlap at the same depth */
+        /* two sheets of a planar component overlap (a curved one may: its folds say so) */
+        if (highest - lowest > 1 && w->an[i].rank != UINT32_MAX && r->comp_flat[w->an[i].rank])
             return self_overlap(r, w->an[i].piece, n);
         tsum += -lowest;
         for (uint32_t m = i; m < j; m++) w->acc[w->an[m].slot] += w->an[m].contrib;

@@ -78,6 +78,7 @@ void hp_renderer_free(hp_renderer *r) {
     free(r->comps);
     free(r->comp_cluster);
     free(r->cluster_seen);
+    free(r->comp_flat);
     free(r->curves);
     free(r->nodes);
     free(r->edges);

@@ -65,6 +65,7 @@ typedef struct hp_renderer {
     const hp_component **comps; /* canonical (name) order */
     uint32_t *comp_cluster;     /* connected group of the bbox-overlap graph, as its least rank */
     uint8_t *cluster_seen;      /* per cluster: its first event has been made a seed */
+    uint8_t *comp_flat;         /* all boundary vertices at one depth: no face may hold it twice */
     hp_gcurve *curves;
     uint32_t ncurves;
     size_t comps_cap, curves_cap;

@@ -1,10 +1,13 @@
 /*
- * pose_check.c - a diagnostic, not yet a test: whole hand poses through the full pipeline (every
- * part preprocessed in a view with loops, folds, auxiliary curves and the link to the palm),
- * rendered by the object-space renderer and compared with a z-buffer rasterisation of the full
- * meshes. The goal (issue 3) is labels agreeing on >= 99.5% of covered pixels with every
- * disagreement on a boundary pixel; it prints how many poses miss it. Environment: HP_POSES
- * (default 60), HP_PIXELS (512), HP_PARTMASK (parts to include, bit per part, default 63).
+ * pose_check.c - whole hand poses through the full pipeline (every part preprocessed in a view
+ * with loops, folds, auxiliary curves and the link to the palm), rendered by the object-space
+ * renderer and compared with a z-buffer rasterisation of the full meshes: labels must agree on
+ * >= 99.5% of covered pixels with every disagreement on a boundary pixel. Random valid
+ * combinations and views from a fixed seed. A test (CI runs 100 poses at 1024 px) and a command
+ * for longer runs. Environment: HP_POSES (default 60), HP_PIXELS (512), HP_PARTMASK (parts to
+ * include, one bit per part, default 63), HP_MAX_FAIL_PCT (the share of poses allowed to miss,
+ * default 0: the goal). Until every pose meets the oracle, CI allows a stated share so that the
+ * test still guards against regressions (README: status of issue 3).
  */
 #include <math.h>
 #include <stdio.h>
@@ -158,6 +161,12 @@ int main(void) {
     }
     printf("poses: %d tried, %d failed, worst agreement %.5f at %d px\n", tried, failures, worst,
            npx);
+    double allowed = getenv("HP_MAX_FAIL_PCT") ? atof(getenv("HP_MAX_FAIL_PCT")) : 0;
+    if (allowed > 0) { /* the regression guard: individual misses are reported above */
+        hp_test_fail = 0;
+        CHECKF(failures <= allowed / 100 * tried, "%d of %d poses missed the oracle (allowed %g%%)",
+               failures, tried, allowed);
+    }
     free(tris);
     hp_renderer_free(r);
     hp_collide_result_free(&col);

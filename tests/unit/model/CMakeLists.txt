@@ -2,5 +2,8 @@
 foreach(t test_mesh test_views test_collide test_preprocess)
   add_executable(model_${t} ${t}.c)
   target_link_libraries(model_${t} PRIVATE hp_model hp_testsupport)
+  if(t STREQUAL test_preprocess)
+    target_link_libraries(model_${t} PRIVATE rt_support_base)
+  endif()
   add_test(NAME model_${t} COMMAND model_${t})
 endforeach()

@@ -2,9 +2,9 @@
  * test_preprocess.c - every component entry of the model (130 views x (palm + 42 finger
  * settings) = 5,590) preprocesses into a valid renderer component and renders alone: at least one
  * boundary loop, auxiliary curves joining every loop (no QI-unknowable loop), consistent depth
- * orders, and a positive visible area no larger than the summed projected area of its
- * front-facing triangles. The z-buffer oracle on whole poses is tests/bench/pose_check (not yet
- * passing: see the README).
+ * orders, and labels that agree with a z-buffer rasterisation of the part's full mesh on
+ * >= 99.5% of covered pixels, every disagreement on a boundary pixel (HP_PIXELS, default 512;
+ * the README reports the 1024 px run). Whole poses: tests/bench/pose_check.
  */
 #include <math.h>
 #include <stdio.h>
@@ -14,6 +14,7 @@
 #include "hp_preprocess.h"
 #include "hp_test.h"
 #include "hp_views.h"
+#include "rt_zbuf.h"
 
 static double result_area(const hp_result *res) {
     double a = 0;
@@ -41,7 +42,56 @@ static double footprint(const hp_mesh *m, const double *rot) {
     return a;
 }
 
+/* The part's full mesh by z-buffer against the rendered polygons, over the mesh's extent. */
+static rt_zcmp compare_zbuf(const hp_mesh *m, const double *rot, const hp_result *res, int label,
+                            int npx) {
+    rt_tri *t = malloc(m->nt * sizeof *t);
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < m->nt; i++) {
+        for (int k = 0; k < 3; k++) {
+            hp_vertex q;
+            hp_pre_quantise(rot, &m->v[3 * m->tri[3 * i + k]], &q);
+            t[i].x[k] = q.x;
+            t[i].y[k] = q.y;
+            t[i].z[k] = q.z;
+            lo[0] = fmin(lo[0], q.x);
+            hi[0] = fmax(hi[0], q.x);
+            lo[1] = fmin(lo[1], q.y);
+            hi[1] = fmax(hi[1], q.y);
+        }
+        t[i].label = label;
+    }
+    double side = fmax(hi[0] - lo[0], hi[1] - lo[1]) * 1.02;
+    double cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
+    /* one pair of images for the whole run: only the window changes */
+    static rt_image za, zb;
+    if (za.n != npx) {
+        rt_image_free(&za);
+        rt_image_free(&zb);
+        rt_image_init(&za, npx, 0, 0, 1, 1);
+        rt_image_init(&zb, npx, 0, 0, 1, 1);
+    }
+    rt_image *im[2] = {&za, &zb};
+    for (int k = 0; k < 2; k++) {
+        im[k]->x0 = cx - side / 2;
+        im[k]->y0 = cy - side / 2;
+        im[k]->x1 = cx + side / 2;
+        im[k]->y1 = cy + side / 2;
+        for (size_t i = 0; i < (size_t)npx * npx; i++) {
+            im[k]->label[i] = RT_EMPTY;
+            im[k]->depth[i] = -INFINITY;
+        }
+    }
+    rt_zbuf_triangles(&za, t, m->nt);
+    rt_zbuf_result(&zb, res);
+    rt_zcmp cmp = rt_zbuf_compare(&za, &zb);
+    free(t);
+    return cmp;
+}
+
 int main(void) {
+    int npx = getenv("HP_PIXELS") ? atoi(getenv("HP_PIXELS")) : 512;
+    double worst = 1;
     hp_view views[130];
     double rad;
     REQUIRE(hp_views_generate(130, views, &rad) == 0);
@@ -92,6 +142,11 @@ int main(void) {
                     double a = result_area(&res), fp = footprint(&pm.mesh, views[v].rot);
                     CHECKF(a > 0 && a <= fp * (1 + 1e-9), "%s setting %d view %d: area %g of %g",
                            hp_hand_part_name(p), s, v, a, fp);
+                    rt_zcmp cmp = compare_zbuf(&pm.mesh, views[v].rot, &res, p, npx);
+                    if (cmp.fraction < worst) worst = cmp.fraction;
+                    CHECKF(cmp.fraction >= 0.995 && cmp.interior == 0,
+                           "%s setting %d view %d: agreement %.5f, %zu interior disagreements",
+                           hp_hand_part_name(p), s, v, cmp.fraction, cmp.interior);
                 } else {
                     failed++;
                 }
@@ -100,7 +155,8 @@ int main(void) {
             hp_part_mesh_free(&pm);
             hp_pre_topo_free(&topo);
         }
-    printf("component entries: %d, failed %d\n", entries, failed);
+    printf("component entries: %d, failed %d, worst z-buffer agreement %.5f at %d px\n", entries,
+           failed, worst, npx);
     CHECK(entries == 130 * 43);
     hp_renderer_free(r);
     return hp_test_report("test_preprocess");

@@ -1,0 +1,33 @@
+# Renderer oracle tests and the scene-file tests. GEOS is a test-only dependency (the oracle).
+set(rt_support ${CMAKE_CURRENT_SOURCE_DIR}/../../support)
+set(rt_scenes ${CMAKE_CURRENT_SOURCE_DIR}/../../fixtures/render)
+
+add_library(rt_support_base STATIC ${rt_support}/rt_flat.c ${rt_support}/rt_zbuf.c)
+target_link_libraries(rt_support_base PUBLIC hp_render hp_testsupport ${MATH_LIBRARY})
+
+add_executable(test_zbuf test_zbuf.c)
+target_link_libraries(test_zbuf rt_support_base)
+add_test(NAME render_zbuf COMMAND test_zbuf)
+
+if(TARGET hp_scenefile)
+  add_executable(test_scenefile test_scenefile.c)
+  target_link_libraries(test_scenefile hp_scenefile rt_support_base)
+  add_test(NAME render_scenefile COMMAND test_scenefile)
+endif()
+
+if((NOT DEFINED HP_GEOS_TESTS OR HP_GEOS_TESTS) AND TARGET hp_scenefile)
+  pkg_check_modules(GEOS REQUIRED IMPORTED_TARGET geos)
+  add_library(rt_support_geos STATIC ${rt_support}/rt_geos.c ${rt_support}/rt_check.c
+                                     ${rt_support}/rt_case.c ${rt_support}/rt_geojson.c)
+  target_link_libraries(rt_support_geos PUBLIC rt_support_base hp_scenefile PkgConfig::GEOS
+                                               PkgConfig::CJSON)
+  # Failing random cases are written here (shrunk) for a developer to move into fixtures/render.
+  set(rt_defs RT_FAIL_DIR="${CMAKE_CURRENT_BINARY_DIR}/failures" RT_SCENES="${rt_scenes}"
+              HP_FIXTURES="${HP_FIXTURES}")
+  foreach(t render_random render_degenerate render_fixtures render_replay)
+    add_executable(test_${t} test_${t}.c)
+    target_link_libraries(test_${t} rt_support_geos)
+    target_compile_definitions(test_${t} PRIVATE ${rt_defs})
+    add_test(NAME ${t} COMMAND test_${t})
+  endforeach()
+endif()

@@ -1,0 +1,224 @@
+/* test_scenefile.c - the scene-file parser (strictness, messages, units) and the writers. */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <string.h>
+
+#include "hp_test.h"
+#include "scene_json.h"
+#include "svg.h"
+
+static hp_scenefile *parse_ok(const char *json) {
+    hp_scenefile *sf = NULL;
+    char err[256] = "";
+    int rc = hp_scenefile_parse(json, strlen(json), &sf, err, sizeof err);
+    CHECKF(rc == 0 && sf, "rc %d: %s\n  in %s", rc, err, json);
+    return rc == 0 ? sf : NULL;
+}
+
+/* Parsing must fail with a message containing `want`. */
+static void parse_bad(const char *json, const char *want) {
+    hp_scenefile *sf = NULL;
+    char err[256] = "";
+    int rc = hp_scenefile_parse(json, strlen(json), &sf, err, sizeof err);
+    CHECKF(rc < 0 && !sf, "accepted: %s", json);
+    CHECKF(strstr(err, want) != NULL, "message \"%s\" lacks \"%s\"", err, want);
+    hp_scenefile_free(sf);
+}
+
+#define SQ(z) "[[0,0," #z "],[1,0," #z "],[1,1," #z "],[0,1," #z "]]"
+
+static void test_valid(void) {
+    const char *json =
+        "{\"surfaces\": [{\"id\": \"B\", \"color\": \"#ABC\"}],"
+        " \"components\": [{\"name\": \"one\", \"boundaries\": [{\"points\": " SQ(
+            2) ", \"closed\": true, \"left\": \"A\", \"right\": null}],"
+               " \"aux\": [{\"points\": [[0,0,2],[-3,-1,0]]}]},"
+               " {\"name\": \"two\", \"boundaries\": [{\"points\": [[0.5,0.5],[3,0.5],"
+               "[3,3],[0.5,3]], \"closed\": true, \"right\": \"B\", \"left\": null}],"
+               " \"aux\": [{\"points\": [[0.5,0.5],[-3,-1,0]]}]}]}";
+    hp_scenefile *sf = parse_ok(json);
+    if (!sf) return;
+    CHECK(hp_scenefile_nsurfaces(sf) == 2);
+    CHECK(strcmp(hp_scenefile_surface_name(sf, 0), "B") == 0);
+    CHECK(strcmp(hp_scenefile_surface_color(sf, 0), "#aabbcc") == 0);
+    CHECK(hp_scenefile_surface_index(sf, "A") == 1);
+    CHECK(hp_scenefile_surface_index(sf, "C") == HP_NONE);
+    CHECK(hp_svg_color_valid(hp_scenefile_surface_color(sf, 1)));
+    /* max |x|,|y| = 3: 3 / 2^-18 = 786432 fits, 3 / 2^-19 does not. */
+    CHECKF(hp_scenefile_unit(sf) == ldexp(1, -18), "unit %g", hp_scenefile_unit(sf));
+    /* max |z| = 2: 2 / 2^-19 = 1048576 > HP_GRID_MAX, so 2^-18. */
+    CHECKF(hp_scenefile_zunit(sf) == ldexp(1, -18), "zunit %g", hp_scenefile_zunit(sf));
+    const hp_scene *sc = hp_scenefile_scene(sf);
+    CHECK(sc->ncomponents == 2 && sc->nsurfaces == 2);
+    hp_scenefile_free(sf);
+
+    sf = parse_ok("{\"components\": [], \"grid\": {\"unit\": 0.5, \"zunit\": 2}}");
+    if (sf) {
+        CHECK(hp_scenefile_unit(sf) == 0.5 && hp_scenefile_zunit(sf) == 2);
+        CHECK(hp_scenefile_scene(sf)->ncomponents == 0);
+    }
+    hp_scenefile_free(sf);
+    CHECK(hp_scenefile_default_unit(0) == 1);
+    CHECK(hp_scenefile_default_unit(HP_GRID_MAX) == 1);
+    CHECK(hp_scenefile_default_unit(HP_GRID_MAX + 1.0) == 2);
+    CHECK(hp_scenefile_default_unit(1e-300) * HP_GRID_MAX >= 1e-300);
+    hp_scenefile_free(NULL);
+}
+
+static void test_invalid(void) {
+    parse_bad("", "invalid JSON");
+    parse_bad("{\"components\": []} x", "invalid JSON");
+    parse_bad("[]", "(root): expected an object");
+    parse_bad("{}", "missing \"components\"");
+    parse_bad("{\"components\": [], \"components\": []}", "duplicate key \"components\"");
+    parse_bad("{\"components\": [], \"Grid\": {}}", "unknown key \"Grid\"");
+    parse_bad("{\"components\": [{\"boundaries\": []}]}", "components[0].name");
+    parse_bad("{\"components\": [{\"name\": \"\"}]}", "components[0].name");
+    parse_bad("{\"components\": [{\"name\": 3}]}", "components[0].name");
+    parse_bad("{\"components\": [{\"name\": \"a\"}, {\"name\": \"a\"}]}",
+              "components[1].name: duplicate component \"a\"");
+    parse_bad("{\"components\": [{\"name\": \"a\", \"name\": \"b\"}]}", "duplicate key \"name\"");
+    parse_bad("{\"components\": [{\"name\": \"a\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0],[1,1e999]], \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].points[2][1]: expected a finite number");
+    parse_bad("{\"components\": [{\"name\": \"a\"}, {\"name\": \"b\", \"boundaries\": [{}, "
+              "{\"points\": [[0,0],[1,0,0,0]], \"left\": \"A\"}]}]}",
+              "components[1].boundaries[0]: missing \"points\"");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0,0,0]], \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].points[1]: more than 3 coordinates (component \"b\")");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1]], \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].points[1]: fewer than 2");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,\"2\"]], \"left\": \"A\"}]}]}",
+              "points[1][1]: expected a finite number");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": 1}]}]}",
+              "components[0].boundaries[0].left: expected a surface id");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"closed\": 1, \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].closed");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"A\", \"qi_step\": [0]}]}]}",
+              "components[0].boundaries[0].qi_step: expected an array of 2 integers");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"A\", \"qi_step\": [0, 0.5]}]}]}",
+              "qi_step[1]");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"A\", \"up\": 1}]}]}",
+              "components[0].boundaries[0]: unknown key \"up\"");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"aux\": [{\"points\": [[0,0],[1,0]], "
+              "\"points\": []}]}]}",
+              "components[0].aux[0]: duplicate key \"points\"");
+    parse_bad("{\"surfaces\": [{\"id\": \"A\", \"color\": \"red\"}], \"components\": []}",
+              "surfaces[0].color");
+    parse_bad("{\"surfaces\": [{\"id\": \"A\"}, {\"id\": \"A\"}], \"components\": []}",
+              "surfaces[1].id: duplicate surface");
+    parse_bad("{\"components\": [], \"grid\": {\"unit\": 0}}", "grid.unit");
+    parse_bad("{\"components\": [], \"grid\": {\"unit\": -1}}", "grid.unit");
+    parse_bad("{\"grid\": {\"unit\": 1}, \"components\": [{\"name\": \"b\", \"boundaries\": "
+              "[{\"points\": [[0,0],[2000000,0]], \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].points[1]: coordinate 2000000 is beyond the grid");
+}
+
+/* The JSON and SVG writers on a hand-made result. */
+static void test_writers(void) {
+    hp_scenefile *sf = parse_ok("{\"surfaces\": [{\"id\": \"q\\\"<&\", \"color\": \"#102030\"}],"
+                                " \"components\": [], \"grid\": {\"unit\": 0.1}}");
+    if (!sf) return;
+    hp_polygon poly = {0, 0, 2};
+    hp_ring rings[2] = {{0, 4}, {4, 3}};
+    const double xy[] = {0, 0, 30, 0, 30, 30, 0, 30, 3, 10, 3, 20, 20, 10};
+    hp_result res = {.polygons = &poly, .rings = rings, .xy = xy, 1, 2, 7, {0}};
+    res.stats.components = 1;
+    res.stats.time_ns = 12345;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    CHECK(hp_scenefile_write_json(f, sf, &res) == 0);
+    fclose(f);
+    cJSON *root = cJSON_ParseWithLength(buf, len);
+    CHECKF(root != NULL, "not JSON: %s", buf);
+    if (root) {
+        const cJSON *pg = cJSON_GetArrayItem(cJSON_GetObjectItem(root, "polygons"), 0);
+        CHECK(strcmp(cJSON_GetObjectItem(pg, "surface")->valuestring, "q\"<&") == 0);
+        const cJSON *r1 = cJSON_GetArrayItem(cJSON_GetObjectItem(pg, "rings"), 1);
+        const cJSON *p2 = cJSON_GetArrayItem(r1, 2);
+        CHECK(cJSON_GetArrayItem(p2, 0)->valuedouble == 20 * 0.1);
+        const cJSON *st = cJSON_GetObjectItem(root, "stats");
+        CHECK(cJSON_GetObjectItem(st, "components")->valueint == 1);
+        CHECK(cJSON_GetObjectItem(st, "time_us")->valueint == 12);
+        CHECK(cJSON_GetObjectItem(st, "crossings") && cJSON_GetObjectItem(st, "events"));
+    }
+    cJSON_Delete(root);
+    /* %.17g keeps what cJSON's printer would round (3 * 0.1 = 0.30000000000000004). */
+    CHECKF(strstr(buf, "[0.30000000000000004, 1]") != NULL, "%s", buf);
+    free(buf);
+
+    f = open_memstream(&buf, &len);
+    CHECK(hp_scenefile_write_svg(f, sf, &res) == 0);
+    fclose(f);
+    CHECK(strstr(buf, "fill=\"#102030\"") != NULL);
+    CHECK(strstr(buf, "fill-rule=\"evenodd\"") != NULL);
+    CHECK(strstr(buf, "<title>q&quot;&lt;&amp;</title>") != NULL);
+    CHECKF(strstr(buf, "viewBox=\"-0.06 -3.06 3.12 3.12\"") != NULL, "%s", buf);
+    CHECK(strstr(buf, "M0 0 L3 0 L3 -3 L0 -3 Z M0.3 -1 L0.3 -2 L2 -1 Z") != NULL);
+    free(buf);
+
+    /* An empty result still makes a valid document. */
+    hp_result empty = {0};
+    f = open_memstream(&buf, &len);
+    CHECK(hp_scenefile_write_json(f, sf, &empty) == 0);
+    fclose(f);
+    root = cJSON_ParseWithLength(buf, len);
+    CHECK(root && cJSON_GetArraySize(cJSON_GetObjectItem(root, "polygons")) == 0);
+    cJSON_Delete(root);
+    free(buf);
+    hp_scenefile_free(sf);
+}
+
+/* Parse and render a small file end to end: the contract the CLI relies on. */
+static void test_render(void) {
+    const char *json = "{\"components\": [{\"name\": \"back\", \"boundaries\": [{\"points\": "
+                       "[[0,0,0],[4,0,0],[4,4,0],[0,4,0]], \"closed\": true, \"left\": \"A\"}],"
+                       " \"aux\": [{\"points\": [[0,0,0],[-8,0,-2],[-16,-8,0]]}]},"
+                       " {\"name\": \"front\", \"boundaries\": [{\"points\": "
+                       "[[2,2,4],[6,2,4],[6,6,4],[2,6,4]], \"closed\": true, \"left\": \"B\"}],"
+                       " \"aux\": [{\"points\": [[2,2,4],[-8,2,2],[-16,-8,0]]}]}],"
+                       " \"grid\": {\"unit\": 1, \"zunit\": 1}}";
+    hp_scenefile *sf = parse_ok(json);
+    if (!sf) return;
+    hp_renderer *r = hp_renderer_new();
+    hp_result res;
+    char err[256] = "";
+    int rc = hp_render(r, hp_scenefile_scene(sf), 0, &res, err, sizeof err);
+    CHECKF(rc == 0, "render: %s", err);
+    if (rc == 0) {
+        CHECKF(res.npolygons == 2, "%u polygons", res.npolygons);
+        double area[2] = {0, 0};
+        for (uint32_t p = 0; p < res.npolygons; p++) {
+            const hp_polygon *pg = &res.polygons[p];
+            for (uint32_t k = 0; k < pg->ring_count; k++) {
+                const hp_ring *ring = &res.rings[pg->ring_first + k];
+                for (uint32_t i = 0; i < ring->count; i++) {
+                    const double *a = &res.xy[2 * (ring->first + i)];
+                    const double *b = &res.xy[2 * (ring->first + (i + 1) % ring->count)];
+                    if (pg->surface >= 0 && pg->surface < 2)
+                        area[pg->surface] += (a[0] * b[1] - b[0] * a[1]) / 2;
+                }
+            }
+        }
+        CHECKF(area[0] == 12 && area[1] == 16, "areas %g %g", area[0], area[1]);
+    }
+    hp_renderer_free(r);
+    hp_scenefile_free(sf);
+}
+
+int main(void) {
+    test_valid();
+    test_invalid();
+    test_writers();
+    test_render();
+    return hp_test_report("test_scenefile");
+}
