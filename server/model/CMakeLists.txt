@@ -1,6 +1,5 @@
-# model: the procedural hand, its meshes, view directions and the collision table (issue 3).
-# preprocess.c is owned by someone else and joins the library when it appears.
-file(GLOB hp_model_extra ${CMAKE_CURRENT_SOURCE_DIR}/preprocess.c)
+# model: the procedural hand, its meshes, view directions, the collision table, and the
+# preprocessing of meshes into renderer components (issue 3).
 add_library(hp_model STATIC
   mesh.c
   tri.c
@@ -11,7 +10,8 @@ add_library(hp_model STATIC
   hull.c
   views.c
   collide.c
-  ${hp_model_extra}
+  preprocess.c
+  entry.c
 )
 set_target_properties(hp_model PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS ON)
 target_include_directories(hp_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

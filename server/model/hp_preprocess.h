@@ -57,6 +57,12 @@ typedef struct hp_pre_input {
     const hp_pre_anchor *anchors;
     uint32_t nanchors;
     const hp_mesh *anchor_mesh; /* that component's mesh (mesh frame), to keep the link clear */
+    const double *anchor_hub;   /* a point of that component's auxiliary curves inside it (mesh
+                                   frame): where a link through both solids may end */
+    /* solids any link must stay clear of: every setting of the other parts it can be combined
+     * with (mesh frame) */
+    const hp_mesh *const *obstacles;
+    uint32_t nobstacles;
 } hp_pre_input;
 
 typedef struct hp_pre_stats {

@@ -292,32 +292,139 @@ static void to_view(const double *rot, const double *p, double out[3]) {
         out[i] = rot ? rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] : p[i];
 }
 
+/*
+ * Where segment p + t (q - p), t in (0, 1), crosses triangle t of mesh m (view space, mm): the
+ * parameter, or -1; *front tells whether the triangle faces the viewer.
+ */
+static double seg_tri(const hp_mesh *m, const double *rot, uint32_t t, const double p[3],
+                      const double d[3], int *front) {
+    double a[3], b[3], c[3];
+    to_view(rot, &m->v[3 * m->tri[3 * t]], a);
+    to_view(rot, &m->v[3 * m->tri[3 * t + 1]], b);
+    to_view(rot, &m->v[3 * m->tri[3 * t + 2]], c);
+    double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double h[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
+                   d[0] * e2[1] - d[1] * e2[0]};
+    double det = e1[0] * h[0] + e1[1] * h[1] + e1[2] * h[2];
+    if (fabs(det) < 1e-12) return -1;
+    double f = 1 / det, s[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    double u = f * (s[0] * h[0] + s[1] * h[1] + s[2] * h[2]);
+    if (u < -1e-9 || u > 1 + 1e-9) return -1;
+    double qq[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
+                    s[0] * e1[1] - s[1] * e1[0]};
+    double v = f * (d[0] * qq[0] + d[1] * qq[1] + d[2] * qq[2]);
+    if (v < -1e-9 || u + v > 1 + 1e-9) return -1;
+    *front = e1[0] * e2[1] - e1[1] * e2[0] > 0;
+    double tt = f * (e2[0] * qq[0] + e2[1] * qq[1] + e2[2] * qq[2]);
+    return tt > 0 && tt < 1 ? tt : -1;
+}
+
 /* Does segment p-q (view space, mm) pass through a triangle of mesh m (away from its ends)? */
 static int seg_hits_mesh(const hp_mesh *m, const double *rot, const double p[3],
                          const double q[3]) {
     double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    int front;
     for (uint32_t t = 0; t < m->nt; t++) {
-        double a[3], b[3], c[3];
-        to_view(rot, &m->v[3 * m->tri[3 * t]], a);
-        to_view(rot, &m->v[3 * m->tri[3 * t + 1]], b);
-        to_view(rot, &m->v[3 * m->tri[3 * t + 2]], c);
-        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        double h[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2],
-                       d[0] * e2[1] - d[1] * e2[0]};
-        double det = e1[0] * h[0] + e1[1] * h[1] + e1[2] * h[2];
-        if (fabs(det) < 1e-12) continue;
-        double f = 1 / det, s[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-        double u = f * (s[0] * h[0] + s[1] * h[1] + s[2] * h[2]);
-        if (u < -1e-9 || u > 1 + 1e-9) continue;
-        double qq[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
-                        s[0] * e1[1] - s[1] * e1[0]};
-        double v = f * (d[0] * qq[0] + d[1] * qq[1] + d[2] * qq[2]);
-        if (v < -1e-9 || u + v > 1 + 1e-9) continue;
-        double tt = f * (e2[0] * qq[0] + e2[1] * qq[1] + e2[2] * qq[2]);
+        double tt = seg_tri(m, rot, t, p, d, &front);
         if (tt > 1e-4 && tt < 1 - 1e-4) return 1;
     }
     return 0;
+}
+
+/* Whether segment p-q (view space) meets any obstacle solid; a bounding sphere per obstacle
+ * (centre and radius of its vertices, rotation-invariant) skips the distant ones. */
+static int seg_hits_obstacles(const hp_pre_input *in, const double p[3], const double q[3]) {
+    for (uint32_t k = 0; k < in->nobstacles; k++) {
+        const hp_mesh *m = in->obstacles[k];
+        double c[3] = {0, 0, 0}, r2 = 0;
+        for (uint32_t i = 0; i < m->nv; i++)
+            for (int j = 0; j < 3; j++) c[j] += m->v[3 * i + j] / m->nv;
+        for (uint32_t i = 0; i < m->nv; i++) {
+            double dx = m->v[3 * i] - c[0], dy = m->v[3 * i + 1] - c[1],
+                   dz = m->v[3 * i + 2] - c[2];
+            if (dx * dx + dy * dy + dz * dz > r2) r2 = dx * dx + dy * dy + dz * dz;
+        }
+        double cv[3];
+        to_view(in->rot, c, cv);
+        /* distance from the centre to the segment */
+        double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]},
+               w[3] = {cv[0] - p[0], cv[1] - p[1], cv[2] - p[2]};
+        double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        double t = dd > 0 ? (w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / dd : 0;
+        t = t < 0 ? 0 : t > 1 ? 1 : t;
+        double e[3] = {p[0] + t * d[0] - cv[0], p[1] + t * d[1] - cv[1], p[2] + t * d[2] - cv[2]};
+        if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > r2 * 1.0001 + 1e-9) continue;
+        if (seg_hits_mesh(m, in->rot, p, q)) return 1;
+    }
+    return 0;
+}
+
+typedef struct hit {
+    double t;
+    int front; /* the triangle faces the viewer */
+} hit;
+
+/* Every crossing of segment p-q (view space) with mesh m, by parameter along the segment. */
+static int seg_all_hits(const hp_mesh *m, const double *rot, const double p[3], const double q[3],
+                        hit *out, int max) {
+    double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    int n = 0, front;
+    for (uint32_t t = 0; t < m->nt; t++) {
+        double tt = seg_tri(m, rot, t, p, d, &front);
+        if (tt < 0) continue;
+        if (n == max) return -1;
+        out[n++] = (hit){tt, front};
+    }
+    return n;
+}
+
+/*
+ * A link through the solids, for a finger drawn inside the palm's silhouette (no link between
+ * the two boundaries leaves both outside their sheets then): the straight line from the
+ * finger's core root to the palm's hub for this finger, leaving the finger once and entering the
+ * palm once. Where it passes a front-facing face, the segment behind that face is covered by it:
+ * the QI step the renderer takes as the auxiliary curve's cover at that vertex.
+ */
+static int through_link_from(hp_builder *b, const hp_pre_input *in, uint32_t from, char *err,
+                             size_t errlen) {
+    double r[3], hub[3];
+    to_view(in->rot, &in->core[3 * from], r);
+    to_view(in->rot, in->anchor_hub, hub);
+    hit hf[4], hp[4];
+    int nf = seg_all_hits(in->mesh, in->rot, r, hub, hf, 4);
+    int np = seg_all_hits(in->anchor_mesh, in->rot, r, hub, hp, 4);
+    if (nf != 1 || np != 1 || hf[0].t >= hp[0].t || seg_hits_obstacles(in, r, hub))
+        return HP_ECONNECT;
+    double xf[3], xp[3];
+    for (int k = 0; k < 3; k++) {
+        xf[k] = r[k] + hf[0].t * (hub[k] - r[k]);
+        xp[k] = r[k] + hp[0].t * (hub[k] - r[k]);
+    }
+    hp_vertex pts[4];
+    const double *pp[4] = {r, xf, xp, hub};
+    for (int k = 0; k < 4; k++) hp_pre_quantise(NULL, pp[k], &pts[k]);
+    for (int k = 0; k < 3; k++)
+        if (pts[k].x == pts[k + 1].x && pts[k].y == pts[k + 1].y) return HP_ECONNECT;
+    /* leaving the finger through its front covers the part inside; entering the palm, the part
+     * inside the palm */
+    int8_t cin[4] = {0, (int8_t)hf[0].front, 0, 0}, cout[4] = {0, 0, (int8_t)hp[0].front, 0};
+    return hp_builder_aux_covers(b, pts, 4, cin, cout, err, errlen);
+}
+
+/* Tries the link from the core's root, then from the next core points towards the tip; every
+ * one of them is on the core path that the loops' auxiliary curves reach. */
+static int add_through_link(hp_builder *b, const hp_pre_input *in, char *err, size_t errlen) {
+    uint32_t k = 0;
+    while (k < in->ncore && in->core_parent[k] >= 0) k++;
+    for (int tries = 0; k < in->ncore && tries < 8; tries++) {
+        int rc = through_link_from(b, in, k, err, errlen);
+        if (rc != HP_ECONNECT) return rc;
+        uint32_t child = 0; /* the core point whose parent is k */
+        while (child < in->ncore && in->core_parent[child] != (int32_t)k) child++;
+        k = child;
+    }
+    return HP_ECONNECT;
 }
 
 typedef struct cand {
@@ -503,12 +610,21 @@ loops_done:
                             p->v.z / HP_MODEL_SCALE};
             if (seg_hits_mesh(m, in->rot, pa, pb)) continue;
             if (in->anchor_mesh && seg_hits_mesh(in->anchor_mesh, in->rot, pa, pb)) continue;
+            if (seg_hits_obstacles(in, pa, pb)) continue;
             hp_vertex link[2] = {a->v, p->v};
             rc = hp_builder_aux(b, link, 2, err, errlen);
             found = 1;
         }
         free(cs);
         if (rc) goto done;
+        if (!found && in->anchor_hub && in->core) {
+            rc = add_through_link(b, in, err, errlen);
+            if (rc == HP_OK)
+                found = 1;
+            else if (rc != HP_ECONNECT)
+                goto done;
+            rc = 0;
+        }
         if (!found) {
             rc = fail(err, errlen, HP_ECONNECT, "no clear link to the palm's boundary", in->name);
             goto done;

@@ -237,13 +237,18 @@ int hp_builder_boundary(hp_builder *b, const hp_vertex *pts, size_t n, int close
     return rc;
 }
 
-int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen) {
+int hp_builder_aux_covers(hp_builder *b, const hp_vertex *pts, size_t n, const int8_t *cover_in,
+                          const int8_t *cover_out, char *err, size_t errlen) {
     size_t m;
-    int rc = load_walk(b, pts, n, 0, NULL, NULL, &m, err, errlen);
+    int rc = load_walk(b, pts, n, 0, cover_in, cover_out, &m, err, errlen);
     if (rc) return rc;
     if (m < 2) return fail(err, errlen, HP_EINVAL, "an auxiliary curve needs 2 distinct points");
     rc = add_walk(b, m, 0, HP_NONE, HP_NONE, HP_CURVE_AUX);
     return rc ? fail(err, errlen, rc, "out of memory") : 0;
+}
+
+int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen) {
+    return hp_builder_aux_covers(b, pts, n, NULL, NULL, err, errlen);
 }
 
 /* ---- finish ---- */

@@ -44,6 +44,11 @@ int hp_builder_boundary_covers(hp_builder *b, const hp_vertex *pts, size_t n, in
 /* Adds an auxiliary polyline (no surface). */
 int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, size_t errlen);
 
+/* An auxiliary polyline with covers, as in hp_builder_boundary_covers: where it passes through a
+ * front-facing sheet at point i, the segment behind the sheet is covered by it. */
+int hp_builder_aux_covers(hp_builder *b, const hp_vertex *pts, size_t n, const int8_t *cover_in,
+                          const int8_t *cover_out, char *err, size_t errlen);
+
 /*
  * Sorts the curves by first vertex (ties broken by the whole curve, so the result does not
  * depend on the order boundaries were added), checks that the component's own curves cross only

@@ -73,7 +73,8 @@ typedef struct hp_curve {
  * number of layers of the component's own sheet at that vertex lying across the segment ending
  * (starting) there, in front of it, beyond what any crossing accounts for. Only preprocessing,
  * which still has the triangles, can know it. Folds of a curve are sorted by vertex. A fold is
- * only allowed on a boundary with one surface.
+ * not allowed on a two-sided boundary. An auxiliary curve may carry folds too: where it passes
+ * through a front-facing sheet at a vertex, the segment on the sheet's far side is covered by it.
  */
 typedef struct hp_fold {
     uint32_t curve;  /* index of the curve in its component */

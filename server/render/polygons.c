@@ -154,6 +154,28 @@ static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *i
     if (hp_grow(&w->tmp, &w->tmp_cap, n + e->npieces + 1, sizeof *w->tmp)) return HP_ENOMEM;
     if (n) memcpy(w->tmp, in, n * sizeof *in);
     uint32_t len = n;
+    if (e->npieces == 1) { /* the usual edge: one curve, at most one removal and one insertion */
+        const hp_piece *pc = &r->pieces[e->piece_first];
+        const hp_gcurve *g = &r->curves[pc->curve];
+        int32_t leave = forward ? g->above : g->below, enter = forward ? g->below : g->above;
+        int32_t ql = forward ? pc->q_above : pc->q_below, qe = forward ? pc->q_below : pc->q_above;
+        if (leave != HP_NONE) {
+            if (ql < 0 || (uint32_t)ql >= len || w->tmp[ql].surf != leave ||
+                w->tmp[ql].comp != g->comp)
+                return bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
+            memmove(w->tmp + ql, w->tmp + ql + 1, (len - ql - 1) * sizeof *w->tmp);
+            len--;
+        }
+        if (enter != HP_NONE) {
+            if (qe < 0 || (uint32_t)qe > len)
+                return bad_list(r, h, "a boundary enters a surface below the bottom of the list");
+            memmove(w->tmp + qe + 1, w->tmp + qe, (len - qe) * sizeof *w->tmp);
+            w->tmp[qe] = (layer){enter, g->comp};
+            len++;
+        }
+        *nout = len;
+        return 0;
+    }
     op rem[8], ins[8];
     op *rm = rem, *is = ins;
     if (e->npieces > 8) {
@@ -247,7 +269,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
         uint32_t f = w->queue[qh++];
         uint32_t h = w->face_he[f];
         do {
-            uint32_t n;
+            uint32_t n = 0;
             int rc = cross_edge(r, w, h, w->pool + w->list_off[f], w->list_len[f], &n);
             if (rc) return rc;
             uint32_t g = w->face[h ^ 1];

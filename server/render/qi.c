@@ -136,6 +136,23 @@ static int32_t prefix(const int32_t *acc, uint32_t gap) {
     return s;
 }
 
+/* The common node of two piece ends of one class: one level, offsets are just the covers. */
+static int prepare_pair(qi_ws *w, uint32_t n, hp_node *nd) {
+    if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 1, sizeof *w->lv) ||
+        hp_grow(&w->members, &w->members_cap, w->nmembers + 2, sizeof *w->members))
+        return HP_ENOMEM;
+    nd->qi_first = w->nlv;
+    w->lv[w->nlv] = (level){INT32_MIN, n, w->nmembers, 2};
+    for (int m = 0; m < 2; m++) {
+        const at_node *x = &w->an[m];
+        uint32_t id = 2 * x->piece + (x->is_tail ? 0 : 1);
+        w->pe[id] = (pend){w->nlv, x->cover, x->cover};
+        w->members[w->nmembers++] = id;
+    }
+    w->nlv++;
+    return 0;
+}
+
 /* Prepares node n: levels, and every piece end's offset from its level's base. */
 static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     hp_node *nd = &r->nodes[n];
@@ -143,6 +160,8 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     uint32_t k;
     int rc = gather(r, w, n, &k);
     if (rc) return rc;
+    if (k == 2 && same_class(&w->an[0], &w->an[1])) /* a loop's turn: one 3-D point, no front */
+        return prepare_pair(w, n, nd);
     if (k <= 16) { /* the usual small node: insertion sort */
         for (uint32_t i = 1; i < k; i++) {
             at_node x = w->an[i];

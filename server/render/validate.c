@@ -5,7 +5,7 @@
  * Checked here: unique non-empty names; vertices on the grid and strictly increasing
  * lexicographically within each curve; surfaces in range, a boundary with at least one surface
  * and not the same on both sides, an auxiliary curve with none; curves sorted by first vertex;
- * folds in range, sorted, only on one-sided boundaries; boundaries that close: at every 3-D point,
+ * folds in range, sorted, not on two-sided boundaries; boundaries that close: at every 3-D point,
  * for every surface, as many boundary ends leave as arrive (walking with the surface on the
  * left). What only the arrangement shows (a loop no curve connects, depth orders that contradict
  * each other) is reported by the QI and polygon steps.
@@ -78,8 +78,8 @@ static int check_curve(const hp_component *k, uint32_t i, uint32_t nsurf, char *
     if (c->fold_count) {
         if (c->fold_first > k->nfolds || c->fold_count > k->nfolds - c->fold_first)
             FAIL("component '%s' curve %u: fold range out of bounds", n, i);
-        if (aux || (c->above != HP_NONE && c->below != HP_NONE))
-            FAIL("component '%s' curve %u: folds are only allowed on one-sided boundaries", n, i);
+        if (c->above != HP_NONE && c->below != HP_NONE)
+            FAIL("component '%s' curve %u: folds are not allowed on a two-sided boundary", n, i);
         for (uint32_t f = 0; f < c->fold_count; f++) {
             const hp_fold *fd = &k->folds[c->fold_first + f];
             if (fd->curve != i || fd->vertex >= c->count ||

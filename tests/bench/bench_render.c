@@ -13,19 +13,9 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "hp_render.h"
 #include "scenegen.h"
-
-static double now_us(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e6 + ts.tv_nsec / 1e3;
-}
-
-static int cmp_d(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 /* Brute force: counts properly crossing segment pairs over all components. */
 static uint64_t brute_pairs(const hp_scene *s) {
@@ -107,21 +97,21 @@ int main(int argc, char **argv) {
         if (quick && n > 201) n = 201;
         double *t = malloc(n * sizeof *t);
         for (int k = 0; k < n; k++) {
-            double t0 = now_us();
+            double t0 = bench_now_us();
             hp_render(r, &gs.scene, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
-            t[k] = now_us() - t0;
+            t[k] = bench_now_us() - t0;
         }
-        qsort(t, n, sizeof *t, cmp_d);
+        qsort(t, n, sizeof *t, bench_cmp_double);
         double med = t[n / 2], p99 = t[(int)(0.99 * (n - 1))];
         double nn = st.curves, kk = st.crossings;
         double norm = med * 1e3 / ((nn + kk) * log2(nn > 2 ? nn : 2));
         if (i == 1) base = norm;
         double brute = -1;
         if (st.segments <= 20000) {
-            double t0 = now_us();
+            double t0 = bench_now_us();
             volatile uint64_t h = brute_pairs(&gs.scene);
             (void)h;
-            brute = now_us() - t0;
+            brute = bench_now_us() - t0;
         }
         char label[32];
         snprintf(label, sizeof label, i == 0 ? "hand-like" : "family-%zu", i);

@@ -14,26 +14,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_util.h"
 #include "hp_collide.h"
 #include "hp_hand.h"
-#include "hp_preprocess.h"
+#include "hp_entry.h"
 #include "hp_test.h"
 #include "hp_views.h"
 #include "rt_zbuf.h"
 
-typedef struct part_cache {
-    hp_part_mesh pm;
-    hp_pre_topo topo;
-} part_cache;
-
-static part_cache cache[HP_NPARTS][HP_HAND_MAX_SETTINGS];
+static hp_hand_meshes hm; /* every part in every setting */
 
 static uint64_t rng = 88172645463325252ull;
 static uint32_t rnd(uint32_t n) {
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return (uint32_t)(rng % n);
+    return bench_rand(&rng, n);
 }
 
 static void add_tris(rt_tri **t, size_t *n, size_t *cap, const hp_part_mesh *pm, const double *rot,
@@ -57,12 +50,7 @@ int main(void) {
     int npx = getenv("HP_PIXELS") ? atoi(getenv("HP_PIXELS")) : 512;
     int mask = getenv("HP_PARTMASK") ? atoi(getenv("HP_PARTMASK")) : 63; /* parts to include */
     char err[512];
-    for (int p = 0; p < HP_NPARTS; p++)
-        for (int s = 0; s < hp_hand_nsettings(p); s++) {
-            REQUIRE(hp_hand_part_mesh(p, s, NULL, &cache[p][s].pm, err, sizeof err) == 0);
-            REQUIRE(hp_pre_topo_build(&cache[p][s].pm.mesh, &cache[p][s].topo, err, sizeof err) ==
-                    0);
-        }
+    REQUIRE(hp_hand_meshes_build(&hm, NULL, err, sizeof err) == 0);
     hp_view views[130];
     double radius;
     REQUIRE(hp_views_generate(130, views, &radius) == 0);
@@ -87,28 +75,11 @@ int main(void) {
         int np = 0;
         for (int p = 0; p < HP_NPARTS && ok; p++) {
             if (!(mask >> p & 1)) continue;
-            part_cache *pc = &cache[p][set[p]];
-            uint32_t extra[HP_NPARTS];
-            uint32_t nextra = 0;
-            if (p == HP_PART_PALM)
-                for (int f = 1; f < HP_NPARTS; f++) extra[nextra++] = pc->pm.hub[f];
-            hp_pre_input in = {&pc->pm.mesh,
-                               &pc->topo,
-                               v->rot,
-                               p,
-                               hp_hand_part_name(p),
-                               pc->pm.core,
-                               pc->pm.ncore,
-                               pc->pm.core_parent,
-                               pc->pm.vertex_core,
-                               extra,
-                               nextra,
-                               p ? anchors : NULL,
-                               p ? nanch : 0,
-                               p ? &cache[0][0].pm.mesh : NULL};
-            if (!(mask & 1)) in.anchors = NULL, in.nanchors = 0;
-            int rc = hp_preprocess(&in, &comps[np++], p ? NULL : &anchors, p ? NULL : &nanch, NULL,
-                                   err, sizeof err);
+            int rc = p == HP_PART_PALM
+                         ? hp_entry_palm(&hm, v->rot, &comps[np], &anchors, &nanch, err, sizeof err)
+                         : hp_entry_finger(&hm, v->rot, p, set[p], (mask & 1) ? anchors : NULL,
+                                           (mask & 1) ? nanch : 0, &comps[np], err, sizeof err);
+            np++;
             CHECKF(rc == 0, "pose %d view %d: preprocess %s: %s", k, (int)(v - views),
                    hp_hand_part_name(p), err);
             if (rc) ok = 0;
@@ -122,8 +93,7 @@ int main(void) {
             if (!rc) {
                 ntris = 0;
                 for (int p = 0; p < HP_NPARTS; p++)
-                    if (mask >> p & 1)
-                        add_tris(&tris, &ntris, &tcap, &cache[p][set[p]].pm, v->rot, p);
+                    if (mask >> p & 1) add_tris(&tris, &ntris, &tcap, &hm.pm[p][set[p]], v->rot, p);
                 double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
                 for (size_t i = 0; i < ntris; i++)
                     for (int j = 0; j < 3; j++) {
@@ -170,10 +140,6 @@ int main(void) {
     free(tris);
     hp_renderer_free(r);
     hp_collide_result_free(&col);
-    for (int p = 0; p < HP_NPARTS; p++)
-        for (int s = 0; s < hp_hand_nsettings(p); s++) {
-            hp_part_mesh_free(&cache[p][s].pm);
-            hp_pre_topo_free(&cache[p][s].topo);
-        }
+    hp_hand_meshes_free(&hm);
     return hp_test_report("pose_check");
 }

@@ -121,7 +121,10 @@ int main(void) {
                                    ne,
                                    NULL,
                                    0,
-                                   NULL};
+                                   NULL,
+                                   NULL,
+                                   NULL,
+                                   0};
                 hp_component *c = NULL;
                 hp_pre_stats st;
                 entries++;

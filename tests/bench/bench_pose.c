@@ -1,0 +1,152 @@
+/*
+ * bench_pose.c - `bench_pose [--poses N]`: the hand database's costs measured on this machine.
+ * Preprocesses every component entry (130 views x (palm + 42 finger settings) = 5,590: the
+ * curves a database build stores) and reports that time; then renders N random valid poses
+ * (fixed seed) from the decoded components held in memory and reports the median and p99 render
+ * time with the poses' sizes. Baseline in the same run: rasterising the same poses' full meshes
+ * with a z-buffer at 256 x 256 pixels.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bench_util.h"
+#include "hp_collide.h"
+#include "hp_hand.h"
+#include "hp_entry.h"
+#include "hp_views.h"
+#include "rt_zbuf.h"
+
+static uint64_t rng = 0x9e3779b97f4a7c15ull;
+static uint32_t rnd(uint32_t n) {
+    return bench_rand(&rng, n);
+}
+
+int main(int argc, char **argv) {
+    int poses = 10000;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--poses") && i + 1 < argc)
+            poses = atoi(argv[++i]);
+        else {
+            fprintf(stderr, "usage: bench_pose [--poses N]\n");
+            return 2;
+        }
+    }
+    char err[512];
+    hp_view views[130];
+    double radius;
+    if (hp_views_generate(130, views, &radius)) return 1;
+    static hp_hand_meshes hm;
+    static hp_component *entry[130][HP_NPARTS][HP_HAND_MAX_SETTINGS];
+    if (hp_hand_meshes_build(&hm, NULL, err, sizeof err)) {
+        fprintf(stderr, "bench_pose: %s\n", err);
+        return 1;
+    }
+    double t0 = bench_now_us();
+    size_t nverts = 0, ncurves = 0, nentries = 0, missing = 0;
+    for (int v = 0; v < 130; v++) {
+        hp_pre_anchor *anchors = NULL;
+        uint32_t nanch = 0;
+        for (int p = 0; p < HP_NPARTS; p++)
+            for (int s = 0; s < hp_hand_nsettings(p); s++) {
+                int rc = p == HP_PART_PALM
+                             ? hp_entry_palm(&hm, views[v].rot, &entry[v][p][s], &anchors, &nanch,
+                                             err, sizeof err)
+                             : hp_entry_finger(&hm, views[v].rot, p, s, anchors, nanch,
+                                               &entry[v][p][s], err, sizeof err);
+                if (rc) {
+                    if (getenv("HP_VERBOSE"))
+                        fprintf(stderr, "view %d %s setting %d: %s\n", v, hp_hand_part_name(p), s,
+                                err);
+                    missing++;
+                    entry[v][p][s] = NULL;
+                    continue;
+                }
+                nentries++;
+                nverts += entry[v][p][s]->nverts;
+                ncurves += entry[v][p][s]->ncurves;
+            }
+        free(anchors);
+    }
+    double build = bench_now_us() - t0;
+    printf("# bench_pose: the hand's component entries and pose renders\n");
+    printf("preprocessing: %zu entries (%zu without a link to the palm) in %.2f s on one core; "
+           "%zu curves, %zu vertices (%.2f per curve)\n",
+           nentries, missing, build / 1e6, ncurves, nverts, (double)nverts / ncurves);
+
+    hp_collide_result col;
+    if (hp_collide_table(NULL, &col, err, sizeof err)) return 1;
+    hp_renderer *r = hp_renderer_new();
+    double *t = malloc(poses * sizeof *t), *tz = malloc(poses * sizeof *tz);
+    double segs = 0, cross = 0;
+    int done = 0, failed = 0;
+    rt_image im;
+    rt_image_init(&im, 256, 0, 0, 1, 1);
+    rt_tri *tris = malloc(20000 * sizeof *tris);
+    for (int k = 0; k < poses; k++) {
+        int set[HP_NPARTS] = {0};
+        do {
+            for (int p = 1; p < HP_NPARTS; p++) set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
+        } while (hp_collide_combination_ok(&col, set, NULL, 0) != 1);
+        int v = (int)rnd(130);
+        const hp_component *cs[HP_NPARTS];
+        int ok = 1;
+        for (int p = 0; p < HP_NPARTS; p++) ok &= (cs[p] = entry[v][p][set[p]]) != NULL;
+        if (!ok) {
+            failed++;
+            continue;
+        }
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
+        hp_result res;
+        double a = bench_now_us();
+        int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+        double b = bench_now_us();
+        if (rc) {
+            failed++;
+            continue;
+        }
+        t[done] = b - a;
+        segs += res.stats.segments;
+        cross += res.stats.crossings;
+        /* baseline: the same pose's full meshes through a z-buffer at 256 px */
+        size_t nt = 0;
+        for (int p = 0; p < HP_NPARTS; p++) {
+            const hp_mesh *m = &hm.pm[p][set[p]].mesh;
+            for (uint32_t i = 0; i < m->nt && nt < 20000; i++, nt++)
+                for (int q = 0; q < 3; q++) {
+                    hp_vertex qq;
+                    hp_pre_quantise(views[v].rot, &m->v[3 * m->tri[3 * i + q]], &qq);
+                    tris[nt].x[q] = qq.x;
+                    tris[nt].y[q] = qq.y;
+                    tris[nt].z[q] = qq.z;
+                    tris[nt].label = p;
+                }
+        }
+        im.x0 = im.y0 = -900000;
+        im.x1 = im.y1 = 900000;
+        a = bench_now_us();
+        for (size_t i = 0; i < 256 * 256; i++) im.label[i] = RT_EMPTY, im.depth[i] = -INFINITY;
+        rt_zbuf_triangles(&im, tris, nt);
+        tz[done++] = bench_now_us() - a;
+    }
+    qsort(t, done, sizeof *t, bench_cmp_double);
+    qsort(tz, done, sizeof *tz, bench_cmp_double);
+    if (done) {
+        printf("poses: %d rendered, %d failed; mean %.0f segments, %.0f crossings per pose\n", done,
+               failed, segs / done, cross / done);
+        printf("object-space render from decoded components: median %.1f us, p99 %.1f us\n",
+               t[done / 2], t[(int)(0.99 * (done - 1))]);
+        printf("baseline z-buffer of the full meshes at 256 px (no labels extracted): median %.1f "
+               "us, p99 %.1f us; ratio %.2f\n",
+               tz[done / 2], tz[(int)(0.99 * (done - 1))], t[done / 2] / tz[done / 2]);
+    }
+    rt_image_free(&im);
+    free(tris);
+    free(t);
+    free(tz);
+    hp_renderer_free(r);
+    hp_collide_result_free(&col);
+    return failed ? 1 : 0;
+}
