@@ -34,6 +34,7 @@ typedef struct xevent {
 } xevent;
 
 typedef struct cstate {
+    const hp_vertex *a; /* the current segment's first vertex (hot: every comparison reads it) */
     uint32_t seg;       /* current segment: vertices seg, seg+1 */
     uint32_t piece_seg; /* segment the current piece began on */
     uint32_t pos;       /* position in the Y array while active */
@@ -122,7 +123,8 @@ static void xpop(sweep_ws *w) {
 /* ---- segments of curves ---- */
 
 static inline const hp_vertex *seg_a(const hp_renderer_int *r, const sweep_ws *w, uint32_t c) {
-    return r->curves[c].v + w->cs[c].seg;
+    (void)r;
+    return w->cs[c].a;
 }
 
 static inline int through(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, const hp_pt *p) {
@@ -308,6 +310,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             /* one curve changes direction and nothing else happens here: no node */
             cstate *cs = &w->cs[known];
             cs->seg++;
+            cs->a++;
             const hp_vertex *a = seg_a(r, w, known);
             if (vpush(r, w, a[1].x, a[1].y, known)) return HP_ENOMEM;
             int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], known, p) : 0;
@@ -334,6 +337,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         if (hp_vert_pt_cmp(a + 1, p) == 0) {
             if (w->cs[c].seg + 2 == r->curves[c].c->count) continue; /* ends here */
             w->cs[c].seg++;
+            w->cs[c].a++;
         }
         w->list[n++] = c;
     }
@@ -341,6 +345,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         if (hp_grow(&w->list, &w->list_cap, n + 1, sizeof *w->list)) return HP_ENOMEM;
         uint32_t c = (*next_start)++;
         w->cs[c].seg = 0;
+        w->cs[c].a = r->curves[c].v;
         w->list[n++] = c;
         uint32_t cl = r->comp_cluster[r->curves[c].comp];
         if (!r->cluster_seen[cl]) { /* nothing of another group covers its first point */
