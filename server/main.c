@@ -3,12 +3,17 @@
 #include <string.h>
 
 #include "cli.h"
+#include "store_cli.h"
 
 static void usage(FILE *f) {
     fputs("usage: handpose COMMAND [options]\n"
           "commands:\n"
           "  render --scene FILE.json [--format json|svg] [-o OUT]\n"
-          "                 visible polygons of a general scene file\n",
+          "                 visible polygons of a general scene file\n"
+          "  build [--out hand.db] [--views N] [--jobs N]\n"
+          "                 build the component database (atomically replaces --out)\n"
+          "  stats [--db hand.db]\n"
+          "                 database figures beside the paper's\n",
           f);
 }
 
@@ -19,6 +24,8 @@ int main(int argc, char **argv) {
     }
     const char *cmd = argv[1];
     if (!strcmp(cmd, "render")) return hp_cmd_render(argc - 1, argv + 1);
+    if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
+    if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
         usage(stdout);
         return 0;

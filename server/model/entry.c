@@ -60,7 +60,15 @@ int hp_entry_finger(const hp_hand_meshes *hm, const double *rot, int part, int s
     in.anchors = anchors;
     in.nanchors = nanchors;
     in.anchor_mesh = &palm->mesh;
-    in.anchor_hub = &palm->core[3 * palm->hub[part]];
+    /* the palm's core points, this finger's hub first: any of them joins the palm's QI */
+    double targets[3 * HP_NPARTS];
+    uint32_t nt = 0;
+    memcpy(&targets[3 * nt++], &palm->core[3 * palm->hub[part]], 3 * sizeof(double));
+    for (int f = 1; f < HP_NPARTS; f++)
+        if (f != part)
+            memcpy(&targets[3 * nt++], &palm->core[3 * palm->hub[f]], 3 * sizeof(double));
+    in.anchor_hubs = targets;
+    in.nanchor_hubs = nt;
     /* entries combine freely: the link must miss every setting of every other finger */
     const hp_mesh *obst[HP_NPARTS * HP_HAND_MAX_SETTINGS];
     uint32_t n = 0;

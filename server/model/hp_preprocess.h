@@ -57,8 +57,10 @@ typedef struct hp_pre_input {
     const hp_pre_anchor *anchors;
     uint32_t nanchors;
     const hp_mesh *anchor_mesh; /* that component's mesh (mesh frame), to keep the link clear */
-    const double *anchor_hub;   /* a point of that component's auxiliary curves inside it (mesh
-                                   frame): where a link through both solids may end */
+    const double *anchor_hubs;  /* points of that component's auxiliary curves inside it (mesh
+                                   frame, 3 each): where a link through both solids may end,
+                                   tried in order */
+    uint32_t nanchor_hubs;
     /* solids any link must stay clear of: every setting of the other parts it can be combined
      * with (mesh frame) */
     const hp_mesh *const *obstacles;

@@ -386,11 +386,11 @@ static int seg_all_hits(const hp_mesh *m, const double *rot, const double p[3], 
  * palm once. Where it passes a front-facing face, the segment behind that face is covered by it:
  * the QI step the renderer takes as the auxiliary curve's cover at that vertex.
  */
-static int through_link_from(hp_builder *b, const hp_pre_input *in, uint32_t from, char *err,
-                             size_t errlen) {
+static int through_link_from(hp_builder *b, const hp_pre_input *in, uint32_t from,
+                             const double *target, char *err, size_t errlen) {
     double r[3], hub[3];
     to_view(in->rot, &in->core[3 * from], r);
-    to_view(in->rot, in->anchor_hub, hub);
+    to_view(in->rot, target, hub);
     hit hf[4], hp[4];
     int nf = seg_all_hits(in->mesh, in->rot, r, hub, hf, 4);
     int np = seg_all_hits(in->anchor_mesh, in->rot, r, hub, hp, 4);
@@ -412,14 +412,17 @@ static int through_link_from(hp_builder *b, const hp_pre_input *in, uint32_t fro
     return hp_builder_aux_covers(b, pts, 4, cin, cout, err, errlen);
 }
 
-/* Tries the link from the core's root, then from the next core points towards the tip; every
- * one of them is on the core path that the loops' auxiliary curves reach. */
+/* Tries the link from the core's root, then from the next core points towards the tip (every
+ * one of them is on the core path that the loops' auxiliary curves reach), to each target in
+ * turn: seen along the finger, root, hub and palm centre line up and project to a point. */
 static int add_through_link(hp_builder *b, const hp_pre_input *in, char *err, size_t errlen) {
     uint32_t k = 0;
     while (k < in->ncore && in->core_parent[k] >= 0) k++;
     for (int tries = 0; k < in->ncore && tries < 8; tries++) {
-        int rc = through_link_from(b, in, k, err, errlen);
-        if (rc != HP_ECONNECT) return rc;
+        for (uint32_t h = 0; h < in->nanchor_hubs; h++) {
+            int rc = through_link_from(b, in, k, &in->anchor_hubs[3 * h], err, errlen);
+            if (rc != HP_ECONNECT) return rc;
+        }
         uint32_t child = 0; /* the core point whose parent is k */
         while (child < in->ncore && in->core_parent[child] != (int32_t)k) child++;
         k = child;
@@ -617,7 +620,7 @@ loops_done:
         }
         free(cs);
         if (rc) goto done;
-        if (!found && in->anchor_hub && in->core) {
+        if (!found && in->nanchor_hubs && in->core) {
             rc = add_through_link(b, in, err, errlen);
             if (rc == HP_OK)
                 found = 1;

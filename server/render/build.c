@@ -6,6 +6,7 @@
  * reversed with its sides swapped, so every curve runs in increasing order with `above` on its
  * left. Covers of the walk's segments (folds) move onto the curve vertices they belong to.
  */
+#define _GNU_SOURCE /* qsort_r */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -253,13 +254,12 @@ int hp_builder_aux(hp_builder *b, const hp_vertex *pts, size_t n, char *err, siz
 
 /* ---- finish ---- */
 
-static const hp_builder *g_b; /* qsort comparator context */
-
-static int curve_cmp(const void *pa, const void *pb) {
-    const bcurve *a = &g_b->curves[*(const uint32_t *)pa], *c = &g_b->curves[*(const uint32_t *)pb];
+static int curve_cmp(const void *pa, const void *pb, void *ctx) {
+    const hp_builder *bd = ctx;
+    const bcurve *a = &bd->curves[*(const uint32_t *)pa], *c = &bd->curves[*(const uint32_t *)pb];
     uint32_t n = a->count < c->count ? a->count : c->count;
     for (uint32_t i = 0; i < n; i++) {
-        const hp_vertex *u = &g_b->verts[a->first + i], *v = &g_b->verts[c->first + i];
+        const hp_vertex *u = &bd->verts[a->first + i], *v = &bd->verts[c->first + i];
         int k = hp_vert_cmp(u, v);
         if (k) return k;
         if (u->z != v->z) return u->z < v->z ? -1 : 1;
@@ -334,8 +334,7 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
         return fail(err, errlen, HP_ENOMEM, "out of memory");
     }
     for (size_t i = 0; i < nc; i++) order[i] = (uint32_t)i;
-    g_b = b;
-    qsort(order, nc, sizeof *order, curve_cmp);
+    qsort_r(order, nc, sizeof *order, curve_cmp, b);
 
     hp_component *k = (hp_component *)blk;
     hp_curve *curves = (hp_curve *)(k + 1);

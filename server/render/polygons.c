@@ -21,6 +21,7 @@
  * turn at its smallest vertex, which is exact. Regions are faces joined by edges with the same
  * visible surface on both sides (union-find); each has one counter-clockwise ring and its holes.
  */
+#define _GNU_SOURCE /* qsort_r */
 #include <stdlib.h>
 #include <string.h>
 
@@ -428,9 +429,9 @@ static int trace_rings(hp_renderer_int *r, poly_ws *w) {
 
 /* ---- output ---- */
 
-static poly_ws *g_w;
-static int ring_order(const void *pa, const void *pb) {
-    const ring_rec *a = &g_w->rings[*(const uint32_t *)pa], *b = &g_w->rings[*(const uint32_t *)pb];
+static int ring_order(const void *pa, const void *pb, void *ctx) {
+    const poly_ws *w = ctx;
+    const ring_rec *a = &w->rings[*(const uint32_t *)pa], *b = &w->rings[*(const uint32_t *)pb];
     if (a->comp_root != b->comp_root) return a->comp_root < b->comp_root ? -1 : 1;
     if (a->ccw != b->ccw) return a->ccw ? -1 : 1; /* outer ring first */
     return (a->min_node > b->min_node) - (a->min_node < b->min_node);
@@ -534,8 +535,7 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
     /* how often rings pass each node: a point where rings touch stays a vertex of both */
     memset(w->node_pos, 0, r->nnodes * sizeof *w->node_pos);
     for (uint32_t i = 0; i < w->nring_he; i++) w->node_pos[he_origin(r, w->ring_he[i])]++;
-    g_w = w;
-    qsort(w->order, nr, sizeof *w->order, ring_order);
+    qsort_r(w->order, nr, sizeof *w->order, ring_order, w);
     poly_key *keys = malloc((nr + 1) * sizeof *keys);
     if (!keys) return HP_ENOMEM;
     uint32_t np = 0;

@@ -21,7 +21,6 @@
  * the same at both of its ends), and checks every redundant equation: a mismatch means
  * inconsistent depth data (surfaces that intersect, wrong folds) and is reported, not ignored.
  */
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 

@@ -18,6 +18,7 @@
  *
  * The Y-structure is an array of curve ids from bottom to top with a position per curve.
  */
+#define _GNU_SOURCE /* qsort_r */
 #include <stdlib.h>
 #include <string.h>
 
@@ -166,13 +167,13 @@ typedef struct sort_ctx {
     const sweep_ws *w;
 } sort_ctx;
 
-static sort_ctx g_sort; /* qsort has no context argument; only used inside one call */
-
-static int by_direction(const void *pa, const void *pb) {
+/* Renders run in parallel on separate renderers: comparators take their context (qsort_r). */
+static int by_direction(const void *pa, const void *pb, void *ctx) {
+    const sort_ctx *sc = ctx;
     uint32_t a = *(const uint32_t *)pa, b = *(const uint32_t *)pb;
     int64_t ax, ay, bx, by;
-    seg_dir(g_sort.r, g_sort.w, a, &ax, &ay);
-    seg_dir(g_sort.r, g_sort.w, b, &bx, &by);
+    seg_dir(sc->r, sc->w, a, &ax, &ay);
+    seg_dir(sc->r, sc->w, b, &bx, &by);
     int c = hp_dir_cmp(ax, ay, bx, by);
     if (c) return c;
     return (a > b) - (a < b);
@@ -180,15 +181,14 @@ static int by_direction(const void *pa, const void *pb) {
 
 /* Insertion sort for the usual tiny groups; qsort beyond. */
 static void sort_group(const hp_renderer_int *r, const sweep_ws *w, uint32_t *v, uint32_t n) {
-    g_sort.r = r;
-    g_sort.w = w;
+    sort_ctx sc = {r, w};
     if (n > 16) {
-        qsort(v, n, sizeof *v, by_direction);
+        qsort_r(v, n, sizeof *v, by_direction, &sc);
         return;
     }
     for (uint32_t i = 1; i < n; i++) {
         uint32_t x = v[i], j = i;
-        while (j > 0 && by_direction(&v[j - 1], &x) > 0) {
+        while (j > 0 && by_direction(&v[j - 1], &x, &sc) > 0) {
             v[j] = v[j - 1];
             j--;
         }

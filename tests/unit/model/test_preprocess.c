@@ -108,23 +108,17 @@ int main(void) {
             if (p == HP_PART_PALM)
                 for (int f = 1; f < HP_NPARTS; f++) extra[ne++] = pm.hub[f];
             for (int v = 0; v < 130; v++) {
-                hp_pre_input in = {&pm.mesh,
-                                   &topo,
-                                   views[v].rot,
-                                   p,
-                                   hp_hand_part_name(p),
-                                   pm.core,
-                                   pm.ncore,
-                                   pm.core_parent,
-                                   pm.vertex_core,
-                                   extra,
-                                   ne,
-                                   NULL,
-                                   0,
-                                   NULL,
-                                   NULL,
-                                   NULL,
-                                   0};
+                hp_pre_input in = {.mesh = &pm.mesh,
+                                   .topo = &topo,
+                                   .rot = views[v].rot,
+                                   .surface = p,
+                                   .name = hp_hand_part_name(p),
+                                   .core = pm.core,
+                                   .ncore = pm.ncore,
+                                   .core_parent = pm.core_parent,
+                                   .vertex_core = pm.vertex_core,
+                                   .extra_core = extra,
+                                   .nextra = ne};
                 hp_component *c = NULL;
                 hp_pre_stats st;
                 entries++;

@@ -1,0 +1,765 @@
+/* store.c - building and reading hand.db (see store.h). */
+#include "store.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <pthread.h>
+#include <sqlite3.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "hp_build.h"
+#include "hp_collide.h"
+#include "hp_entry.h"
+#include "hp_views.h"
+
+static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
+    if (err && errlen) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+static const char *schema =
+    "PRAGMA application_id = 1213222468;" /* 0x48504e44 'HPND' */
+    "PRAGMA user_version = 1;"
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value) WITHOUT ROWID;"
+    "CREATE TABLE views(id INTEGER PRIMARY KEY, dx REAL, dy REAL, dz REAL,"
+    " ux REAL, uy REAL, uz REAL);"
+    "CREATE TABLE parts(id INTEGER PRIMARY KEY, name TEXT NOT NULL, color TEXT NOT NULL);"
+    "CREATE TABLE settings(part INTEGER NOT NULL, idx INTEGER NOT NULL, name TEXT NOT NULL,"
+    " joints_json TEXT NOT NULL, PRIMARY KEY(part, idx)) WITHOUT ROWID;"
+    "CREATE TABLE impossible(a_part INTEGER NOT NULL, a_setting INTEGER NOT NULL,"
+    " b_part INTEGER NOT NULL, b_setting INTEGER NOT NULL,"
+    " PRIMARY KEY(a_part, a_setting, b_part, b_setting)) WITHOUT ROWID;"
+    "CREATE TABLE components(view INTEGER NOT NULL, part INTEGER NOT NULL,"
+    " setting INTEGER NOT NULL, blob BLOB NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;"
+    "CREATE TABLE missing(view INTEGER NOT NULL, part INTEGER NOT NULL, setting INTEGER NOT NULL,"
+    " message TEXT NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;";
+
+#if STORE_APPLICATION_ID != 1213222468 || STORE_FORMAT_VERSION != 1
+#error "schema pragmas out of date"
+#endif
+
+/* ---- build ---- */
+
+static int sql_exec(sqlite3 *db, const char *sql, char *err, size_t errlen) {
+    char *msg = NULL;
+    if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
+        int rc = fail(err, errlen, STORE_EIO, "sqlite: %s", msg ? msg : sqlite3_errmsg(db));
+        sqlite3_free(msg);
+        return rc;
+    }
+    return 0;
+}
+
+static int step_done(sqlite3 *db, sqlite3_stmt *s, char *err, size_t errlen) {
+    int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    sqlite3_clear_bindings(s);
+    if (rc != SQLITE_DONE) return fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+    return 0;
+}
+
+static int meta_int(sqlite3 *db, sqlite3_stmt *s, const char *key, int64_t v, char *err,
+                    size_t errlen) {
+    sqlite3_bind_text(s, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(s, 2, v);
+    return step_done(db, s, err, errlen);
+}
+
+static int fsync_path(const char *path, int dir) {
+    int fd = open(path, dir ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+    if (fd < 0) return -1;
+    int rc = fsync(fd);
+    close(fd);
+    return rc;
+}
+
+/* Static tables: parts, settings, views, impossible pairs, build parameters. */
+static int insert_tables(sqlite3 *db, const hp_view *views, int nviews, double radius,
+                         const hp_collide_result *col, char *err, size_t errlen) {
+    sqlite3_stmt *s = NULL;
+    int rc = 0;
+    char json[512];
+#define PREP(sql)                                                                                  \
+    do {                                                                                           \
+        sqlite3_finalize(s);                                                                       \
+        s = NULL;                                                                                  \
+        if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK) {                              \
+            rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));                   \
+            goto cleanup;                                                                          \
+        }                                                                                          \
+    } while (0)
+    PREP("INSERT INTO parts VALUES(?,?,?)");
+    for (int p = 0; p < HP_NPARTS; p++) {
+        sqlite3_bind_int(s, 1, p);
+        sqlite3_bind_text(s, 2, hp_hand_part_name(p), -1, SQLITE_STATIC);
+        sqlite3_bind_text(s, 3, hp_hand_part_color(p), -1, SQLITE_STATIC);
+        if ((rc = step_done(db, s, err, errlen))) goto cleanup;
+    }
+    PREP("INSERT INTO settings VALUES(?,?,?,?)");
+    for (int p = 0; p < HP_NPARTS; p++)
+        for (int i = 0; i < hp_hand_nsettings(p); i++) {
+            const hp_hand_setting *hs = hp_hand_setting_get(p, i);
+            size_t n = 0;
+            json[n++] = '{';
+            for (int j = 0; j < hs->njoints && n < sizeof json - 64; j++)
+                n += (size_t)snprintf(json + n, sizeof json - n, "%s\"%s\":%.17g", j ? "," : "",
+                                      hs->joints[j].joint, hs->joints[j].deg);
+            snprintf(json + n, sizeof json - n, "}");
+            sqlite3_bind_int(s, 1, p);
+            sqlite3_bind_int(s, 2, i);
+            sqlite3_bind_text(s, 3, hs->name ? hs->name : "", -1, SQLITE_STATIC);
+            sqlite3_bind_text(s, 4, json, -1, SQLITE_TRANSIENT);
+            if ((rc = step_done(db, s, err, errlen))) goto cleanup;
+        }
+    PREP("INSERT INTO views VALUES(?,?,?,?,?,?,?)");
+    for (int v = 0; v < nviews; v++) {
+        sqlite3_bind_int(s, 1, v);
+        for (int k = 0; k < 3; k++) {
+            sqlite3_bind_double(s, 2 + k, views[v].dir[k]);
+            sqlite3_bind_double(s, 5 + k, views[v].up[k]);
+        }
+        if ((rc = step_done(db, s, err, errlen))) goto cleanup;
+    }
+    PREP("INSERT INTO impossible VALUES(?,?,?,?)");
+    for (int a = 1; a < HP_NPARTS; a++)
+        for (int b = a + 1; b < HP_NPARTS; b++) {
+            const bool *m = col->incompatible[a][b];
+            if (!m) continue;
+            for (int ia = 0; ia < col->nsettings[a]; ia++)
+                for (int ib = 0; ib < col->nsettings[b]; ib++) {
+                    if (!m[ia * col->nsettings[b] + ib]) continue;
+                    sqlite3_bind_int(s, 1, a);
+                    sqlite3_bind_int(s, 2, ia);
+                    sqlite3_bind_int(s, 3, b);
+                    sqlite3_bind_int(s, 4, ib);
+                    if ((rc = step_done(db, s, err, errlen))) goto cleanup;
+                }
+        }
+    PREP("INSERT INTO meta VALUES('covering_radius_deg',?)");
+    sqlite3_bind_double(s, 1, radius);
+    if ((rc = step_done(db, s, err, errlen))) goto cleanup;
+#undef PREP
+cleanup:
+    sqlite3_finalize(s);
+    return rc;
+}
+
+int store_build(const char *path, int nviews, int jobs, store_progress_fn progress, void *ctx,
+                store_build_stats *stats, char *err, size_t errlen) {
+    (void)jobs; /* single-threaded: see store.h */
+    if (!path || !*path || nviews < 4 || nviews > 10000)
+        return fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
+    int rc = 0;
+    sqlite3 *db = NULL;
+    sqlite3_stmt *ins = NULL, *miss = NULL, *meta = NULL;
+    hp_view *views = NULL;
+    hp_hand_meshes *hm = NULL;
+    hp_collide_result col = {0};
+    hp_pre_anchor *anchors = NULL;
+    char *tmp = NULL, *vac = NULL, *dir = NULL;
+    int built_meshes = 0;
+    store_build_stats st = {0};
+    st.nviews = nviews;
+    char emsg[512];
+
+    size_t pl = strlen(path);
+    tmp = malloc(pl + 64);
+    vac = malloc(pl + 64);
+    dir = malloc(pl + 2);
+    views = malloc((size_t)nviews * sizeof *views);
+    hm = calloc(1, sizeof *hm);
+    if (!tmp || !vac || !dir || !views || !hm) {
+        rc = fail(err, errlen, STORE_ENOMEM, "build: out of memory");
+        goto cleanup;
+    }
+    memcpy(dir, path, pl + 1);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        strcpy(dir, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+    snprintf(tmp, pl + 64, "%s.build-%ld.tmp", path, (long)getpid());
+    snprintf(vac, pl + 64, "%s.vacuum-%ld.tmp", path, (long)getpid());
+    unlink(tmp);
+    unlink(vac);
+
+    double radius = 0;
+    if (hp_views_generate(nviews, views, &radius)) {
+        rc = fail(err, errlen, STORE_EINVAL, "build: cannot generate %d views", nviews);
+        goto cleanup;
+    }
+    if (hp_hand_meshes_build(hm, NULL, emsg, sizeof emsg)) {
+        rc = fail(err, errlen, STORE_EINVAL, "build: hand meshes: %s", emsg);
+        goto cleanup;
+    }
+    built_meshes = 1;
+    if (hp_collide_table(NULL, &col, emsg, sizeof emsg)) {
+        rc = fail(err, errlen, STORE_EINVAL, "build: collision table: %s", emsg);
+        goto cleanup;
+    }
+    st.nvalid = hp_collide_count_valid(&col);
+
+    if (sqlite3_open_v2(tmp, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+                        NULL) != SQLITE_OK) {
+        rc = fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", tmp,
+                  db ? sqlite3_errmsg(db) : "out of memory");
+        goto cleanup;
+    }
+    if ((rc = sql_exec(db, "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF; BEGIN;", err,
+                       errlen)) ||
+        (rc = sql_exec(db, schema, err, errlen)))
+        goto cleanup;
+    if (sqlite3_prepare_v2(db, "INSERT INTO components VALUES(?,?,?,?)", -1, &ins, NULL) ||
+        sqlite3_prepare_v2(db, "INSERT INTO missing VALUES(?,?,?,?)", -1, &miss, NULL) ||
+        sqlite3_prepare_v2(db, "INSERT INTO meta VALUES(?,?)", -1, &meta, NULL)) {
+        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+        goto cleanup;
+    }
+    if ((rc = insert_tables(db, views, nviews, radius, &col, err, errlen))) goto cleanup;
+
+    for (int v = 0; v < nviews; v++) {
+        uint32_t nanch = 0;
+        free(anchors);
+        anchors = NULL;
+        for (int p = 0; p < HP_NPARTS; p++)
+            for (int s = 0; s < hp_hand_nsettings(p); s++) {
+                hp_component *c = NULL;
+                int e = p == HP_PART_PALM
+                            ? hp_entry_palm(hm, views[v].rot, &c, &anchors, &nanch, emsg,
+                                            sizeof emsg)
+                            : hp_entry_finger(hm, views[v].rot, p, s, anchors, nanch, &c, emsg,
+                                              sizeof emsg);
+                if (e) {
+                    hp_component_free(c);
+                    sqlite3_bind_int(miss, 1, v);
+                    sqlite3_bind_int(miss, 2, p);
+                    sqlite3_bind_int(miss, 3, s);
+                    sqlite3_bind_text(miss, 4, emsg, -1, SQLITE_TRANSIENT);
+                    if ((rc = step_done(db, miss, err, errlen))) goto cleanup;
+                    st.nmissing++;
+                    continue;
+                }
+                uint8_t *blob = NULL;
+                size_t len = 0;
+                e = store_blob_encode(c, &blob, &len);
+                if (e) {
+                    hp_component_free(c);
+                    rc = fail(err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)",
+                              v, hp_hand_part_name(p), s,
+                              e == STORE_ENOMEM ? "out of memory" : "non-canonical component");
+                    goto cleanup;
+                }
+                st.nentries++;
+                st.ncurves += c->ncurves;
+                st.nverts += c->nverts;
+                st.nfolds += c->nfolds;
+                st.blob_bytes += len;
+                hp_component_free(c);
+                sqlite3_bind_int(ins, 1, v);
+                sqlite3_bind_int(ins, 2, p);
+                sqlite3_bind_int(ins, 3, s);
+                sqlite3_bind_blob(ins, 4, blob, (int)len, free);
+                if ((rc = step_done(db, ins, err, errlen))) goto cleanup;
+            }
+        if (progress) progress(ctx, v + 1, nviews);
+    }
+    if ((rc = meta_int(db, meta, "format", STORE_FORMAT_VERSION, err, errlen)) ||
+        (rc = meta_int(db, meta, "blob_version", STORE_BLOB_VERSION, err, errlen)) ||
+        (rc = meta_int(db, meta, "grid_units_per_mm_bits", 12, err, errlen)) ||
+        (rc = meta_int(db, meta, "nviews", nviews, err, errlen)) ||
+        (rc = meta_int(db, meta, "entries", st.nentries, err, errlen)) ||
+        (rc = meta_int(db, meta, "missing", st.nmissing, err, errlen)) ||
+        (rc = meta_int(db, meta, "curves", (int64_t)st.ncurves, err, errlen)) ||
+        (rc = meta_int(db, meta, "vertices", (int64_t)st.nverts, err, errlen)) ||
+        (rc = meta_int(db, meta, "folds", (int64_t)st.nfolds, err, errlen)) ||
+        (rc = meta_int(db, meta, "blob_bytes", (int64_t)st.blob_bytes, err, errlen)) ||
+        (rc = meta_int(db, meta, "valid_combinations", st.nvalid, err, errlen)))
+        goto cleanup;
+    sqlite3_finalize(ins);
+    sqlite3_finalize(miss);
+    sqlite3_finalize(meta);
+    ins = miss = meta = NULL;
+    if ((rc = sql_exec(db, "COMMIT;", err, errlen))) goto cleanup;
+
+    /* integrity check */
+    {
+        sqlite3_stmt *q = NULL;
+        int ok = 0;
+        if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &q, NULL) == SQLITE_OK &&
+            sqlite3_step(q) == SQLITE_ROW) {
+            const unsigned char *t = sqlite3_column_text(q, 0);
+            ok = t && !strcmp((const char *)t, "ok");
+            if (!ok) snprintf(emsg, sizeof emsg, "%s", t ? (const char *)t : "?");
+        } else {
+            snprintf(emsg, sizeof emsg, "%s", sqlite3_errmsg(db));
+        }
+        sqlite3_finalize(q);
+        if (!ok) {
+            rc = fail(err, errlen, STORE_ECORRUPT, "build: integrity_check: %s", emsg);
+            goto cleanup;
+        }
+    }
+    {
+        sqlite3_stmt *q = NULL;
+        if (sqlite3_prepare_v2(db, "VACUUM INTO ?", -1, &q, NULL) != SQLITE_OK) {
+            rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+            goto cleanup;
+        }
+        sqlite3_bind_text(q, 1, vac, -1, SQLITE_STATIC);
+        int s = sqlite3_step(q);
+        sqlite3_finalize(q);
+        if (s != SQLITE_DONE) {
+            rc = fail(err, errlen, STORE_EIO, "build: VACUUM INTO %s: %s", vac, sqlite3_errmsg(db));
+            goto cleanup;
+        }
+    }
+    sqlite3_close(db);
+    db = NULL;
+    unlink(tmp);
+    if (fsync_path(vac, 0)) {
+        rc = fail(err, errlen, STORE_EIO, "build: fsync %s: %s", vac, strerror(errno));
+        goto cleanup;
+    }
+    struct stat sb;
+    if (stat(vac, &sb) == 0) st.file_bytes = (uint64_t)sb.st_size;
+    if (rename(vac, path)) {
+        rc = fail(err, errlen, STORE_EIO, "build: rename %s -> %s: %s", vac, path, strerror(errno));
+        goto cleanup;
+    }
+    fsync_path(dir, 1); /* best effort: some file systems refuse fsync on directories */
+    if (stats) *stats = st;
+
+cleanup:
+    sqlite3_finalize(ins);
+    sqlite3_finalize(miss);
+    sqlite3_finalize(meta);
+    if (db) sqlite3_close(db);
+    if (rc) {
+        if (tmp) unlink(tmp);
+        if (vac) unlink(vac);
+    }
+    free(anchors);
+    hp_collide_result_free(&col);
+    if (built_meshes) hp_hand_meshes_free(hm);
+    free(hm);
+    free(views);
+    free(tmp);
+    free(vac);
+    free(dir);
+    return rc;
+}
+
+/* ---- reader ---- */
+
+struct store {
+    sqlite3 *db;
+    sqlite3_stmt *get, *why, *view;
+    int nviews;
+};
+
+static int pragma_int(sqlite3 *db, const char *sql, int64_t *v) {
+    sqlite3_stmt *q = NULL;
+    int ok = sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW;
+    if (ok) *v = sqlite3_column_int64(q, 0);
+    sqlite3_finalize(q);
+    return ok ? 0 : -1;
+}
+
+/* Percent-encodes a path for a file: URI. */
+static char *file_uri(const char *path) {
+    size_t n = strlen(path);
+    char *u = malloc(3 * n + 32);
+    if (!u) return NULL;
+    size_t k = 0;
+    k += (size_t)sprintf(u, "file:");
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)path[i];
+        if (c == '%' || c == '?' || c == '#' || c <= ' ' || c >= 0x7F)
+            k += (size_t)sprintf(u + k, "%%%02X", c);
+        else
+            u[k++] = (char)c;
+    }
+    strcpy(u + k, "?immutable=1");
+    return u;
+}
+
+/* The SQLite header must be intact and the file exactly as long as it says (a truncated or
+ * extended file is refused before SQLite reads it with immutable=1). */
+static int check_header(const char *path, char *err, size_t errlen) {
+    uint8_t h[100];
+    struct stat sb;
+    FILE *f = fopen(path, "rb");
+    if (!f) return fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(errno));
+    size_t got = fread(h, 1, sizeof h, f);
+    int st_ok = fstat(fileno(f), &sb) == 0;
+    fclose(f);
+    if (got != sizeof h || memcmp(h, "SQLite format 3", 16))
+        return fail(err, errlen, STORE_EFORMAT,
+                    "%s: not a handpose database (not SQLite); create it with `handpose build`",
+                    path);
+    uint32_t psize = (uint32_t)h[16] << 8 | h[17];
+    if (psize == 1) psize = 65536;
+    uint32_t npages = (uint32_t)h[28] << 24 | (uint32_t)h[29] << 16 | (uint32_t)h[30] << 8 | h[31];
+    uint32_t change = (uint32_t)h[24] << 24 | (uint32_t)h[25] << 16 | (uint32_t)h[26] << 8 | h[27];
+    uint32_t valid = (uint32_t)h[92] << 24 | (uint32_t)h[93] << 16 | (uint32_t)h[94] << 8 | h[95];
+    if (!st_ok || psize < 512 || (psize & (psize - 1)) || change != valid ||
+        (uint64_t)psize * npages != (uint64_t)sb.st_size)
+        return fail(err, errlen, STORE_ECORRUPT,
+                    "%s: damaged database (%llu bytes, header says %llu); rebuild it with "
+                    "`handpose build`",
+                    path, (unsigned long long)(st_ok ? sb.st_size : 0),
+                    (unsigned long long)psize * npages);
+    return 0;
+}
+
+store *store_open(const char *path, char *err, size_t errlen) {
+    store *st = NULL;
+    char *uri = NULL;
+    int ok = 0;
+    if (!path) {
+        fail(err, errlen, STORE_EINVAL, "open: no path");
+        goto cleanup;
+    }
+    if (access(path, R_OK)) {
+        fail(err, errlen, STORE_EIO, "%s: %s (create it with `handpose build`)", path,
+             strerror(errno));
+        goto cleanup;
+    }
+    if (check_header(path, err, errlen)) goto cleanup;
+    st = calloc(1, sizeof *st);
+    uri = file_uri(path);
+    if (!st || !uri) {
+        fail(err, errlen, STORE_ENOMEM, "open: out of memory");
+        goto cleanup;
+    }
+    if (sqlite3_open_v2(uri, &st->db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_URI,
+                        NULL) != SQLITE_OK) {
+        fail(err, errlen, STORE_EIO, "%s: %s", path,
+             st->db ? sqlite3_errmsg(st->db) : "out of memory");
+        goto cleanup;
+    }
+    int64_t app = 0, ver = 0, nv = 0;
+    if (pragma_int(st->db, "PRAGMA application_id", &app) ||
+        pragma_int(st->db, "PRAGMA user_version", &ver)) {
+        fail(err, errlen, STORE_EFORMAT,
+             "%s: not a handpose database (%s); rebuild it with `handpose build`", path,
+             sqlite3_errmsg(st->db));
+        goto cleanup;
+    }
+    if (app != STORE_APPLICATION_ID) {
+        fail(err, errlen, STORE_EFORMAT,
+             "%s: not a handpose database (application_id 0x%08llx); rebuild it with `handpose "
+             "build`",
+             path, (unsigned long long)(uint32_t)app);
+        goto cleanup;
+    }
+    if (ver != STORE_FORMAT_VERSION) {
+        fail(err, errlen, STORE_EFORMAT,
+             "%s: database format %lld, this program reads %d; rebuild it with `handpose build`",
+             path, (long long)ver, STORE_FORMAT_VERSION);
+        goto cleanup;
+    }
+    if (pragma_int(st->db, "SELECT count(*) FROM views", &nv) ||
+        sqlite3_prepare_v2(st->db,
+                           "SELECT blob FROM components WHERE view=? AND part=? AND setting=?", -1,
+                           &st->get, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(st->db,
+                           "SELECT message FROM missing WHERE view=? AND part=? AND setting=?", -1,
+                           &st->why, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(st->db, "SELECT dx,dy,dz,ux,uy,uz FROM views WHERE id=?", -1, &st->view,
+                           NULL) != SQLITE_OK) {
+        fail(err, errlen, STORE_ECORRUPT, "%s: damaged database (%s); rebuild it with `handpose build`",
+             path, sqlite3_errmsg(st->db));
+        goto cleanup;
+    }
+    st->nviews = (int)nv;
+    ok = 1;
+cleanup:
+    free(uri);
+    if (!ok) {
+        store_close(st);
+        st = NULL;
+    }
+    return st;
+}
+
+void store_close(store *st) {
+    if (!st) return;
+    sqlite3_finalize(st->get);
+    sqlite3_finalize(st->why);
+    sqlite3_finalize(st->view);
+    sqlite3_close(st->db);
+    free(st);
+}
+
+int store_meta_int(store *st, const char *key, int64_t *value, char *err, size_t errlen) {
+    sqlite3_stmt *q = NULL;
+    int rc;
+    if (!st || !key) return fail(err, errlen, STORE_EINVAL, "meta: bad argument");
+    if (sqlite3_prepare_v2(st->db, "SELECT value FROM meta WHERE key=?", -1, &q, NULL) != SQLITE_OK)
+        return fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+    int s = sqlite3_step(q);
+    if (s == SQLITE_ROW) {
+        *value = sqlite3_column_int64(q, 0);
+        rc = 0;
+    } else if (s == SQLITE_DONE) {
+        rc = fail(err, errlen, STORE_ENOTFOUND, "meta: no key '%s'", key);
+    } else {
+        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    }
+    sqlite3_finalize(q);
+    return rc;
+}
+
+int store_nviews(const store *st) {
+    return st ? st->nviews : 0;
+}
+
+int store_view(store *st, int view, double dir[3], double up[3], char *err, size_t errlen) {
+    sqlite3_bind_int(st->view, 1, view);
+    int rc = sqlite3_step(st->view);
+    if (rc == SQLITE_ROW) {
+        for (int k = 0; k < 3; k++) {
+            dir[k] = sqlite3_column_double(st->view, k);
+            up[k] = sqlite3_column_double(st->view, 3 + k);
+        }
+        rc = 0;
+    } else if (rc == SQLITE_DONE) {
+        rc = fail(err, errlen, STORE_ENOTFOUND, "no view %d", view);
+    } else {
+        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    }
+    sqlite3_reset(st->view);
+    return rc;
+}
+
+int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t *len, char *err,
+               size_t errlen) {
+    *out = NULL;
+    *len = 0;
+    if (!st) return fail(err, errlen, STORE_EINVAL, "no store");
+    sqlite3_bind_int(st->get, 1, view);
+    sqlite3_bind_int(st->get, 2, part);
+    sqlite3_bind_int(st->get, 3, setting);
+    int rc = sqlite3_step(st->get);
+    if (rc == SQLITE_ROW) {
+        const void *b = sqlite3_column_blob(st->get, 0);
+        int n = sqlite3_column_bytes(st->get, 0);
+        uint8_t *copy = malloc(n > 0 ? (size_t)n : 1);
+        if (!copy) {
+            rc = fail(err, errlen, STORE_ENOMEM, "out of memory");
+        } else {
+            if (n > 0) memcpy(copy, b, (size_t)n);
+            *out = copy;
+            *len = (size_t)n;
+            rc = 0;
+        }
+    } else if (rc == SQLITE_DONE) {
+        const char *pn = hp_hand_part_name(part);
+        sqlite3_bind_int(st->why, 1, view);
+        sqlite3_bind_int(st->why, 2, part);
+        sqlite3_bind_int(st->why, 3, setting);
+        if (sqlite3_step(st->why) == SQLITE_ROW)
+            rc = fail(err, errlen, STORE_ENOTFOUND, "view %d %s setting %d: not preprocessed: %s",
+                      view, pn ? pn : "?", setting,
+                      (const char *)sqlite3_column_text(st->why, 0));
+        else
+            rc = fail(err, errlen, STORE_ENOTFOUND, "view %d part %d setting %d: no such entry",
+                      view, part, setting);
+        sqlite3_reset(st->why);
+    } else {
+        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    }
+    sqlite3_reset(st->get);
+    return rc;
+}
+
+int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
+                    size_t errlen) {
+    *out = NULL;
+    uint8_t *b = NULL;
+    size_t n = 0;
+    int rc = store_blob(st, view, part, setting, &b, &n, err, errlen);
+    if (rc) return rc;
+    char em[256];
+    rc = store_blob_decode(b, n, hp_hand_part_name(part), out, em, sizeof em);
+    if (rc) fail(err, errlen, rc, "view %d setting %d: %s", view, setting, em);
+    free(b);
+    return rc;
+}
+
+/* ---- cache ---- */
+
+typedef struct centry {
+    int view, part, setting;
+    hp_component *comp;
+    int refs;
+    struct centry *prev, *next; /* LRU list, most recent first */
+    struct centry *hnext;       /* hash chain */
+} centry;
+
+struct store_cache {
+    pthread_mutex_t mu;
+    size_t capacity, size, nbuckets;
+    centry **buckets;
+    centry *head, *tail;
+    uint64_t hits, misses;
+};
+
+static size_t chash(const store_cache *c, int v, int p, int s) {
+    uint64_t h = ((uint64_t)(uint32_t)v * 0x9E3779B97F4A7C15ull) ^ ((uint64_t)(uint32_t)p << 40) ^
+                 ((uint64_t)(uint32_t)s * 0xC2B2AE3D27D4EB4Full);
+    h ^= h >> 29;
+    return (size_t)(h & (c->nbuckets - 1));
+}
+
+store_cache *store_cache_new(size_t capacity) {
+    if (capacity == 0 || capacity > ((size_t)1 << 28)) return NULL;
+    store_cache *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->capacity = capacity;
+    c->nbuckets = 16;
+    while (c->nbuckets < 2 * capacity) c->nbuckets *= 2;
+    c->buckets = calloc(c->nbuckets, sizeof *c->buckets);
+    if (!c->buckets || pthread_mutex_init(&c->mu, NULL)) {
+        free(c->buckets);
+        free(c);
+        return NULL;
+    }
+    return c;
+}
+
+static void lru_unlink(store_cache *c, centry *e) {
+    if (e->prev) e->prev->next = e->next; else c->head = e->next;
+    if (e->next) e->next->prev = e->prev; else c->tail = e->prev;
+    e->prev = e->next = NULL;
+}
+
+static void lru_front(store_cache *c, centry *e) {
+    e->next = c->head;
+    e->prev = NULL;
+    if (c->head) c->head->prev = e;
+    c->head = e;
+    if (!c->tail) c->tail = e;
+}
+
+static void hash_remove(store_cache *c, centry *e) {
+    centry **pp = &c->buckets[chash(c, e->view, e->part, e->setting)];
+    while (*pp && *pp != e) pp = &(*pp)->hnext;
+    if (*pp) *pp = e->hnext;
+}
+
+/* Evicts unreferenced least-recently-used entries while over capacity. */
+static void evict(store_cache *c) {
+    centry *e = c->tail;
+    while (c->size > c->capacity && e) {
+        centry *prev = e->prev;
+        if (e->refs == 0) {
+            lru_unlink(c, e);
+            hash_remove(c, e);
+            hp_component_free(e->comp);
+            free(e);
+            c->size--;
+        }
+        e = prev;
+    }
+}
+
+void store_cache_free(store_cache *c) {
+    if (!c) return;
+    for (centry *e = c->head, *n; e; e = n) {
+        n = e->next;
+        hp_component_free(e->comp);
+        free(e);
+    }
+    pthread_mutex_destroy(&c->mu);
+    free(c->buckets);
+    free(c);
+}
+
+int store_cache_get(store_cache *c, store *st, int view, int part, int setting,
+                    const hp_component **out, char *err, size_t errlen) {
+    *out = NULL;
+    if (!c) return fail(err, errlen, STORE_EINVAL, "no cache");
+    pthread_mutex_lock(&c->mu);
+    for (centry *e = c->buckets[chash(c, view, part, setting)]; e; e = e->hnext)
+        if (e->view == view && e->part == part && e->setting == setting) {
+            e->refs++;
+            c->hits++;
+            lru_unlink(c, e);
+            lru_front(c, e);
+            *out = e->comp;
+            pthread_mutex_unlock(&c->mu);
+            return 0;
+        }
+    c->misses++;
+    pthread_mutex_unlock(&c->mu);
+
+    /* decode outside the lock */
+    hp_component *comp = NULL;
+    int rc = store_component(st, view, part, setting, &comp, err, errlen);
+    if (rc) return rc;
+    centry *ne = calloc(1, sizeof *ne);
+    if (!ne) {
+        hp_component_free(comp);
+        return fail(err, errlen, STORE_ENOMEM, "out of memory");
+    }
+    pthread_mutex_lock(&c->mu);
+    /* another thread may have inserted it meanwhile: use theirs */
+    for (centry *e = c->buckets[chash(c, view, part, setting)]; e; e = e->hnext)
+        if (e->view == view && e->part == part && e->setting == setting) {
+            e->refs++;
+            lru_unlink(c, e);
+            lru_front(c, e);
+            *out = e->comp;
+            pthread_mutex_unlock(&c->mu);
+            hp_component_free(comp);
+            free(ne);
+            return 0;
+        }
+    *ne = (centry){view, part, setting, comp, 1, NULL, NULL, NULL};
+    size_t h = chash(c, view, part, setting);
+    ne->hnext = c->buckets[h];
+    c->buckets[h] = ne;
+    lru_front(c, ne);
+    c->size++;
+    evict(c);
+    *out = comp;
+    pthread_mutex_unlock(&c->mu);
+    return 0;
+}
+
+void store_cache_release(store_cache *c, int view, int part, int setting) {
+    if (!c) return;
+    pthread_mutex_lock(&c->mu);
+    for (centry *e = c->buckets[chash(c, view, part, setting)]; e; e = e->hnext)
+        if (e->view == view && e->part == part && e->setting == setting) {
+            if (e->refs > 0) e->refs--;
+            break;
+        }
+    evict(c);
+    pthread_mutex_unlock(&c->mu);
+}
+
+void store_cache_counts(store_cache *c, uint64_t *hits, uint64_t *misses, size_t *size) {
+    if (!c) return;
+    pthread_mutex_lock(&c->mu);
+    if (hits) *hits = c->hits;
+    if (misses) *misses = c->misses;
+    if (size) *size = c->size;
+    pthread_mutex_unlock(&c->mu);
+}

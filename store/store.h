@@ -1,0 +1,99 @@
+/*
+ * store.h - the SQLite component database (hand.db): building it atomically, reading it, and a
+ * decoded-component cache shared by threads.
+ *
+ * File: SQLite, PRAGMA application_id = STORE_APPLICATION_ID ('HPND'), user_version =
+ * STORE_FORMAT_VERSION. Tables:
+ *   meta(key TEXT PRIMARY KEY, value)             build parameters and totals (no timestamps)
+ *   views(id INTEGER PRIMARY KEY, dx,dy,dz, ux,uy,uz)   direction toward the viewer, up vector
+ *   parts(id INTEGER PRIMARY KEY, name, color)
+ *   settings(part, idx, name, joints_json)        PRIMARY KEY(part, idx)
+ *   impossible(a_part, a_setting, b_part, b_setting)    pairs of finger settings that touch
+ *   components(view, part, setting, blob)         PRIMARY KEY(view, part, setting) WITHOUT ROWID;
+ *                                                 blob = store_blob_encode (blob.h)
+ *   missing(view, part, setting, message)         entries that failed to preprocess
+ *
+ * Ownership: store_open returns a handle owning one read-only SQLite connection and its prepared
+ * statements; one handle per thread (SQLite connections are opened NOMUTEX). store_close(NULL) is
+ * safe. store_component hands over a new component (hp_component_free). A store_cache owns the
+ * components it decoded; store_cache_get lends one out until store_cache_release with the same key, and lent
+ * components are never evicted. store_cache_free(NULL) is safe.
+ *
+ * Errors: 0 or a negative STORE_E* code (blob.h) with a one-line message in (err, errlen); err
+ * may be NULL.
+ */
+#ifndef STORE_STORE_H
+#define STORE_STORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "blob.h"
+
+#define STORE_APPLICATION_ID 0x48504e44 /* 'HPND' */
+#define STORE_FORMAT_VERSION 1
+
+/* Progress: called after each view with (done, total) views. */
+typedef void (*store_progress_fn)(void *ctx, int done, int total);
+
+typedef struct store_build_stats {
+    int nviews;
+    uint32_t nentries;   /* components stored */
+    uint32_t nmissing;   /* entries recorded in `missing` */
+    uint64_t ncurves, nverts, nfolds;
+    uint64_t blob_bytes; /* sum of blob sizes */
+    uint64_t file_bytes; /* size of the finished database */
+    uint32_t nvalid;     /* valid finger combinations (hp_collide_count_valid) */
+} store_build_stats;
+
+/*
+ * Builds the database at `path`: nviews views (hp_views_generate), every part's entries in every
+ * view, the collision table. Builds into a temporary file in path's folder, checks it (PRAGMA
+ * integrity_check), VACUUM INTO a second temporary file, fsyncs it and renames it over `path`,
+ * then fsyncs the folder: a build that stops midway leaves the previous file (or none). Identical
+ * parameters give a byte-identical file. `jobs` is accepted but the build runs on one thread:
+ * the preprocessing (hp_builder_finish's sort context, the renderer's) keeps static state and is
+ * not thread-safe. progress and stats may be NULL.
+ */
+int store_build(const char *path, int nviews, int jobs, store_progress_fn progress, void *ctx,
+                store_build_stats *stats, char *err, size_t errlen);
+
+typedef struct store store;
+
+/* Opens file:PATH?immutable=1 read-only and checks application_id and user_version. NULL on
+ * failure with the message in err. */
+store *store_open(const char *path, char *err, size_t errlen);
+void store_close(store *st);
+
+int store_nviews(const store *st);
+/* The view's direction toward the viewer and up vector (3 doubles each); 0 or STORE_ENOTFOUND. */
+int store_view(store *st, int view, double dir[3], double up[3], char *err, size_t errlen);
+
+/* Fetches and decodes one entry; the component is named by its part ("palm", "thumb", ...) as
+ * the preprocessing names it, so depth ties render the same.
+ * STORE_ENOTFOUND when there is no such entry (the message carries the `missing` reason). */
+int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
+                    size_t errlen);
+
+/* An integer from the meta table (entries, missing, vertices, valid_combinations, ...). */
+int store_meta_int(store *st, const char *key, int64_t *value, char *err, size_t errlen);
+
+/* Raw blob of an entry (malloc'd copy, free()). */
+int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t *len, char *err,
+               size_t errlen);
+
+/* ---- the decoded-component cache (thread-safe, mutex-protected, LRU) ---- */
+
+typedef struct store_cache store_cache;
+
+store_cache *store_cache_new(size_t capacity); /* NULL when out of memory or capacity 0 */
+void store_cache_free(store_cache *c);           /* every lent component must be released */
+
+/* Looks (view, part, setting) up, decoding it through `st` (the calling thread's handle) on a
+ * miss. On success *out is lent to the caller until store_cache_release. */
+int store_cache_get(store_cache *c, store *st, int view, int part, int setting,
+                    const hp_component **out, char *err, size_t errlen);
+void store_cache_release(store_cache *c, int view, int part, int setting);
+void store_cache_counts(store_cache *c, uint64_t *hits, uint64_t *misses, size_t *size);
+
+#endif

@@ -1,0 +1,246 @@
+/* test_blob.c - the component codec: bit-exact round trips on real entries and random
+ * components, corrupt and truncated blobs rejected with a message, random bytes never crash. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "blob.h"
+#include "hp_build.h"
+#include "hp_entry.h"
+#include "hp_test.h"
+#include "hp_views.h"
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+static uint32_t rnd(void) {
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (uint32_t)(rng >> 16);
+}
+
+static void roundtrip(const hp_component *c, size_t *bytes) {
+    uint8_t *b = NULL;
+    size_t n = 0;
+    int rc = store_blob_encode(c, &b, &n);
+    CHECKF(rc == 0, "encode %s: %d", c->name, rc);
+    if (rc) return;
+    hp_component *d = NULL;
+    char err[256] = "";
+    rc = store_blob_decode(b, n, c->name, &d, err, sizeof err);
+    CHECKF(rc == 0, "decode %s: %s", c->name, err);
+    if (!rc) {
+        CHECKF(store_component_equal(c, d), "%s differs after round trip", c->name);
+        CHECK(!strcmp(d->name, c->name));
+    }
+    if (bytes) *bytes += n;
+    hp_component_free(d);
+    free(b);
+}
+
+/* A random canonical component (extreme coordinates included). */
+static hp_component *random_component(void) {
+    uint32_t nc = rnd() % 12, nv = 0, nf = 0;
+    uint32_t counts[12], fcounts[12];
+    for (uint32_t i = 0; i < nc; i++) {
+        counts[i] = rnd() % 7; /* 0 and 1 too: the codec does not judge */
+        fcounts[i] = counts[i] ? rnd() % 3 : 0;
+        nv += counts[i];
+        nf += fcounts[i];
+    }
+    size_t size = sizeof(hp_component) + nc * sizeof(hp_curve) + nv * sizeof(hp_vertex) +
+                  nf * sizeof(hp_fold) + 8;
+    char *blk = calloc(1, size);
+    hp_component *k = (hp_component *)blk;
+    hp_curve *cv = (hp_curve *)(k + 1);
+    hp_vertex *vs = (hp_vertex *)(cv + nc);
+    hp_fold *fs = (hp_fold *)(vs + nv);
+    strcpy((char *)(fs + nf), "rnd");
+    uint32_t vo = 0, fo = 0;
+    int mode = (int)(rnd() % 3);
+    for (uint32_t i = 0; i < nc; i++) {
+        int32_t a = (int32_t)(rnd() << 16 ^ rnd()); /* any surface index */
+        cv[i] = (hp_curve){vo, counts[i], rnd() % 2 ? HP_NONE : (int32_t)(rnd() % 6),
+                           rnd() % 4 ? (int32_t)(rnd() % 6) : a, rnd() % 3, fo, fcounts[i]};
+        for (uint32_t j = 0; j < counts[i]; j++) {
+            hp_vertex *v = &vs[vo + j];
+            if (mode == 0) { /* anything in int32 */
+                v->x = (int32_t)(rnd() << 16 ^ rnd());
+                v->y = (int32_t)(rnd() << 16 ^ rnd());
+                v->z = (int32_t)(rnd() << 16 ^ rnd());
+            } else if (mode == 1) { /* extremes */
+                int32_t ex[4] = {INT32_MIN, INT32_MAX, 0, -1};
+                v->x = ex[rnd() % 4];
+                v->y = ex[rnd() % 4];
+                v->z = ex[rnd() % 4];
+            } else { /* the grid */
+                v->x = (int32_t)(rnd() % (2 * HP_GRID_MAX + 1)) - HP_GRID_MAX;
+                v->y = (int32_t)(rnd() % (2 * HP_GRID_MAX + 1)) - HP_GRID_MAX;
+                v->z = (int32_t)(rnd() % (2 * HP_GRID_MAX + 1)) - HP_GRID_MAX;
+            }
+        }
+        uint32_t vx = 0;
+        for (uint32_t f = 0; f < fcounts[i]; f++) {
+            vx += rnd() % 2;
+            if (vx >= counts[i]) vx = counts[i] - 1;
+            fs[fo + f] = (hp_fold){i, vx, (int8_t)(rnd() % 256), (int8_t)(rnd() % 256)};
+        }
+        vo += counts[i];
+        fo += fcounts[i];
+    }
+    k->name = (char *)(fs + nf);
+    k->curves = cv;
+    k->verts = vs;
+    k->folds = fs;
+    k->ncurves = nc;
+    k->nverts = nv;
+    k->nfolds = nf;
+    k->flags = rnd() % 2;
+    hp_component_bbox(k);
+    return k;
+}
+
+static void test_random(void) {
+    for (int t = 0; t < 3000; t++) {
+        hp_component *c = random_component();
+        roundtrip(c, NULL);
+        hp_component_free(c);
+    }
+}
+
+static void test_noncanonical(void) {
+    hp_component *c = random_component();
+    while (c->ncurves < 2 || c->curves[1].count == 0) {
+        hp_component_free(c);
+        c = random_component();
+    }
+    uint8_t *b = NULL;
+    size_t n = 0;
+    ((hp_curve *)c->curves)[1].first++;
+    CHECK(store_blob_encode(c, &b, &n) == STORE_EINVAL && !b);
+    CHECK(store_blob_encode(NULL, &b, &n) == STORE_EINVAL);
+    hp_component_free(c);
+}
+
+/* Every single-byte change and every truncation of a blob is rejected with a message. */
+static void test_corrupt(const uint8_t *b, size_t n) {
+    uint8_t *q = malloc(n);
+    char err[256];
+    int rejected = 0, tried = 0;
+    for (size_t i = 0; i < n; i++) {
+        memcpy(q, b, n);
+        q[i] ^= (uint8_t)(1 + rnd() % 255);
+        hp_component *d = NULL;
+        err[0] = 0;
+        int rc = store_blob_decode(q, n, "x", &d, err, sizeof err);
+        tried++;
+        rejected += rc < 0 && !d && err[0];
+        hp_component_free(d);
+    }
+    CHECKF(rejected == tried, "%d of %d corrupted blobs rejected", rejected, tried);
+    rejected = tried = 0;
+    for (size_t len = 0; len < n; len++) {
+        hp_component *d = NULL;
+        err[0] = 0;
+        int rc = store_blob_decode(b, len, "x", &d, err, sizeof err);
+        tried++;
+        rejected += rc < 0 && !d && err[0];
+        hp_component_free(d);
+    }
+    CHECKF(rejected == tried, "%d of %d truncated blobs rejected", rejected, tried);
+    /* a valid CRC over damaged contents: the parser itself must refuse or decode safely */
+    for (int t = 0; t < 2000; t++) {
+        size_t len = n > 4 ? 5 + rnd() % (n - 4) : 5;
+        memcpy(q, b, n < len ? n : len);
+        q[rnd() % (len - 4)] = (uint8_t)rnd();
+        uint32_t crc = store_crc32(0, q, len - 4);
+        for (int k = 0; k < 4; k++) q[len - 4 + k] = (uint8_t)(crc >> (8 * k));
+        hp_component *d = NULL;
+        int rc = store_blob_decode(q, len, "x", &d, err, sizeof err);
+        CHECK((rc == 0) == (d != NULL));
+        hp_component_free(d);
+    }
+    free(q);
+}
+
+static void test_random_bytes(void) {
+    uint8_t buf[300];
+    char err[256];
+    int decoded = 0;
+    for (int t = 0; t < 200000; t++) {
+        size_t len = rnd() % sizeof buf;
+        for (size_t i = 0; i < len; i++) buf[i] = (uint8_t)(rnd() % (t % 2 ? 256 : 4));
+        if (len >= 5 && t % 3) { /* give it a valid checksum and version */
+            buf[0] = STORE_BLOB_VERSION;
+            uint32_t crc = store_crc32(0, buf, len - 4);
+            for (int k = 0; k < 4; k++) buf[len - 4 + k] = (uint8_t)(crc >> (8 * k));
+        }
+        hp_component *d = NULL;
+        int rc = store_blob_decode(buf, len, "r", &d, err, sizeof err);
+        if (!rc) {
+            decoded++;
+            /* whatever decodes must re-encode to the same bytes */
+            uint8_t *b = NULL;
+            size_t n = 0;
+            CHECK(store_blob_encode(d, &b, &n) == 0 && n == len && !memcmp(b, buf, len));
+            free(b);
+        }
+        hp_component_free(d);
+    }
+    printf("random bytes: %d of 200000 decoded (and re-encoded identically)\n", decoded);
+}
+
+static void test_crc(void) {
+    CHECK(store_crc32(0, "123456789", 9) == 0xCBF43926u);
+    CHECK(store_crc32(store_crc32(0, "1234", 4), "56789", 5) == 0xCBF43926u);
+}
+
+static void test_real(void) {
+    static hp_hand_meshes hm;
+    char err[512];
+    hp_view views[HP_VIEWS_COUNT];
+    REQUIRE(hp_views_generate(HP_VIEWS_COUNT, views, NULL) == 0);
+    REQUIRE(hp_hand_meshes_build(&hm, NULL, err, sizeof err) == 0);
+    size_t bytes = 0, nverts = 0, ncomp = 0;
+    int corrupt_done = 0;
+    int pick[] = {0, 37, 101}; /* a few views keep the test short under ASan */
+    for (int k = 0; k < 3; k++) {
+        const double *rot = views[pick[k]].rot;
+        hp_pre_anchor *anchors = NULL;
+        uint32_t nanch = 0;
+        for (int p = 0; p < HP_NPARTS; p++)
+            for (int s = 0; s < hp_hand_nsettings(p); s++) {
+                hp_component *c = NULL;
+                int rc = p == HP_PART_PALM
+                             ? hp_entry_palm(&hm, rot, &c, &anchors, &nanch, err, sizeof err)
+                             : hp_entry_finger(&hm, rot, p, s, anchors, nanch, &c, err, sizeof err);
+                if (rc) continue;
+                roundtrip(c, &bytes);
+                nverts += c->nverts;
+                ncomp++;
+                if (!corrupt_done && p == HP_PART_INDEX) {
+                    uint8_t *b = NULL;
+                    size_t n = 0;
+                    REQUIRE(store_blob_encode(c, &b, &n) == 0);
+                    test_corrupt(b, n);
+                    free(b);
+                    corrupt_done = 1;
+                }
+                hp_component_free(c);
+            }
+        free(anchors);
+    }
+    CHECK(ncomp > 100);
+    printf("real entries: %zu components, %zu vertices, %zu bytes, %.2f bytes per vertex\n", ncomp,
+           nverts, bytes, nverts ? (double)bytes / (double)nverts : 0.0);
+    hp_hand_meshes_free(&hm);
+}
+
+int main(void) {
+    test_crc();
+    test_random();
+    test_noncanonical();
+    test_random_bytes();
+    test_real();
+    return hp_test_report("store_test_blob");
+}

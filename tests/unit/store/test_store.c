@@ -1,0 +1,265 @@
+/* test_store.c - hand.db: build a small database (4 views) through `handpose build`, reopen it,
+ * fetch every entry and compare with a freshly preprocessed component, refuse a wrong
+ * application_id and a truncated file, two builds byte-identical, the shared cache. */
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "hp_build.h"
+#include "hp_entry.h"
+#include "hp_test.h"
+#include "hp_views.h"
+#include "store.h"
+#include "store_cli.h"
+
+#define NV 4
+
+static char dir[256], db1[300], db2[300], bad[300];
+
+static uint8_t *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    uint8_t *b = malloc(len > 0 ? (size_t)len : 1);
+    *n = fread(b, 1, (size_t)len, f);
+    fclose(f);
+    return b;
+}
+
+static void spit(const char *path, const uint8_t *b, size_t n) {
+    FILE *f = fopen(path, "wb");
+    REQUIRE(f);
+    REQUIRE(fwrite(b, 1, n, f) == n);
+    fclose(f);
+}
+
+static void test_build_identical(void) {
+    char *argv[] = {"build", "--out", db1, "--views", "4", "--jobs", "2", NULL};
+    REQUIRE(hp_cmd_build(7, argv) == 0);
+    store_build_stats st;
+    char err[512];
+    REQUIRE(store_build(db2, NV, 1, NULL, NULL, &st, err, sizeof err) == 0);
+    printf("build: %u entries, %u missing, %llu vertices, %llu blob bytes (%.2f per vertex), "
+           "%llu file bytes\n",
+           st.nentries, st.nmissing, (unsigned long long)st.nverts,
+           (unsigned long long)st.blob_bytes, (double)st.blob_bytes / (double)st.nverts,
+           (unsigned long long)st.file_bytes);
+    CHECK(st.nentries + st.nmissing == NV * 43u);
+    size_t n1 = 0, n2 = 0;
+    uint8_t *a = slurp(db1, &n1), *b = slurp(db2, &n2);
+    REQUIRE(a && b);
+    CHECKF(n1 == n2 && !memcmp(a, b, n1), "builds differ (%zu vs %zu bytes)", n1, n2);
+    free(a);
+    free(b);
+    /* no temporary files left behind */
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "test $(ls -A '%s' | wc -l) -eq 2", dir);
+    CHECK(system(cmd) == 0);
+    /* bad usage */
+    char *bad1[] = {"build", "--views", "two", NULL};
+    CHECK(hp_cmd_build(3, bad1) == 2);
+    char *bad2[] = {"build", "--frobnicate", NULL};
+    CHECK(hp_cmd_build(2, bad2) == 2);
+    char *stats[] = {"stats", "--db", db1, NULL};
+    CHECK(hp_cmd_stats(3, stats) == 0);
+    char *stats2[] = {"stats", "--db", "/nonexistent/hand.db", NULL};
+    CHECK(hp_cmd_stats(3, stats2) == 1);
+}
+
+static void test_entries(void) {
+    static hp_hand_meshes hm;
+    char err[512];
+    hp_view views[NV];
+    REQUIRE(hp_views_generate(NV, views, NULL) == 0);
+    REQUIRE(hp_hand_meshes_build(&hm, NULL, err, sizeof err) == 0);
+    store *st = store_open(db1, err, sizeof err);
+    REQUIRE(st);
+    CHECK(store_nviews(st) == NV);
+    int same = 0, missing = 0, total = 0;
+    for (int v = 0; v < NV; v++) {
+        double d[3], u[3];
+        CHECK(store_view(st, v, d, u, err, sizeof err) == 0);
+        CHECK(!memcmp(d, views[v].dir, sizeof d) && !memcmp(u, views[v].up, sizeof u));
+        hp_pre_anchor *anchors = NULL;
+        uint32_t nanch = 0;
+        for (int p = 0; p < HP_NPARTS; p++)
+            for (int s = 0; s < hp_hand_nsettings(p); s++) {
+                hp_component *c = NULL, *d2 = NULL;
+                int rc = p == HP_PART_PALM
+                             ? hp_entry_palm(&hm, views[v].rot, &c, &anchors, &nanch, err,
+                                             sizeof err)
+                             : hp_entry_finger(&hm, views[v].rot, p, s, anchors, nanch, &c, err,
+                                               sizeof err);
+                char e2[512] = "";
+                int rc2 = store_component(st, v, p, s, &d2, e2, sizeof e2);
+                total++;
+                if (rc) {
+                    missing++;
+                    CHECKF(rc2 == STORE_ENOTFOUND && strstr(e2, "not preprocessed"),
+                           "view %d part %d setting %d: %s", v, p, s, e2);
+                } else {
+                    CHECKF(rc2 == 0, "view %d part %d setting %d: %s", v, p, s, e2);
+                    if (!rc2) {
+                        int eq = store_component_equal(c, d2) && !strcmp(c->name, d2->name);
+                        CHECKF(eq, "view %d part %d setting %d differs", v, p, s);
+                        same += eq;
+                    }
+                }
+                hp_component_free(c);
+                hp_component_free(d2);
+            }
+        free(anchors);
+    }
+    printf("entries: %d of %d identical, %d missing\n", same, total, missing);
+    hp_component *x = NULL;
+    CHECK(store_component(st, NV, 0, 0, &x, err, sizeof err) == STORE_ENOTFOUND && !x);
+    int64_t valid = 0;
+    CHECK(store_meta_int(st, "valid_combinations", &valid, err, sizeof err) == 0 && valid > 0);
+    store_close(st);
+    store_close(NULL);
+    hp_hand_meshes_free(&hm);
+}
+
+static void test_refused(void) {
+    char err[512];
+    size_t n = 0;
+    uint8_t *b = slurp(db1, &n);
+    REQUIRE(b && n > 4096);
+    /* wrong application_id (header offset 68) */
+    uint8_t *c = malloc(n);
+    memcpy(c, b, n);
+    c[68] ^= 0x01;
+    spit(bad, c, n);
+    err[0] = 0;
+    store *st = store_open(bad, err, sizeof err);
+    CHECKF(!st && strstr(err, "handpose build") && strstr(err, "application_id"), "%s", err);
+    store_close(st);
+    /* wrong user_version (offset 60) */
+    memcpy(c, b, n);
+    c[63] = 7;
+    spit(bad, c, n);
+    st = store_open(bad, err, sizeof err);
+    CHECKF(!st && strstr(err, "handpose build"), "%s", err);
+    store_close(st);
+    /* truncated */
+    size_t cuts[] = {0, 50, 100, 4096, n / 2, n - 1};
+    for (size_t i = 0; i < sizeof cuts / sizeof *cuts; i++) {
+        spit(bad, b, cuts[i]);
+        err[0] = 0;
+        st = store_open(bad, err, sizeof err);
+        CHECKF(!st && strstr(err, "handpose build"), "cut %zu: %s", cuts[i], err);
+        store_close(st);
+    }
+    /* not SQLite at all */
+    spit(bad, (const uint8_t *)"hello world, this is not a database at all, not even close......"
+                               "......................................",
+         100);
+    st = store_open(bad, err, sizeof err);
+    CHECKF(!st && strstr(err, "handpose build"), "%s", err);
+    store_close(st);
+    st = store_open("/nonexistent/x.db", err, sizeof err);
+    CHECK(!st && err[0]);
+    unlink(bad);
+    free(c);
+    free(b);
+}
+
+typedef struct worker {
+    store_cache *cache;
+    int id, errors;
+} worker;
+
+static void *work(void *arg) {
+    worker *w = arg;
+    char err[512];
+    store *st = store_open(db1, err, sizeof err);
+    if (!st) {
+        w->errors++;
+        return NULL;
+    }
+    for (int k = 0; k < 400; k++) {
+        int v = (k * 7 + w->id) % NV, p = (k / 3) % HP_NPARTS, s = k % hp_hand_nsettings(p);
+        const hp_component *c = NULL;
+        int rc = store_cache_get(w->cache, st, v, p, s, &c, err, sizeof err);
+        if (rc == STORE_ENOTFOUND) continue;
+        if (rc || !c || c->nverts == 0) {
+            w->errors++;
+            continue;
+        }
+        store_cache_release(w->cache, v, p, s);
+    }
+    store_close(st);
+    return NULL;
+}
+
+static void test_cache(void) {
+    char err[512];
+    store *st = store_open(db1, err, sizeof err);
+    REQUIRE(st);
+    store_cache *cache = store_cache_new(3);
+    REQUIRE(cache);
+    const hp_component *a = NULL, *b = NULL;
+    CHECK(store_cache_get(cache, st, 0, 0, 0, &a, err, sizeof err) == 0 && a);
+    CHECK(store_cache_get(cache, st, 0, 0, 0, &b, err, sizeof err) == 0 && b == a);
+    store_cache_release(cache, 0, 0, 0);
+    store_cache_release(cache, 0, 0, 0);
+    uint64_t hits = 0, misses = 0;
+    size_t size = 0;
+    store_cache_counts(cache, &hits, &misses, &size);
+    CHECK(hits == 1 && misses == 1 && size == 1);
+    /* fill past capacity; a lent entry survives */
+    CHECK(store_cache_get(cache, st, 1, 0, 0, &a, err, sizeof err) == 0);
+    for (int s = 0; s < 5; s++) {
+        const hp_component *t = NULL;
+        if (store_cache_get(cache, st, 0, HP_PART_MIDDLE, s, &t, err, sizeof err) == 0)
+            store_cache_release(cache, 0, HP_PART_MIDDLE, s);
+    }
+    store_cache_counts(cache, NULL, NULL, &size);
+    CHECK(size <= 3);
+    CHECK(store_cache_get(cache, st, 1, 0, 0, &b, err, sizeof err) == 0 && b == a);
+    store_cache_release(cache, 1, 0, 0);
+    store_cache_release(cache, 1, 0, 0);
+    store_cache_free(cache);
+    store_close(st);
+
+    cache = store_cache_new(20);
+    worker w[4];
+    pthread_t th[4];
+    for (int i = 0; i < 4; i++) {
+        w[i] = (worker){cache, i, 0};
+        REQUIRE(pthread_create(&th[i], NULL, work, &w[i]) == 0);
+    }
+    int errors = 0;
+    for (int i = 0; i < 4; i++) {
+        pthread_join(th[i], NULL);
+        errors += w[i].errors;
+    }
+    CHECK(errors == 0);
+    store_cache_counts(cache, &hits, &misses, &size);
+    printf("cache: %llu hits, %llu misses, %zu held\n", (unsigned long long)hits,
+           (unsigned long long)misses, size);
+    CHECK(hits > 0 && size <= 20);
+    store_cache_free(cache);
+    store_cache_free(NULL);
+}
+
+int main(void) {
+    snprintf(dir, sizeof dir, "%s/store_test_XXXXXX", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
+    REQUIRE(mkdtemp(dir));
+    snprintf(db1, sizeof db1, "%s/a.db", dir);
+    snprintf(db2, sizeof db2, "%s/b.db", dir);
+    snprintf(bad, sizeof bad, "%s/bad.db", dir);
+    test_build_identical();
+    test_entries();
+    test_refused();
+    test_cache();
+    unlink(db1);
+    unlink(db2);
+    rmdir(dir);
+    return hp_test_report("store_test_store");
+}
