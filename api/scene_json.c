@@ -506,12 +506,13 @@ static void put_json_string(FILE *f, const char *s) {
     fputc('"', f);
 }
 
-int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *res) {
+int hp_result_write_json(FILE *f, const hp_result *res, double unit, uint32_t nnames,
+                         const char *const *names) {
     fputs("{\"polygons\": [", f);
     for (uint32_t p = 0; p < res->npolygons; p++) {
         const hp_polygon *pg = &res->polygons[p];
         const char *name =
-            pg->surface >= 0 ? hp_scenefile_surface_name(sf, (uint32_t)pg->surface) : NULL;
+            pg->surface >= 0 && (uint32_t)pg->surface < nnames ? names[pg->surface] : NULL;
         fputs(p ? ",\n  {\"surface\": " : "\n  {\"surface\": ", f);
         if (name)
             put_json_string(f, name);
@@ -524,7 +525,7 @@ int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *re
             for (uint32_t k = 0; k < ring->count; k++) {
                 const double *pt = &res->xy[2 * (size_t)(ring->first + k)];
                 /* Grid values times a power of two: exact, and %.17g round-trips. */
-                fprintf(f, "%s[%.17g, %.17g]", k ? ", " : "", pt[0] * sf->unit, pt[1] * sf->unit);
+                fprintf(f, "%s[%.17g, %.17g]", k ? ", " : "", pt[0] * unit, pt[1] * unit);
             }
             fputc(']', f);
         }
@@ -537,6 +538,11 @@ int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *re
             res->npolygons ? "\n " : "", st->components, st->curves, st->segments, st->crossings,
             st->events, (unsigned long long)(st->time_ns / 1000));
     return ferror(f) ? -1 : 0;
+}
+
+int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *res) {
+    return hp_result_write_json(f, res, sf->unit, sf->nsurfaces,
+                                (const char *const *)sf->surf_names);
 }
 
 int hp_scenefile_write_svg(FILE *f, const hp_scenefile *sf, const hp_result *res) {

@@ -67,6 +67,10 @@ double hp_scenefile_default_unit(double maxabs);
  */
 int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *res);
 
+/* The same JSON for any result: coordinates times `unit`, surface i named names[i]. */
+int hp_result_write_json(FILE *f, const hp_result *res, double unit, uint32_t nnames,
+                         const char *const *names);
+
 /* The result as a standalone SVG in input units, filled with the file's surface colours. */
 int hp_scenefile_write_svg(FILE *f, const hp_scenefile *sf, const hp_result *res);
 

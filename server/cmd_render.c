@@ -5,9 +5,16 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <math.h>
+
 #include "cli.h"
+#include "hp_hand.h"
+#include "hp_pose.h"
+#include "hp_preprocess.h"
 #include "hp_render.h"
 #include "scene_json.h"
+#include "store.h"
+#include "svg.h"
 
 int hp_cli_write_file(const char *path, const char *data, size_t len) {
     if (!strcmp(path, "-")) {
@@ -61,8 +68,95 @@ static char *read_all(const char *path, size_t *len) {
     return buf;
 }
 
+/* Writes a result to `out` as JSON or SVG through a memory stream (one write, renamed into
+ * place). */
+static int write_result(const char *out, const char *format, const hp_result *res, double unit,
+                        uint32_t n, const char *const *names, const char *const *colors) {
+    char *buf = NULL;
+    size_t blen = 0;
+    FILE *mem = open_memstream(&buf, &blen);
+    if (!mem) return 1;
+    hp_svg_style st = {unit, n, colors, names};
+    int wr = !strcmp(format, "svg") ? hp_svg_write(mem, res, &st)
+                                    : hp_result_write_json(mem, res, unit, n, names);
+    int code = 1;
+    if (fclose(mem) || wr)
+        fprintf(stderr, "handpose render: cannot format the result\n");
+    else
+        code = hp_cli_write_file(out, buf, blen) ? 1 : 0;
+    free(buf);
+    return code;
+}
+
+/* `render --db DB --pose POSE [--parts ...]`: the pose's visible polygons in view-space mm. */
+static int render_pose(const char *db, const char *pose_text, const char *parts, const char *format,
+                       const char *out) {
+    char err[1024];
+    int code = 2;
+    hp_component *comps[HP_NPARTS] = {0};
+    hp_renderer *r = NULL;
+    double *xy = NULL;
+    store *st = store_open(db, err, sizeof err);
+    if (!st) {
+        fprintf(stderr, "handpose render: %s\n", err);
+        return 1;
+    }
+    hp_pose pose;
+    unsigned mask = (1u << HP_NPARTS) - 1;
+    if (hp_pose_parse(pose_text, store_nviews(st), &pose, err, sizeof err) ||
+        (parts && hp_parts_parse(parts, &mask, err, sizeof err))) {
+        fprintf(stderr, "handpose render: %s\n", err);
+        goto done;
+    }
+    int ok = store_pose_possible(st, pose.setting, err, sizeof err);
+    if (ok <= 0) {
+        fprintf(stderr, "handpose render: %s%s\n",
+                ok == 0 ? "impossible finger combination, these fingers collide: " : "", err);
+        code = ok == 0 ? 2 : 1;
+        goto done;
+    }
+    uint32_t n = 0;
+    code = 1;
+    for (int p = 0; p < HP_NPARTS; p++) {
+        if (!(mask >> p & 1)) continue;
+        if (store_component(st, pose.view, p, pose.setting[p], &comps[n++], err, sizeof err)) {
+            fprintf(stderr, "handpose render: %s\n", err);
+            goto done;
+        }
+    }
+    r = hp_renderer_new();
+    hp_scene sc = {(const hp_component *const *)comps, n, HP_NPARTS};
+    hp_result res;
+    if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
+        fprintf(stderr, "handpose render: %s\n", r ? err : "out of memory");
+        goto done;
+    }
+    /* roll: the image turns counter-clockwise about the view axis */
+    double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+    xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy);
+    if (!xy) goto done;
+    for (uint32_t i = 0; i < res.npoints; i++) {
+        double x = res.xy[2 * i], y = res.xy[2 * i + 1];
+        xy[2 * i] = c * x - s * y;
+        xy[2 * i + 1] = s * x + c * y;
+    }
+    res.xy = xy;
+    const char *names[HP_NPARTS], *colors[HP_NPARTS];
+    for (int p = 0; p < HP_NPARTS; p++) {
+        names[p] = hp_hand_part_name(p);
+        colors[p] = hp_hand_part_color(p);
+    }
+    code = write_result(out, format, &res, 1 / HP_MODEL_SCALE, HP_NPARTS, names, colors);
+done:
+    free(xy);
+    hp_renderer_free(r);
+    for (int p = 0; p < HP_NPARTS; p++) hp_component_free(comps[p]);
+    store_close(st);
+    return code;
+}
+
 int hp_cmd_render(int argc, char **argv) {
-    const char *scene = NULL, *format = "json", *out = "-";
+    const char *scene = NULL, *format = "json", *out = "-", *db = NULL, *pose = NULL, *parts = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--scene") && i + 1 < argc)
             scene = argv[++i];
@@ -70,20 +164,29 @@ int hp_cmd_render(int argc, char **argv) {
             format = argv[++i];
         else if (!strcmp(argv[i], "-o") && i + 1 < argc)
             out = argv[++i];
+        else if (!strcmp(argv[i], "--db") && i + 1 < argc)
+            db = argv[++i];
+        else if (!strcmp(argv[i], "--pose") && i + 1 < argc)
+            pose = argv[++i];
+        else if (!strcmp(argv[i], "--parts") && i + 1 < argc)
+            parts = argv[++i];
         else {
             fprintf(stderr,
                     "handpose render: unexpected argument '%s'\n"
-                    "usage: handpose render --scene FILE.json [--format json|svg] [-o OUT]\n",
+                    "usage: handpose render --scene FILE.json [--format json|svg] [-o OUT]\n"
+                    "       handpose render [--db hand.db] --pose POSE [--parts palm,...] "
+                    "[--format json|svg] [-o OUT]\n",
                     argv[i]);
             return 2;
         }
     }
-    if (!scene) {
-        fprintf(stderr, "handpose render: --scene FILE.json is required\n");
-        return 2;
-    }
     if (strcmp(format, "json") && strcmp(format, "svg")) {
         fprintf(stderr, "handpose render: --format must be json or svg, not '%s'\n", format);
+        return 2;
+    }
+    if (pose && !scene) return render_pose(db ? db : "hand.db", pose, parts, format, out);
+    if (!scene || pose) {
+        fprintf(stderr, "handpose render: give either --scene FILE.json or --pose POSE\n");
         return 2;
     }
     int code = 1;

@@ -79,8 +79,7 @@ int store_blob_encode(const hp_component *c, uint8_t **out, size_t *len) {
     if (!out || !len) return STORE_EINVAL;
     *out = NULL;
     *len = 0;
-    if (!c || (c->ncurves && !c->curves) || (c->nverts && !c->verts) ||
-        (c->nfolds && !c->folds))
+    if (!c || (c->ncurves && !c->curves) || (c->nverts && !c->verts) || (c->nfolds && !c->folds))
         return STORE_EINVAL;
     /* canonical layout: vertices and folds in curve order, folds sorted by curve */
     uint64_t vo = 0, fo = 0;
@@ -250,8 +249,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
             x += get_range(&r, -(INT64_C(1) << 33), INT64_C(1) << 33);
             y += get_range(&r, -(INT64_C(1) << 33), INT64_C(1) << 33);
             z += get_range(&r, -(INT64_C(1) << 33), INT64_C(1) << 33);
-            if (x < INT32_MIN || x > INT32_MAX || y < INT32_MIN || y > INT32_MAX ||
-                z < INT32_MIN || z > INT32_MAX)
+            if (x < INT32_MIN || x > INT32_MAX || y < INT32_MIN || y > INT32_MAX || z < INT32_MIN ||
+                z > INT32_MAX)
                 r.bad = 1;
             verts[vo + j] = (hp_vertex){(int32_t)x, (int32_t)y, (int32_t)z};
             if (j == 0) fx = x, fy = y, fz = z;

@@ -41,7 +41,8 @@ static const char *schema =
     " b_part INTEGER NOT NULL, b_setting INTEGER NOT NULL,"
     " PRIMARY KEY(a_part, a_setting, b_part, b_setting)) WITHOUT ROWID;"
     "CREATE TABLE components(view INTEGER NOT NULL, part INTEGER NOT NULL,"
-    " setting INTEGER NOT NULL, blob BLOB NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;"
+    " setting INTEGER NOT NULL, blob BLOB NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT "
+    "ROWID;"
     "CREATE TABLE missing(view INTEGER NOT NULL, part INTEGER NOT NULL, setting INTEGER NOT NULL,"
     " message TEXT NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;";
 
@@ -237,11 +238,10 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
                 hp_component *c = NULL;
-                int e = p == HP_PART_PALM
-                            ? hp_entry_palm(hm, views[v].rot, &c, &anchors, &nanch, emsg,
-                                            sizeof emsg)
-                            : hp_entry_finger(hm, views[v].rot, p, s, anchors, nanch, &c, emsg,
-                                              sizeof emsg);
+                int e = p == HP_PART_PALM ? hp_entry_palm(hm, views[v].rot, &c, &anchors, &nanch,
+                                                          emsg, sizeof emsg)
+                                          : hp_entry_finger(hm, views[v].rot, p, s, anchors, nanch,
+                                                            &c, emsg, sizeof emsg);
                 if (e) {
                     hp_component_free(c);
                     sqlite3_bind_int(miss, 1, v);
@@ -257,8 +257,8 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
                 e = store_blob_encode(c, &blob, &len);
                 if (e) {
                     hp_component_free(c);
-                    rc = fail(err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)",
-                              v, hp_hand_part_name(p), s,
+                    rc = fail(err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)", v,
+                              hp_hand_part_name(p), s,
                               e == STORE_ENOMEM ? "out of memory" : "non-canonical component");
                     goto cleanup;
                 }
@@ -372,7 +372,8 @@ struct store {
 
 static int pragma_int(sqlite3 *db, const char *sql, int64_t *v) {
     sqlite3_stmt *q = NULL;
-    int ok = sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW;
+    int ok =
+        sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW;
     if (ok) *v = sqlite3_column_int64(q, 0);
     sqlite3_finalize(q);
     return ok ? 0 : -1;
@@ -481,8 +482,9 @@ store *store_open(const char *path, char *err, size_t errlen) {
                            &st->why, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(st->db, "SELECT dx,dy,dz,ux,uy,uz FROM views WHERE id=?", -1, &st->view,
                            NULL) != SQLITE_OK) {
-        fail(err, errlen, STORE_ECORRUPT, "%s: damaged database (%s); rebuild it with `handpose build`",
-             path, sqlite3_errmsg(st->db));
+        fail(err, errlen, STORE_ECORRUPT,
+             "%s: damaged database (%s); rebuild it with `handpose build`", path,
+             sqlite3_errmsg(st->db));
         goto cleanup;
     }
     st->nviews = (int)nv;
@@ -575,8 +577,7 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
         sqlite3_bind_int(st->why, 3, setting);
         if (sqlite3_step(st->why) == SQLITE_ROW)
             rc = fail(err, errlen, STORE_ENOTFOUND, "view %d %s setting %d: not preprocessed: %s",
-                      view, pn ? pn : "?", setting,
-                      (const char *)sqlite3_column_text(st->why, 0));
+                      view, pn ? pn : "?", setting, (const char *)sqlite3_column_text(st->why, 0));
         else
             rc = fail(err, errlen, STORE_ENOTFOUND, "view %d part %d setting %d: no such entry",
                       view, part, setting);
@@ -644,8 +645,14 @@ store_cache *store_cache_new(size_t capacity) {
 }
 
 static void lru_unlink(store_cache *c, centry *e) {
-    if (e->prev) e->prev->next = e->next; else c->head = e->next;
-    if (e->next) e->next->prev = e->prev; else c->tail = e->prev;
+    if (e->prev)
+        e->prev->next = e->next;
+    else
+        c->head = e->next;
+    if (e->next)
+        e->next->prev = e->prev;
+    else
+        c->tail = e->prev;
     e->prev = e->next = NULL;
 }
 
@@ -762,4 +769,32 @@ void store_cache_counts(store_cache *c, uint64_t *hits, uint64_t *misses, size_t
     if (misses) *misses = c->misses;
     if (size) *size = c->size;
     pthread_mutex_unlock(&c->mu);
+}
+
+int store_pose_possible(store *st, const int setting[HP_NPARTS], char *why, size_t whylen) {
+    sqlite3_stmt *q = NULL;
+    if (!st) return fail(why, whylen, STORE_EINVAL, "pose: bad argument");
+    if (sqlite3_prepare_v2(st->db,
+                           "SELECT 1 FROM impossible WHERE a_part=? AND a_setting=? AND b_part=? "
+                           "AND b_setting=?",
+                           -1, &q, NULL) != SQLITE_OK)
+        return fail(why, whylen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    int possible = 1;
+    size_t used = 0;
+    if (why && whylen) why[0] = 0;
+    for (int a = 1; a < HP_NPARTS; a++)
+        for (int b = a + 1; b < HP_NPARTS; b++) {
+            sqlite3_reset(q);
+            sqlite3_bind_int(q, 1, a);
+            sqlite3_bind_int(q, 2, setting[a]);
+            sqlite3_bind_int(q, 3, b);
+            sqlite3_bind_int(q, 4, setting[b]);
+            if (sqlite3_step(q) != SQLITE_ROW) continue;
+            possible = 0; /* name every colliding pair: "index-middle, thumb-index" */
+            if (why && used < whylen)
+                used += (size_t)snprintf(why + used, whylen - used, "%s%s-%s", used ? ", " : "",
+                                         hp_hand_part_name(a), hp_hand_part_name(b));
+        }
+    sqlite3_finalize(q);
+    return possible;
 }

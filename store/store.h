@@ -16,8 +16,8 @@
  * Ownership: store_open returns a handle owning one read-only SQLite connection and its prepared
  * statements; one handle per thread (SQLite connections are opened NOMUTEX). store_close(NULL) is
  * safe. store_component hands over a new component (hp_component_free). A store_cache owns the
- * components it decoded; store_cache_get lends one out until store_cache_release with the same key, and lent
- * components are never evicted. store_cache_free(NULL) is safe.
+ * components it decoded; store_cache_get lends one out until store_cache_release with the same key,
+ * and lent components are never evicted. store_cache_free(NULL) is safe.
  *
  * Errors: 0 or a negative STORE_E* code (blob.h) with a one-line message in (err, errlen); err
  * may be NULL.
@@ -29,6 +29,7 @@
 #include <stdint.h>
 
 #include "blob.h"
+#include "hp_hand.h"
 
 #define STORE_APPLICATION_ID 0x48504e44 /* 'HPND' */
 #define STORE_FORMAT_VERSION 1
@@ -38,8 +39,8 @@ typedef void (*store_progress_fn)(void *ctx, int done, int total);
 
 typedef struct store_build_stats {
     int nviews;
-    uint32_t nentries;   /* components stored */
-    uint32_t nmissing;   /* entries recorded in `missing` */
+    uint32_t nentries; /* components stored */
+    uint32_t nmissing; /* entries recorded in `missing` */
     uint64_t ncurves, nverts, nfolds;
     uint64_t blob_bytes; /* sum of blob sizes */
     uint64_t file_bytes; /* size of the finished database */
@@ -84,10 +85,14 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
 
 /* ---- the decoded-component cache (thread-safe, mutex-protected, LRU) ---- */
 
+/* 1 if the finger settings (setting[1..5]; setting[0], the palm, ignored) can be combined, 0 if
+ * some fingers collide (named in `why`, e.g. "index-middle"), or a negative code. */
+int store_pose_possible(store *st, const int setting[HP_NPARTS], char *why, size_t whylen);
+
 typedef struct store_cache store_cache;
 
 store_cache *store_cache_new(size_t capacity); /* NULL when out of memory or capacity 0 */
-void store_cache_free(store_cache *c);           /* every lent component must be released */
+void store_cache_free(store_cache *c);         /* every lent component must be released */
 
 /* Looks (view, part, setting) up, decoding it through `st` (the calling thread's handle) on a
  * miss. On success *out is lent to the caller until store_cache_release. */

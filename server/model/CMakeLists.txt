@@ -12,6 +12,7 @@ add_library(hp_model STATIC
   collide.c
   preprocess.c
   entry.c
+  pose.c
 )
 set_target_properties(hp_model PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS ON)
 target_include_directories(hp_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,110 @@
+/* pose.c - parsing poses and part lists (see hp_pose.h). */
+#include "hp_pose.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int fail(char *err, size_t errlen, const char *fmt, const char *a, int lo, int hi) {
+    if (err && errlen) snprintf(err, errlen, fmt, a, lo, hi);
+    return -1;
+}
+
+static int part_index(const char *name, size_t n) {
+    for (int p = 0; p < HP_NPARTS; p++)
+        if (strlen(hp_hand_part_name(p)) == n && !strncmp(hp_hand_part_name(p), name, n)) return p;
+    return -1;
+}
+
+int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t errlen) {
+    memset(out, 0, sizeof *out);
+    int seen_view = 0, seen[HP_NPARTS] = {0}, seen_roll = 0;
+    const char *s = text ? text : "";
+    while (*s) {
+        const char *eq = strchr(s, '='), *end = strchr(s, ',');
+        if (!end) end = s + strlen(s);
+        if (!eq || eq > end) {
+            if (err && errlen)
+                snprintf(err, errlen, "pose: '%.*s' is not key=value", (int)(end - s), s);
+            return -1;
+        }
+        size_t klen = (size_t)(eq - s);
+        char val[64];
+        size_t vlen = (size_t)(end - eq - 1);
+        if (vlen == 0 || vlen >= sizeof val) {
+            if (err && errlen)
+                snprintf(err, errlen, "pose: '%.*s' has no usable value", (int)(end - s), s);
+            return -1;
+        }
+        memcpy(val, eq + 1, vlen);
+        val[vlen] = 0;
+        char *stop;
+        errno = 0;
+        if (klen == 4 && !strncmp(s, "roll", 4)) {
+            double r = strtod(val, &stop);
+            if (*stop || errno || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
+                return fail(err, errlen, "pose: %s must be a number of degrees in [%d, %d], once",
+                            "roll", -360, 360);
+            out->roll_deg = r;
+        } else {
+            long v = strtol(val, &stop, 10);
+            int bad = *stop || errno || v < 0 || v > 1000;
+            if (klen == 4 && !strncmp(s, "view", 4)) {
+                if (bad || v >= nviews || seen_view++)
+                    return fail(err, errlen, "pose: %s must be an integer in [%d, %d], once",
+                                "view", 0, nviews - 1);
+                out->view = (int)v;
+            } else {
+                int p = part_index(s, klen);
+                if (p <= 0) {
+                    if (err && errlen)
+                        snprintf(err, errlen,
+                                 "pose: unknown key '%.*s' (view, roll, thumb, index, middle, "
+                                 "ring, pinky)",
+                                 (int)klen, s);
+                    return -1;
+                }
+                if (bad || v >= hp_hand_nsettings(p) || seen[p]++)
+                    return fail(err, errlen, "pose: %s must be an integer in [%d, %d], once",
+                                hp_hand_part_name(p), 0, hp_hand_nsettings(p) - 1);
+                out->setting[p] = (int)v;
+            }
+        }
+        s = *end ? end + 1 : end;
+    }
+    if (!seen_view)
+        return fail(err, errlen, "pose: %s is required (an integer in [%d, %d])", "view", 0,
+                    nviews - 1);
+    for (int p = 1; p < HP_NPARTS; p++)
+        if (!seen[p])
+            return fail(err, errlen, "pose: %s is required (an integer in [%d, %d])",
+                        hp_hand_part_name(p), 0, hp_hand_nsettings(p) - 1);
+    return 0;
+}
+
+int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
+    *mask = 0;
+    const char *s = text ? text : "";
+    while (*s) {
+        const char *end = strchr(s, ',');
+        if (!end) end = s + strlen(s);
+        int p = part_index(s, (size_t)(end - s));
+        if (p < 0 || (*mask >> p & 1)) {
+            if (err && errlen)
+                snprintf(err, errlen,
+                         "parts: '%.*s' is not a part or is named twice (palm, thumb, index, "
+                         "middle, ring, pinky)",
+                         (int)(end - s), s);
+            return -1;
+        }
+        *mask |= 1u << p;
+        s = *end ? end + 1 : end;
+    }
+    if (!*mask) {
+        if (err && errlen) snprintf(err, errlen, "parts: at least one part is needed");
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# test_cli.sh HANDPOSE - the command line end to end: build a small database (4 views), render a
+# pose as JSON and SVG, and the errors: an impossible combination (exit 2, the colliding fingers
+# named), out-of-range, duplicated and missing pose fields (exit 2), a missing database (exit 1,
+# pointing at `handpose build`), stats, a scene file and an invalid one.
+set -u
+hp=$1
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+pass=0 fail=0
+check() { # check NAME EXPECTED-EXIT GREP-PATTERN(stderr+stdout) CMD...
+  local name=$1 want=$2 pat=$3
+  shift 3
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc == "$want" ]] && grep -q -- "$pat" <<<"$out"; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1))
+    echo "FAIL $name: exit $rc (want $want), output: ${out:0:300}" >&2
+  fi
+}
+check build 0 "4 views" "$hp" build --out "$dir/h.db" --views 4
+check stats 0 "component entries" "$hp" stats --db "$dir/h.db"
+check render-json 0 '"surface": "palm"' "$hp" render --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
+check render-parts 0 '"surface": "index"' "$hp" render --db "$dir/h.db" --pose view=2,thumb=0,index=0,middle=0,ring=0,pinky=0 --parts palm,index
+check render-svg 0 '<svg' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --format svg
+check impossible 2 'index-middle' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
+check view-range 2 'view must be an integer in \[0, 3\]' "$hp" render --db "$dir/h.db" --pose view=4,thumb=0,index=0,middle=0,ring=0,pinky=0
+check duplicate 2 'index must be' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,index=1,middle=0,ring=0,pinky=0
+check missing-field 2 'pinky is required' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,middle=0,ring=0
+check bad-part 2 'not a part' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --parts palm,elbow
+check no-db 1 'handpose build' "$hp" render --db "$dir/none.db" --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0
+printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0],[10,10,0]],"closed":true,"left":"A"}]}]}' >"$dir/ok.json"
+check scene 0 '"rings"' "$hp" render --scene "$dir/ok.json"
+printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0],[10,10,0]],"closed":false,"left":"A"}]}]}' >"$dir/bad.json"
+check scene-invalid 2 'does not close' "$hp" render --scene "$dir/bad.json"
+check usage 2 'unknown command' "$hp" frobnicate
+echo "test_cli: $pass passed, $fail failed"
+[[ $fail == 0 ]]
