@@ -6,6 +6,7 @@
 #define HP_CLI_H
 
 int hp_cmd_render(int argc, char **argv);
+int hp_cmd_mesh(int argc, char **argv);
 
 /* Writes `len` bytes to `path` through a temporary file renamed into place ("-" = stdout), so a
  * failed run never leaves a partial file. 0 or -1 with a message on stderr. */

@@ -13,6 +13,8 @@ static void usage(FILE *f) {
           "  render [--db hand.db] --pose view=V,roll=R,thumb=T,index=I,middle=M,ring=G,pinky=P\n"
           "         [--parts palm,index,...] [--format json|svg] [-o OUT]\n"
           "                 visible polygons of a pose, in view-space millimetres\n"
+          "  mesh [--db hand.db] --pose POSE [-o pose.obj]\n"
+          "                 the pose's full meshes as Wavefront OBJ in the same view space\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -27,6 +29,7 @@ int main(int argc, char **argv) {
     }
     const char *cmd = argv[1];
     if (!strcmp(cmd, "render")) return hp_cmd_render(argc - 1, argv + 1);
+    if (!strcmp(cmd, "mesh")) return hp_cmd_mesh(argc - 1, argv + 1);
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {

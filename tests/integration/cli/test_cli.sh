@@ -2,7 +2,7 @@
 # test_cli.sh HANDPOSE - the command line end to end: build a small database (4 views), render a
 # pose as JSON and SVG, and the errors: an impossible combination (exit 2, the colliding fingers
 # named), out-of-range, duplicated and missing pose fields (exit 2), a missing database (exit 1,
-# pointing at `handpose build`), stats, a scene file and an invalid one.
+# pointing at `handpose build`), stats, the pose's OBJ, a scene file and an invalid one.
 set -u
 hp=$1
 dir=$(mktemp -d)
@@ -35,6 +35,8 @@ printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0
 check scene 0 '"rings"' "$hp" render --scene "$dir/ok.json"
 printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0],[10,10,0]],"closed":false,"left":"A"}]}]}' >"$dir/bad.json"
 check scene-invalid 2 'does not close' "$hp" render --scene "$dir/bad.json"
+check mesh 0 '^g pinky' "$hp" mesh --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
+check mesh-impossible 2 'index-middle' "$hp" mesh --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check usage 2 'unknown command' "$hp" frobnicate
 echo "test_cli: $pass passed, $fail failed"
 [[ $fail == 0 ]]
