@@ -2,6 +2,7 @@
  * The hand: part names and colours, the joint-setting tables, the finger layout on the palm
  * and posing (see hp_hand.h for the frame, the tables and the non-intersection argument).
  */
+#include "hp_vec3.h"
 #include "hp_hand.h"
 
 #include <math.h>
@@ -127,17 +128,6 @@ const hp_hand_setting *hp_hand_setting_get(int part, int idx) {
     }
 }
 
-static void unit(double v[3]) {
-    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int i = 0; i < 3; i++) v[i] /= l;
-}
-
-static void cross(double r[3], const double a[3], const double b[3]) {
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Rotates the pair (d, b) by angle deg in their plane: d toward b. */
 static void turn(double d[3], double b[3], double deg) {
     double a = deg * M_PI / 180, c = cos(a), s = sin(a), nd[3], nb[3];
@@ -230,11 +220,11 @@ int hp_hand_part_mesh(int part, int setting, const hp_hand_tess *tess, hp_part_m
             /* Thumb frame: d along the metacarpal, b the side it bends to (across the palm,
              * in front of it), a = d x b points away from the palm. */
             double d[3] = {-0.38, 0.90, -0.15}, b[3] = {0.8, 0.41, -0.35}, a[3];
-            unit(d);
+            hp_vec3_unit(d);
             double dot = d[0] * b[0] + d[1] * b[1] + d[2] * b[2];
             for (int i = 0; i < 3; i++) b[i] -= dot * d[i];
-            unit(b);
-            cross(a, d, b);
+            hp_vec3_unit(b);
+            hp_vec3_cross(a, d, b);
             turn(d, a, deg[1]); /* cmc_abd: lift away from the palm */
             turn(d, b, deg[0]); /* cmc_flex: swing across the palm */
             memcpy(s.dir, d, sizeof d);

@@ -26,12 +26,12 @@
 
 /*
  * A triangle counts as front-facing only when its normal's z component exceeds this fraction of
- * its length: a triangle within about a tenth of a degree of edge-on is culled. Rounded onto the
- * grid, such slivers can fold over their neighbours with no consistent depth order; culling them
- * moves the silhouette inward by well under a pixel of any image size the system uses.
+ * its length: a triangle within about a twentieth of a degree of edge-on is culled. Rounded onto
+ * the grid, such slivers can fold over their neighbours with no consistent depth order; culling
+ * them moves the silhouette inward by well under a pixel of any image size the system uses.
  */
 #ifndef HP_PRE_MIN_FACING
-#define HP_PRE_MIN_FACING 0.002
+#define HP_PRE_MIN_FACING 0.001
 #endif
 
 static int fail(char *err, size_t errlen, int code, const char *msg, const char *name) {

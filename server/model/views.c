@@ -7,6 +7,7 @@
  * balance (about 11.7 degrees for 130 points), so gradient descent on a p-norm of the
  * circumradii follows (about 11.37). No randomness: the same n always gives the same bits.
  */
+#include "hp_vec3.h"
 #include "hp_views.h"
 
 #include <math.h>
@@ -17,17 +18,6 @@
 
 #define MAX_VALENCE 32
 
-static void unit(double v[3]) {
-    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int i = 0; i < 3; i++) v[i] /= l;
-}
-
-static void cross(double r[3], const double a[3], const double b[3]) {
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static double dot(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
@@ -37,8 +27,8 @@ static void face_centre(const double *p, const uint32_t *f, double c[3]) {
     const double *a = p + 3 * f[0], *b = p + 3 * f[1], *d = p + 3 * f[2];
     double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     double v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-    cross(c, u, v);
-    unit(c);
+    hp_vec3_cross(c, u, v);
+    hp_vec3_unit(c);
 }
 
 /*
@@ -66,9 +56,9 @@ static int min_cap(const double (*v)[3], int k, double n[3]) {
             for (int l = j + 1; l < k; l++) {
                 /* w.v_i = w.v_j = w.v_l = 1: w = (vj x vl + vl x vi + vi x vj) / det */
                 double a[3], b[3], c[3], w[3];
-                cross(a, v[j], v[l]);
-                cross(b, v[l], v[i]);
-                cross(c, v[i], v[j]);
+                hp_vec3_cross(a, v[j], v[l]);
+                hp_vec3_cross(b, v[l], v[i]);
+                hp_vec3_cross(c, v[i], v[j]);
                 double det = dot(v[i], a);
                 if (fabs(det) < 1e-15) continue;
                 for (int t = 0; t < 3; t++) w[t] = (a[t] + b[t] + c[t]) / det;
@@ -78,7 +68,7 @@ static int min_cap(const double (*v)[3], int k, double n[3]) {
                 for (int m = 0; m < k && ok; m++) ok = dot(w, v[m]) >= 1 - 1e-12;
                 if (ok) best = w2, memcpy(n, w, sizeof w), found = 1;
             }
-    if (found) unit(n);
+    if (found) hp_vec3_unit(n);
     return found;
 }
 
@@ -182,7 +172,7 @@ static int optimise(double *p, int n, double *radius) {
 static double circ_angle(const double *a, const double *b, const double *c) {
     double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]}, nn[3];
-    cross(nn, u, v);
+    hp_vec3_cross(nn, u, v);
     double l = sqrt(dot(nn, nn));
     double cs = (nn[0] * (a[0] + b[0] + c[0]) + nn[1] * (a[1] + b[1] + c[1]) +
                  nn[2] * (a[2] + b[2] + c[2])) /
@@ -267,7 +257,7 @@ static int refine(double *p, int n, double power, int iters, double *radius) {
         if (gmax <= 0) break;
         for (int i = 0; i < n; i++) {
             for (int c = 0; c < 3; c++) q[3 * i + c] = p[3 * i + c] - step / gmax * g[3 * i + c];
-            unit(q + 3 * i);
+            hp_vec3_unit(q + 3 * i);
         }
         double eq, rq;
         rc = energy(q, n, power, ref, &eq, &rq, &fq, &nfq);
@@ -296,10 +286,10 @@ static void make_view(hp_view *v, const double d[3]) {
     if (fabs(d[1]) > 0.99) ref[1] = 0, ref[2] = 1;
     double k = dot(ref, d);
     for (int i = 0; i < 3; i++) v->up[i] = ref[i] - k * d[i];
-    unit(v->up);
+    hp_vec3_unit(v->up);
     double x[3];
-    cross(x, v->up, v->dir);
-    unit(x);
+    hp_vec3_cross(x, v->up, v->dir);
+    hp_vec3_unit(x);
     memcpy(v->rot, x, sizeof x);
     memcpy(v->rot + 3, v->up, sizeof v->up);
     memcpy(v->rot + 6, v->dir, sizeof v->dir);
@@ -319,7 +309,7 @@ int hp_views_generate(int n, hp_view *out, double *covering_radius_deg) {
     if (!rc) rc = refine(p, n, 1024, REFINE_ITERATIONS, &r);
     if (!rc) {
         for (int i = 0; i < n; i++) {
-            unit(p + 3 * i);
+            hp_vec3_unit(p + 3 * i);
             make_view(&out[i], p + 3 * i);
         }
         if (covering_radius_deg)

@@ -16,18 +16,6 @@ typedef struct worker {
     double max_latency;
 } worker;
 
-static size_t sink_cb(char *p, size_t sz, size_t n, void *ud) {
-    sink *s = ud;
-    size_t add = sz * n;
-    char *nb = realloc(s->buf, s->len + add + 1);
-    if (!nb) return 0;
-    memcpy(nb + s->len, p, add);
-    s->len += add;
-    nb[s->len] = '\0';
-    s->buf = nb;
-    return add;
-}
-
 static void *work(void *arg) {
     worker *w = arg;
     CURL *c = curl_easy_init(); /* one handle per thread: curl reuses the connection */
@@ -46,7 +34,7 @@ static void *work(void *arg) {
         curl_easy_setopt(c, CURLOPT_NOSIGNAL, 1L);
         curl_easy_setopt(c, CURLOPT_NOPROXY, "*");
         curl_easy_setopt(c, CURLOPT_TIMEOUT, 10L);
-        curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, sink_cb);
+        curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, append_cb);
         curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
         if (kind == 1) {
             curl_easy_setopt(c, CURLOPT_HTTPHEADER, hl);

@@ -60,8 +60,13 @@ static hp_component *random_component(void) {
     int mode = (int)(rnd() % 3);
     for (uint32_t i = 0; i < nc; i++) {
         int32_t a = (int32_t)(rnd() << 16 ^ rnd()); /* any surface index */
-        cv[i] = (hp_curve){vo, counts[i], rnd() % 2 ? HP_NONE : (int32_t)(rnd() % 6),
-                           rnd() % 4 ? (int32_t)(rnd() % 6) : a, rnd() % 3, fo, fcounts[i]};
+        cv[i] = (hp_curve){vo,
+                           counts[i],
+                           rnd() % 2 ? HP_NONE : (int32_t)(rnd() % 6),
+                           rnd() % 4 ? (int32_t)(rnd() % 6) : a,
+                           rnd() % 3,
+                           fo,
+                           fcounts[i]};
         for (uint32_t j = 0; j < counts[i]; j++) {
             hp_vertex *v = &vs[vo + j];
             if (mode == 0) { /* anything in int32 */

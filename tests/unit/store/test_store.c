@@ -90,11 +90,10 @@ static void test_entries(void) {
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
                 hp_component *c = NULL, *d2 = NULL;
-                int rc = p == HP_PART_PALM
-                             ? hp_entry_palm(&hm, views[v].rot, &c, &anchors, &nanch, err,
-                                             sizeof err)
-                             : hp_entry_finger(&hm, views[v].rot, p, s, anchors, nanch, &c, err,
-                                               sizeof err);
+                int rc = p == HP_PART_PALM ? hp_entry_palm(&hm, views[v].rot, &c, &anchors, &nanch,
+                                                           err, sizeof err)
+                                           : hp_entry_finger(&hm, views[v].rot, p, s, anchors,
+                                                             nanch, &c, err, sizeof err);
                 char e2[512] = "";
                 int rc2 = store_component(st, v, p, s, &d2, e2, sizeof e2);
                 total++;
@@ -156,8 +155,9 @@ static void test_refused(void) {
         store_close(st);
     }
     /* not SQLite at all */
-    spit(bad, (const uint8_t *)"hello world, this is not a database at all, not even close......"
-                               "......................................",
+    spit(bad,
+         (const uint8_t *)"hello world, this is not a database at all, not even close......"
+                          "......................................",
          100);
     st = store_open(bad, err, sizeof err);
     CHECKF(!st && strstr(err, "handpose build"), "%s", err);
