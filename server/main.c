@@ -15,6 +15,8 @@ static void usage(FILE *f) {
           "                 visible polygons of a pose, in view-space millimetres\n"
           "  mesh [--db hand.db] --pose POSE [-o pose.obj]\n"
           "                 the pose's full meshes as Wavefront OBJ in the same view space\n"
+          "  serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N] [--web DIR]\n"
+          "                 the HTTP service (GET /render, /model, /views, /healthz, /metrics)\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -30,6 +32,7 @@ int main(int argc, char **argv) {
     const char *cmd = argv[1];
     if (!strcmp(cmd, "render")) return hp_cmd_render(argc - 1, argv + 1);
     if (!strcmp(cmd, "mesh")) return hp_cmd_mesh(argc - 1, argv + 1);
+    if (!strcmp(cmd, "serve")) return hp_cmd_serve(argc - 1, argv + 1);
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {

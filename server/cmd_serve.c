@@ -1,0 +1,276 @@
+/*
+ * cmd_serve.c - `handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N]
+ * [--web DIR]`: the HTTP service over a read-only database. Routes so far: GET /render (SVG or
+ * JSON of a pose's visible polygons), /model, /views, /healthz, /metrics and the static page.
+ * The database is checked before the server starts; a missing or foreign file names
+ * `handpose build`. SIGINT/SIGTERM drain in-flight requests and exit 0.
+ */
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "hp_hand.h"
+#include "hp_pose.h"
+#include "hp_preprocess.h"
+#include "http.h"
+#include "metrics.h"
+#include "scene_json.h"
+#include "static.h"
+#include "store.h"
+#include "svg.h"
+
+typedef struct service {
+    store *st;
+    store_cache *cache;
+    pthread_mutex_t lock; /* the store's SQLite connection serves one thread at a time */
+    hp_metrics *metrics;
+    const char *db;
+    int nviews;
+} service;
+
+/* Reads the pose fields from the query: each at most once (400 otherwise), as POSE text. */
+static int pose_from_query(const hp_http_request *req, hp_http_response *resp, char *out,
+                           size_t outlen) {
+    static const char *keys[] = {"view", "roll", "thumb", "index", "middle", "ring", "pinky"};
+    size_t used = 0;
+    out[0] = 0;
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+        size_t count = 0;
+        const char *v = hp_http_query(req, keys[k], &count);
+        if (count > 1)
+            return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is given %zu times",
+                                 keys[k], count);
+        if (!v) continue;
+        used += (size_t)snprintf(out + used, outlen - used, "%s%s=%s", used ? "," : "", keys[k], v);
+        if (used >= outlen)
+            return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is too long", keys[k]);
+    }
+    return 0;
+}
+
+static int handle_render(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    char text[512], err[512];
+    int rc = pose_from_query(req, resp, text, sizeof text);
+    if (rc) return rc;
+    hp_pose pose;
+    if (hp_pose_parse(text, sv->nviews, &pose, err, sizeof err))
+        return hp_http_error(resp, 400, "bad_parameter", "%s", err);
+    unsigned mask = (1u << HP_NPARTS) - 1;
+    size_t count = 0;
+    const char *parts = hp_http_query(req, "parts", &count);
+    if (count > 1)
+        return hp_http_error(resp, 400, "bad_parameter", "parameter 'parts' is repeated");
+    if (parts && hp_parts_parse(parts, &mask, err, sizeof err))
+        return hp_http_error(resp, 400, "bad_parameter", "%s", err);
+    const char *format = hp_http_query(req, "format", &count);
+    if (count > 1 || (format && strcmp(format, "svg") && strcmp(format, "json")))
+        return hp_http_error(resp, 400, "bad_parameter", "format must be svg or json");
+    int json = format && !strcmp(format, "json");
+
+    hp_component *comps[HP_NPARTS];
+    int held[HP_NPARTS][2], n = 0, possible;
+    pthread_mutex_lock(&sv->lock);
+    possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
+    for (int p = 0; possible == 1 && p < HP_NPARTS; p++) {
+        if (!(mask >> p & 1)) continue;
+        const hp_component *c;
+        if (store_cache_get(sv->cache, sv->st, pose.view, p, pose.setting[p], &c, err,
+                            sizeof err)) {
+            possible = -1;
+            break;
+        }
+        comps[n] = (hp_component *)c;
+        held[n][0] = p;
+        held[n++][1] = pose.setting[p];
+    }
+    pthread_mutex_unlock(&sv->lock);
+    int status = 0;
+    if (possible == 0)
+        status = hp_http_error(resp, 422, "impossible_pose",
+                               "impossible finger combination, these fingers collide: %s", err);
+    else if (possible < 0) {
+        fprintf(stderr, "handpose serve: %s\n", err);
+        status = hp_http_error(resp, 500, "internal", "the database could not be read");
+    } else {
+        hp_renderer *r = hp_renderer_new();
+        hp_scene sc = {(const hp_component *const *)comps, (uint32_t)n, HP_NPARTS};
+        hp_result res;
+        char *buf = NULL;
+        size_t blen = 0;
+        FILE *mem = NULL;
+        double *xy = NULL;
+        if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
+            fprintf(stderr, "handpose serve: render: %s\n", r ? err : "out of memory");
+            status = hp_http_error(resp, 500, "internal", "the pose could not be rendered");
+        } else if (!(xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy)) ||
+                   !(mem = open_memstream(&buf, &blen))) {
+            status = hp_http_error(resp, 500, "internal", "out of memory");
+        } else {
+            double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+            for (uint32_t i = 0; i < res.npoints; i++) {
+                xy[2 * i] = c * res.xy[2 * i] - s * res.xy[2 * i + 1];
+                xy[2 * i + 1] = s * res.xy[2 * i] + c * res.xy[2 * i + 1];
+            }
+            res.xy = xy;
+            const char *names[HP_NPARTS], *colors[HP_NPARTS];
+            for (int p = 0; p < HP_NPARTS; p++) {
+                names[p] = hp_hand_part_name(p);
+                colors[p] = hp_hand_part_color(p);
+            }
+            hp_svg_style style = {1 / HP_MODEL_SCALE, HP_NPARTS, colors, names};
+            int wr = json ? hp_result_write_json(mem, &res, 1 / HP_MODEL_SCALE, HP_NPARTS, names)
+                          : hp_svg_write(mem, &res, &style);
+            if (fclose(mem) || wr) {
+                status = hp_http_error(resp, 500, "internal", "the answer could not be written");
+            } else {
+                hp_http_set_body(resp, json ? "application/json" : "image/svg+xml", buf, blen);
+                buf = NULL;
+                hp_metrics_counter_add(sv->metrics, "renders_total", 1);
+            }
+        }
+        free(buf);
+        free(xy);
+        hp_renderer_free(r);
+    }
+    for (int i = 0; i < n; i++) store_cache_release(sv->cache, pose.view, held[i][0], held[i][1]);
+    return status;
+}
+
+static int handle_healthz(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char body[512];
+    int n = snprintf(body, sizeof body,
+                     "{\"status\": \"ok\", \"views\": %d, \"database\": ", sv->nviews);
+    char *json = NULL;
+    size_t len = 0, cap = 0;
+    hp_http_json_append_string(&json, &len, &cap, sv->db);
+    snprintf(body + n, sizeof body - n, "%s}\n", json ? json : "null");
+    free(json);
+    return hp_http_set_body_copy(resp, "application/json", body, strlen(body));
+}
+
+static int handle_model(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return hp_http_error(resp, 500, "internal", "out of memory");
+    fputs("{\"parts\": [", f);
+    for (int p = 0; p < HP_NPARTS; p++) {
+        fprintf(f, "%s{\"name\": \"%s\", \"color\": \"%s\", \"settings\": [", p ? ", " : "",
+                hp_hand_part_name(p), hp_hand_part_color(p));
+        for (int s = 0; s < hp_hand_nsettings(p); s++) {
+            const hp_hand_setting *st = hp_hand_setting_get(p, s);
+            fprintf(f, "%s{\"index\": %d, \"name\": \"%s\", \"joints_deg\": {", s ? ", " : "", s,
+                    st->name);
+            for (int j = 0; j < st->njoints; j++)
+                fprintf(f, "%s\"%s\": %g", j ? ", " : "", st->joints[j].joint, st->joints[j].deg);
+            fputs("}}", f);
+        }
+        fputs("]}", f);
+    }
+    int64_t valid = -1;
+    store_meta_int(sv->st, "valid_combinations", &valid, NULL, 0);
+    fprintf(f, "], \"views\": %d, \"valid_combinations\": %lld}\n", sv->nviews, (long long)valid);
+    if (fclose(f)) {
+        free(buf);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    return hp_http_set_body(resp, "application/json", buf, len);
+}
+
+static int handle_views(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char *buf = NULL, err[256];
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return hp_http_error(resp, 500, "internal", "out of memory");
+    fputs("{\"views\": [", f);
+    pthread_mutex_lock(&sv->lock);
+    for (int v = 0; v < sv->nviews; v++) {
+        double d[3], u[3];
+        if (store_view(sv->st, v, d, u, err, sizeof err)) break;
+        fprintf(f,
+                "%s{\"index\": %d, \"direction\": [%.9f, %.9f, %.9f], \"up\": [%.9f, %.9f, %.9f]}",
+                v ? ",\n " : "\n ", v, d[0], d[1], d[2], u[0], u[1], u[2]);
+    }
+    pthread_mutex_unlock(&sv->lock);
+    fputs("]}\n", f);
+    if (fclose(f)) {
+        free(buf);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    return hp_http_set_body(resp, "application/json", buf, len);
+}
+
+int hp_cmd_serve(int argc, char **argv) {
+    const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
+    unsigned threads = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--db") && i + 1 < argc)
+            db = argv[++i];
+        else if (!strcmp(argv[i], "--listen") && i + 1 < argc)
+            listen = argv[++i];
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+            threads = (unsigned)atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--web") && i + 1 < argc)
+            web = argv[++i];
+        else if (!strcmp(argv[i], "--help")) {
+            puts("usage: handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N] "
+                 "[--web DIR]");
+            return 0;
+        } else {
+            fprintf(stderr, "handpose serve: unexpected argument '%s'\n", argv[i]);
+            return 2;
+        }
+    }
+    char err[512];
+    service sv = {0};
+    sv.db = db;
+    sv.st = store_open(db, err, sizeof err);
+    if (!sv.st) {
+        fprintf(stderr, "handpose serve: %s\n", err);
+        return 1;
+    }
+    sv.nviews = store_nviews(sv.st);
+    sv.cache = store_cache_new(4096);
+    sv.metrics = hp_metrics_new();
+    pthread_mutex_init(&sv.lock, NULL);
+    hp_static *st = hp_static_new(web, "/", err, sizeof err); /* optional: the page comes later */
+    hp_http_route routes[] = {
+        {"GET", "/render", handle_render, &sv, NULL},
+        {"GET", "/model", handle_model, &sv, NULL},
+        {"GET", "/views", handle_views, &sv, NULL},
+        {"GET", "/healthz", handle_healthz, &sv, NULL},
+        {"GET", "/metrics", hp_metrics_handler, sv.metrics, NULL},
+        {"GET", "/*", hp_static_handler, st, NULL},
+    };
+    hp_http_config cfg = {.listen = listen,
+                          .threads = threads,
+                          .routes = routes,
+                          .nroutes = st ? 6 : 5,
+                          .metrics = sv.metrics};
+    int code = 1;
+    hp_http_server *srv = sv.cache && sv.metrics ? hp_http_start(&cfg, err, sizeof err) : NULL;
+    if (!srv) {
+        fprintf(stderr, "handpose serve: %s\n", sv.cache ? err : "out of memory");
+    } else {
+        fprintf(stderr, "handpose serve: listening on http://%s (port %u), database %s\n", listen,
+                hp_http_port(srv), db);
+        code = hp_http_run_until_signal(srv) ? 1 : 0;
+        hp_http_stop(srv);
+    }
+    hp_static_free(st);
+    store_cache_free(sv.cache);
+    hp_metrics_free(sv.metrics);
+    store_close(sv.st);
+    pthread_mutex_destroy(&sv.lock);
+    return code;
+}

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# test_serve.sh HANDPOSE - the HTTP service end to end on an ephemeral port: /render as SVG and
+# JSON (byte-identical to the CLI's JSON but for time_us), 400 (range, duplicate, missing), 422
+# (colliding fingers named), 404, 405, /healthz, /model, /views, /metrics, a refusal to start on a
+# missing database, and a clean exit 0 on SIGTERM.
+set -u
+hp=$1
+dir=$(mktemp -d)
+pid=
+trap '[[ -n $pid ]] && kill $pid 2>/dev/null; rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
+"$hp" build --out "$dir/h.db" --views 4 >/dev/null 2>&1 || bad build
+"$hp" serve --db "$dir/none.db" --listen 127.0.0.1:0 >"$dir/no.log" 2>&1
+[[ $? == 1 ]] && grep -q 'handpose build' "$dir/no.log" && ok || bad "missing database"
+"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &
+pid=$!
+for _ in $(seq 50); do grep -q 'port [0-9]' "$dir/log" && break; sleep 0.1; done
+port=$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log" | head -1)
+[[ -n $port ]] && ok || bad "no port in: $(cat "$dir/log")"
+url=http://127.0.0.1:$port
+get() { curl -s -o "$dir/body" -w '%{http_code} %{content_type}' "$url$1"; }
+pose='view=1&roll=15&thumb=0&index=0&middle=0&ring=0&pinky=0'
+[[ $(get "/render?$pose") == "200 image/svg+xml" ]] && grep -q '<path' "$dir/body" && ok || bad svg
+[[ $(get "/render?$pose&format=json") == "200 application/json" ]] && ok || bad json
+sed 's/"time_us": [0-9]*/T/' "$dir/body" >"$dir/a"
+"$hp" render --db "$dir/h.db" --pose "view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0" | sed 's/"time_us": [0-9]*/T/' >"$dir/b"
+cmp -s "$dir/a" "$dir/b" && ok || bad "json differs from the CLI"
+[[ $(get "/render?$pose&parts=palm,index&format=json") == 200* ]] && ! grep -q '"thumb"' "$dir/body" && ok || bad parts
+[[ $(get "/render?view=9&thumb=0&index=0&middle=0&ring=0&pinky=0") == 400* ]] && grep -q 'view must be an integer in \[0, 3\]' "$dir/body" && ok || bad range
+[[ $(get "/render?$pose&thumb=1") == 400* ]] && grep -q "given 2 times" "$dir/body" && ok || bad duplicate
+[[ $(get "/render?view=0") == 400* ]] && grep -q 'is required' "$dir/body" && ok || bad missing
+[[ $(get "/render?view=0&thumb=0&index=2&middle=0&ring=0&pinky=0") == 422* ]] && grep -q 'index-middle' "$dir/body" && ok || bad impossible
+[[ $(get "/render?$pose&format=png") == 400* ]] && ok || bad format
+[[ $(get "/nowhere") == 404* ]] && grep -q '"error"' "$dir/body" && ok || bad 404
+[[ $(curl -s -o /dev/null -w '%{http_code}' -X POST "$url/render") == 405 ]] && ok || bad 405
+[[ $(get /healthz) == "200 application/json" ]] && grep -q '"status": "ok"' "$dir/body" && ok || bad healthz
+[[ $(get /model) == 200* ]] && grep -q '"valid_combinations"' "$dir/body" && ok || bad model
+[[ $(get /views) == 200* ]] && [[ $(grep -o '"index"' "$dir/body" | wc -l) == 4 ]] && ok || bad views
+[[ $(get /metrics) == 200* ]] && grep -q '^renders_total [1-9]' "$dir/body" && ok || bad metrics
+kill -TERM $pid
+wait $pid
+rc=$?
+pid=
+[[ $rc == 0 ]] && ok || bad "exit $rc after SIGTERM"
+echo "test_serve: $pass passed, $fail failed"
+[[ $fail == 0 ]]
