@@ -1,4 +1,5 @@
 /* blob.c - the component codec (see blob.h). */
+#include "store_fail.h"
 #include "blob.h"
 
 #include <pthread.h>
@@ -8,16 +9,6 @@
 #include <string.h>
 
 #include "hp_build.h"
-
-static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 /* ---- CRC-32 ---- */
 
@@ -195,25 +186,27 @@ static uint32_t get_u32(rbuf *r) {
 
 int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_component **out,
                       char *err, size_t errlen) {
-    if (!out) return fail(err, errlen, STORE_EINVAL, "blob decode: no output");
+    if (!out) return store_fail(err, errlen, STORE_EINVAL, "blob decode: no output");
     *out = NULL;
     if (!name) name = "";
-    if (!data || len < 5) return fail(err, errlen, STORE_ECORRUPT, "%s: blob truncated", name);
+    if (!data || len < 5)
+        return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob truncated", name);
     size_t pl = len - 4;
     uint32_t want = (uint32_t)data[pl] | (uint32_t)data[pl + 1] << 8 |
                     (uint32_t)data[pl + 2] << 16 | (uint32_t)data[pl + 3] << 24;
     if (store_crc32(0, data, pl) != want)
-        return fail(err, errlen, STORE_ECORRUPT, "%s: blob checksum mismatch", name);
+        return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob checksum mismatch", name);
     if (data[0] != STORE_BLOB_VERSION)
-        return fail(err, errlen, STORE_EFORMAT, "%s: blob version %u, expected %u", name, data[0],
-                    STORE_BLOB_VERSION);
+        return store_fail(err, errlen, STORE_EFORMAT, "%s: blob version %u, expected %u", name,
+                          data[0], STORE_BLOB_VERSION);
     rbuf r = {data, pl, 1, 0};
     int rc = 0;
     char *blk = NULL;
     uint32_t flags = get_u32(&r), nc = get_u32(&r), nv = get_u32(&r), nf = get_u32(&r);
     /* every curve takes >= 4 bytes, every vertex >= 3, every fold >= 4 */
     if (r.bad || (uint64_t)nc * 4 + (uint64_t)nv * 3 + (uint64_t)nf * 4 > pl - r.at) {
-        rc = fail(err, errlen, STORE_ECORRUPT, "%s: blob header counts exceed its size", name);
+        rc =
+            store_fail(err, errlen, STORE_ECORRUPT, "%s: blob header counts exceed its size", name);
         goto cleanup;
     }
     size_t nl = strlen(name) + 1;
@@ -221,7 +214,7 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
                   (size_t)nv * sizeof(hp_vertex) + (size_t)nf * sizeof(hp_fold) + nl + 16;
     blk = calloc(1, size);
     if (!blk) {
-        rc = fail(err, errlen, STORE_ENOMEM, "%s: out of memory", name);
+        rc = store_fail(err, errlen, STORE_ENOMEM, "%s: out of memory", name);
         goto cleanup;
     }
     hp_component *k = (hp_component *)blk;
@@ -239,8 +232,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
         c->below = (int32_t)get_range(&r, INT32_MIN, INT32_MAX);
         c->count = get_u32(&r);
         if (r.bad || c->count > nv - vo) {
-            rc = fail(err, errlen, STORE_ECORRUPT, "%s: curve %u: vertex count out of range", name,
-                      i);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: curve %u: vertex count out of range",
+                            name, i);
             goto cleanup;
         }
         c->first = vo;
@@ -256,14 +249,14 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
             if (j == 0) fx = x, fy = y, fz = z;
         }
         if (r.bad) {
-            rc = fail(err, errlen, STORE_ECORRUPT, "%s: curve %u: vertices corrupt", name, i);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: curve %u: vertices corrupt", name, i);
             goto cleanup;
         }
         vo += c->count;
     }
     if (r.bad || vo != nv) {
-        rc = fail(err, errlen, STORE_ECORRUPT, "%s: curves hold %u vertices, header says %u", name,
-                  vo, nv);
+        rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: curves hold %u vertices, header says %u",
+                        name, vo, nv);
         goto cleanup;
     }
     int64_t pc = 0;
@@ -271,8 +264,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
         hp_fold *d = &folds[f];
         int64_t cv = pc + get_range(&r, -(int64_t)nc, (int64_t)nc);
         if (r.bad || cv < pc || cv >= nc) {
-            rc = fail(err, errlen, STORE_ECORRUPT, "%s: fold %u: curve out of order or range", name,
-                      f);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: fold %u: curve out of order or range",
+                            name, f);
             goto cleanup;
         }
         d->curve = (uint32_t)cv;
@@ -282,7 +275,7 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
         d->cover_after = (int8_t)get_range(&r, INT8_MIN, INT8_MAX);
         if (r.bad || d->vertex >= curves[cv].count ||
             (f > 0 && folds[f - 1].curve == d->curve && folds[f - 1].vertex > d->vertex)) {
-            rc = fail(err, errlen, STORE_ECORRUPT, "%s: fold %u corrupt", name, f);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: fold %u corrupt", name, f);
             goto cleanup;
         }
         if (curves[cv].fold_count == 0) curves[cv].fold_first = f;
@@ -295,7 +288,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
         fo += curves[i].fold_count;
     }
     if (r.at != r.n) {
-        rc = fail(err, errlen, STORE_ECORRUPT, "%s: %zu trailing bytes in blob", name, r.n - r.at);
+        rc = store_fail(err, errlen, STORE_ECORRUPT, "%s: %zu trailing bytes in blob", name,
+                        r.n - r.at);
         goto cleanup;
     }
     k->name = nm;

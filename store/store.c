@@ -1,4 +1,5 @@
 /* store.c - building and reading hand.db (see store.h). */
+#include "store_fail.h"
 #include "store.h"
 
 #include <errno.h>
@@ -17,16 +18,6 @@
 #include "hp_collide.h"
 #include "hp_entry.h"
 #include "hp_views.h"
-
-static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 static const char *schema =
     "PRAGMA application_id = 1213222468;" /* 0x48504e44 'HPND' */
@@ -55,7 +46,7 @@ static const char *schema =
 static int sql_exec(sqlite3 *db, const char *sql, char *err, size_t errlen) {
     char *msg = NULL;
     if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
-        int rc = fail(err, errlen, STORE_EIO, "sqlite: %s", msg ? msg : sqlite3_errmsg(db));
+        int rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", msg ? msg : sqlite3_errmsg(db));
         sqlite3_free(msg);
         return rc;
     }
@@ -66,7 +57,8 @@ static int step_done(sqlite3 *db, sqlite3_stmt *s, char *err, size_t errlen) {
     int rc = sqlite3_step(s);
     sqlite3_reset(s);
     sqlite3_clear_bindings(s);
-    if (rc != SQLITE_DONE) return fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+    if (rc != SQLITE_DONE)
+        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
     return 0;
 }
 
@@ -96,7 +88,7 @@ static int insert_tables(sqlite3 *db, const hp_view *views, int nviews, double r
         sqlite3_finalize(s);                                                                       \
         s = NULL;                                                                                  \
         if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK) {                              \
-            rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));                   \
+            rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));             \
             goto cleanup;                                                                          \
         }                                                                                          \
     } while (0)
@@ -160,7 +152,7 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
                 store_build_stats *stats, char *err, size_t errlen) {
     (void)jobs; /* single-threaded: see store.h */
     if (!path || !*path || nviews < 4 || nviews > 10000)
-        return fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
+        return store_fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
     int rc = 0;
     sqlite3 *db = NULL;
     sqlite3_stmt *ins = NULL, *miss = NULL, *meta = NULL;
@@ -181,7 +173,7 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
     views = malloc((size_t)nviews * sizeof *views);
     hm = calloc(1, sizeof *hm);
     if (!tmp || !vac || !dir || !views || !hm) {
-        rc = fail(err, errlen, STORE_ENOMEM, "build: out of memory");
+        rc = store_fail(err, errlen, STORE_ENOMEM, "build: out of memory");
         goto cleanup;
     }
     memcpy(dir, path, pl + 1);
@@ -199,24 +191,24 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
 
     double radius = 0;
     if (hp_views_generate(nviews, views, &radius)) {
-        rc = fail(err, errlen, STORE_EINVAL, "build: cannot generate %d views", nviews);
+        rc = store_fail(err, errlen, STORE_EINVAL, "build: cannot generate %d views", nviews);
         goto cleanup;
     }
     if (hp_hand_meshes_build(hm, NULL, emsg, sizeof emsg)) {
-        rc = fail(err, errlen, STORE_EINVAL, "build: hand meshes: %s", emsg);
+        rc = store_fail(err, errlen, STORE_EINVAL, "build: hand meshes: %s", emsg);
         goto cleanup;
     }
     built_meshes = 1;
     if (hp_collide_table(NULL, &col, emsg, sizeof emsg)) {
-        rc = fail(err, errlen, STORE_EINVAL, "build: collision table: %s", emsg);
+        rc = store_fail(err, errlen, STORE_EINVAL, "build: collision table: %s", emsg);
         goto cleanup;
     }
     st.nvalid = hp_collide_count_valid(&col);
 
     if (sqlite3_open_v2(tmp, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                         NULL) != SQLITE_OK) {
-        rc = fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", tmp,
-                  db ? sqlite3_errmsg(db) : "out of memory");
+        rc = store_fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", tmp,
+                        db ? sqlite3_errmsg(db) : "out of memory");
         goto cleanup;
     }
     if ((rc = sql_exec(db, "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF; BEGIN;", err,
@@ -226,7 +218,7 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
     if (sqlite3_prepare_v2(db, "INSERT INTO components VALUES(?,?,?,?)", -1, &ins, NULL) ||
         sqlite3_prepare_v2(db, "INSERT INTO missing VALUES(?,?,?,?)", -1, &miss, NULL) ||
         sqlite3_prepare_v2(db, "INSERT INTO meta VALUES(?,?)", -1, &meta, NULL)) {
-        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
         goto cleanup;
     }
     if ((rc = insert_tables(db, views, nviews, radius, &col, err, errlen))) goto cleanup;
@@ -257,9 +249,10 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
                 e = store_blob_encode(c, &blob, &len);
                 if (e) {
                     hp_component_free(c);
-                    rc = fail(err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)", v,
-                              hp_hand_part_name(p), s,
-                              e == STORE_ENOMEM ? "out of memory" : "non-canonical component");
+                    rc = store_fail(
+                        err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)", v,
+                        hp_hand_part_name(p), s,
+                        e == STORE_ENOMEM ? "out of memory" : "non-canonical component");
                     goto cleanup;
                 }
                 st.nentries++;
@@ -308,21 +301,22 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
         }
         sqlite3_finalize(q);
         if (!ok) {
-            rc = fail(err, errlen, STORE_ECORRUPT, "build: integrity_check: %s", emsg);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "build: integrity_check: %s", emsg);
             goto cleanup;
         }
     }
     {
         sqlite3_stmt *q = NULL;
         if (sqlite3_prepare_v2(db, "VACUUM INTO ?", -1, &q, NULL) != SQLITE_OK) {
-            rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+            rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
             goto cleanup;
         }
         sqlite3_bind_text(q, 1, vac, -1, SQLITE_STATIC);
         int s = sqlite3_step(q);
         sqlite3_finalize(q);
         if (s != SQLITE_DONE) {
-            rc = fail(err, errlen, STORE_EIO, "build: VACUUM INTO %s: %s", vac, sqlite3_errmsg(db));
+            rc = store_fail(err, errlen, STORE_EIO, "build: VACUUM INTO %s: %s", vac,
+                            sqlite3_errmsg(db));
             goto cleanup;
         }
     }
@@ -330,13 +324,14 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
     db = NULL;
     unlink(tmp);
     if (fsync_path(vac, 0)) {
-        rc = fail(err, errlen, STORE_EIO, "build: fsync %s: %s", vac, strerror(errno));
+        rc = store_fail(err, errlen, STORE_EIO, "build: fsync %s: %s", vac, strerror(errno));
         goto cleanup;
     }
     struct stat sb;
     if (stat(vac, &sb) == 0) st.file_bytes = (uint64_t)sb.st_size;
     if (rename(vac, path)) {
-        rc = fail(err, errlen, STORE_EIO, "build: rename %s -> %s: %s", vac, path, strerror(errno));
+        rc = store_fail(err, errlen, STORE_EIO, "build: rename %s -> %s: %s", vac, path,
+                        strerror(errno));
         goto cleanup;
     }
     fsync_path(dir, 1); /* best effort: some file systems refuse fsync on directories */
@@ -403,14 +398,14 @@ static int check_header(const char *path, char *err, size_t errlen) {
     uint8_t h[100];
     struct stat sb;
     FILE *f = fopen(path, "rb");
-    if (!f) return fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(errno));
+    if (!f) return store_fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(errno));
     size_t got = fread(h, 1, sizeof h, f);
     int st_ok = fstat(fileno(f), &sb) == 0;
     fclose(f);
     if (got != sizeof h || memcmp(h, "SQLite format 3", 16))
-        return fail(err, errlen, STORE_EFORMAT,
-                    "%s: not a handpose database (not SQLite); create it with `handpose build`",
-                    path);
+        return store_fail(
+            err, errlen, STORE_EFORMAT,
+            "%s: not a handpose database (not SQLite); create it with `handpose build`", path);
     uint32_t psize = (uint32_t)h[16] << 8 | h[17];
     if (psize == 1) psize = 65536;
     uint32_t npages = (uint32_t)h[28] << 24 | (uint32_t)h[29] << 16 | (uint32_t)h[30] << 8 | h[31];
@@ -418,11 +413,11 @@ static int check_header(const char *path, char *err, size_t errlen) {
     uint32_t valid = (uint32_t)h[92] << 24 | (uint32_t)h[93] << 16 | (uint32_t)h[94] << 8 | h[95];
     if (!st_ok || psize < 512 || (psize & (psize - 1)) || change != valid ||
         (uint64_t)psize * npages != (uint64_t)sb.st_size)
-        return fail(err, errlen, STORE_ECORRUPT,
-                    "%s: damaged database (%llu bytes, header says %llu); rebuild it with "
-                    "`handpose build`",
-                    path, (unsigned long long)(st_ok ? sb.st_size : 0),
-                    (unsigned long long)psize * npages);
+        return store_fail(err, errlen, STORE_ECORRUPT,
+                          "%s: damaged database (%llu bytes, header says %llu); rebuild it with "
+                          "`handpose build`",
+                          path, (unsigned long long)(st_ok ? sb.st_size : 0),
+                          (unsigned long long)psize * npages);
     return 0;
 }
 
@@ -431,46 +426,48 @@ store *store_open(const char *path, char *err, size_t errlen) {
     char *uri = NULL;
     int ok = 0;
     if (!path) {
-        fail(err, errlen, STORE_EINVAL, "open: no path");
+        store_fail(err, errlen, STORE_EINVAL, "open: no path");
         goto cleanup;
     }
     if (access(path, R_OK)) {
-        fail(err, errlen, STORE_EIO, "%s: %s (create it with `handpose build`)", path,
-             strerror(errno));
+        store_fail(err, errlen, STORE_EIO, "%s: %s (create it with `handpose build`)", path,
+                   strerror(errno));
         goto cleanup;
     }
     if (check_header(path, err, errlen)) goto cleanup;
     st = calloc(1, sizeof *st);
     uri = file_uri(path);
     if (!st || !uri) {
-        fail(err, errlen, STORE_ENOMEM, "open: out of memory");
+        store_fail(err, errlen, STORE_ENOMEM, "open: out of memory");
         goto cleanup;
     }
     if (sqlite3_open_v2(uri, &st->db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_URI,
                         NULL) != SQLITE_OK) {
-        fail(err, errlen, STORE_EIO, "%s: %s", path,
-             st->db ? sqlite3_errmsg(st->db) : "out of memory");
+        store_fail(err, errlen, STORE_EIO, "%s: %s", path,
+                   st->db ? sqlite3_errmsg(st->db) : "out of memory");
         goto cleanup;
     }
     int64_t app = 0, ver = 0, nv = 0;
     if (pragma_int(st->db, "PRAGMA application_id", &app) ||
         pragma_int(st->db, "PRAGMA user_version", &ver)) {
-        fail(err, errlen, STORE_EFORMAT,
-             "%s: not a handpose database (%s); rebuild it with `handpose build`", path,
-             sqlite3_errmsg(st->db));
+        store_fail(err, errlen, STORE_EFORMAT,
+                   "%s: not a handpose database (%s); rebuild it with `handpose build`", path,
+                   sqlite3_errmsg(st->db));
         goto cleanup;
     }
     if (app != STORE_APPLICATION_ID) {
-        fail(err, errlen, STORE_EFORMAT,
-             "%s: not a handpose database (application_id 0x%08llx); rebuild it with `handpose "
-             "build`",
-             path, (unsigned long long)(uint32_t)app);
+        store_fail(
+            err, errlen, STORE_EFORMAT,
+            "%s: not a handpose database (application_id 0x%08llx); rebuild it with `handpose "
+            "build`",
+            path, (unsigned long long)(uint32_t)app);
         goto cleanup;
     }
     if (ver != STORE_FORMAT_VERSION) {
-        fail(err, errlen, STORE_EFORMAT,
-             "%s: database format %lld, this program reads %d; rebuild it with `handpose build`",
-             path, (long long)ver, STORE_FORMAT_VERSION);
+        store_fail(
+            err, errlen, STORE_EFORMAT,
+            "%s: database format %lld, this program reads %d; rebuild it with `handpose build`",
+            path, (long long)ver, STORE_FORMAT_VERSION);
         goto cleanup;
     }
     if (pragma_int(st->db, "SELECT count(*) FROM views", &nv) ||
@@ -482,9 +479,9 @@ store *store_open(const char *path, char *err, size_t errlen) {
                            &st->why, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(st->db, "SELECT dx,dy,dz,ux,uy,uz FROM views WHERE id=?", -1, &st->view,
                            NULL) != SQLITE_OK) {
-        fail(err, errlen, STORE_ECORRUPT,
-             "%s: damaged database (%s); rebuild it with `handpose build`", path,
-             sqlite3_errmsg(st->db));
+        store_fail(err, errlen, STORE_ECORRUPT,
+                   "%s: damaged database (%s); rebuild it with `handpose build`", path,
+                   sqlite3_errmsg(st->db));
         goto cleanup;
     }
     st->nviews = (int)nv;
@@ -510,18 +507,18 @@ void store_close(store *st) {
 int store_meta_int(store *st, const char *key, int64_t *value, char *err, size_t errlen) {
     sqlite3_stmt *q = NULL;
     int rc;
-    if (!st || !key) return fail(err, errlen, STORE_EINVAL, "meta: bad argument");
+    if (!st || !key) return store_fail(err, errlen, STORE_EINVAL, "meta: bad argument");
     if (sqlite3_prepare_v2(st->db, "SELECT value FROM meta WHERE key=?", -1, &q, NULL) != SQLITE_OK)
-        return fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
     int s = sqlite3_step(q);
     if (s == SQLITE_ROW) {
         *value = sqlite3_column_int64(q, 0);
         rc = 0;
     } else if (s == SQLITE_DONE) {
-        rc = fail(err, errlen, STORE_ENOTFOUND, "meta: no key '%s'", key);
+        rc = store_fail(err, errlen, STORE_ENOTFOUND, "meta: no key '%s'", key);
     } else {
-        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     }
     sqlite3_finalize(q);
     return rc;
@@ -541,9 +538,9 @@ int store_view(store *st, int view, double dir[3], double up[3], char *err, size
         }
         rc = 0;
     } else if (rc == SQLITE_DONE) {
-        rc = fail(err, errlen, STORE_ENOTFOUND, "no view %d", view);
+        rc = store_fail(err, errlen, STORE_ENOTFOUND, "no view %d", view);
     } else {
-        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     }
     sqlite3_reset(st->view);
     return rc;
@@ -553,7 +550,7 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
                size_t errlen) {
     *out = NULL;
     *len = 0;
-    if (!st) return fail(err, errlen, STORE_EINVAL, "no store");
+    if (!st) return store_fail(err, errlen, STORE_EINVAL, "no store");
     sqlite3_bind_int(st->get, 1, view);
     sqlite3_bind_int(st->get, 2, part);
     sqlite3_bind_int(st->get, 3, setting);
@@ -563,7 +560,7 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
         int n = sqlite3_column_bytes(st->get, 0);
         uint8_t *copy = malloc(n > 0 ? (size_t)n : 1);
         if (!copy) {
-            rc = fail(err, errlen, STORE_ENOMEM, "out of memory");
+            rc = store_fail(err, errlen, STORE_ENOMEM, "out of memory");
         } else {
             if (n > 0) memcpy(copy, b, (size_t)n);
             *out = copy;
@@ -576,14 +573,15 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
         sqlite3_bind_int(st->why, 2, part);
         sqlite3_bind_int(st->why, 3, setting);
         if (sqlite3_step(st->why) == SQLITE_ROW)
-            rc = fail(err, errlen, STORE_ENOTFOUND, "view %d %s setting %d: not preprocessed: %s",
-                      view, pn ? pn : "?", setting, (const char *)sqlite3_column_text(st->why, 0));
+            rc = store_fail(err, errlen, STORE_ENOTFOUND,
+                            "view %d %s setting %d: not preprocessed: %s", view, pn ? pn : "?",
+                            setting, (const char *)sqlite3_column_text(st->why, 0));
         else
-            rc = fail(err, errlen, STORE_ENOTFOUND, "view %d part %d setting %d: no such entry",
-                      view, part, setting);
+            rc = store_fail(err, errlen, STORE_ENOTFOUND,
+                            "view %d part %d setting %d: no such entry", view, part, setting);
         sqlite3_reset(st->why);
     } else {
-        rc = fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     }
     sqlite3_reset(st->get);
     return rc;
@@ -598,7 +596,7 @@ int store_component(store *st, int view, int part, int setting, hp_component **o
     if (rc) return rc;
     char em[256];
     rc = store_blob_decode(b, n, hp_hand_part_name(part), out, em, sizeof em);
-    if (rc) fail(err, errlen, rc, "view %d setting %d: %s", view, setting, em);
+    if (rc) store_fail(err, errlen, rc, "view %d setting %d: %s", view, setting, em);
     free(b);
     return rc;
 }
@@ -701,7 +699,7 @@ void store_cache_free(store_cache *c) {
 int store_cache_get(store_cache *c, store *st, int view, int part, int setting,
                     const hp_component **out, char *err, size_t errlen) {
     *out = NULL;
-    if (!c) return fail(err, errlen, STORE_EINVAL, "no cache");
+    if (!c) return store_fail(err, errlen, STORE_EINVAL, "no cache");
     pthread_mutex_lock(&c->mu);
     for (centry *e = c->buckets[chash(c, view, part, setting)]; e; e = e->hnext)
         if (e->view == view && e->part == part && e->setting == setting) {
@@ -723,7 +721,7 @@ int store_cache_get(store_cache *c, store *st, int view, int part, int setting,
     centry *ne = calloc(1, sizeof *ne);
     if (!ne) {
         hp_component_free(comp);
-        return fail(err, errlen, STORE_ENOMEM, "out of memory");
+        return store_fail(err, errlen, STORE_ENOMEM, "out of memory");
     }
     pthread_mutex_lock(&c->mu);
     /* another thread may have inserted it meanwhile: use theirs */
@@ -773,12 +771,12 @@ void store_cache_counts(store_cache *c, uint64_t *hits, uint64_t *misses, size_t
 
 int store_pose_possible(store *st, const int setting[HP_NPARTS], char *why, size_t whylen) {
     sqlite3_stmt *q = NULL;
-    if (!st) return fail(why, whylen, STORE_EINVAL, "pose: bad argument");
+    if (!st) return store_fail(why, whylen, STORE_EINVAL, "pose: bad argument");
     if (sqlite3_prepare_v2(st->db,
                            "SELECT 1 FROM impossible WHERE a_part=? AND a_setting=? AND b_part=? "
                            "AND b_setting=?",
                            -1, &q, NULL) != SQLITE_OK)
-        return fail(why, whylen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+        return store_fail(why, whylen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     int possible = 1;
     size_t used = 0;
     if (why && whylen) why[0] = 0;
