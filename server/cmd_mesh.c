@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cmd_mesh.h"
 #include "hp_hand.h"
 #include "hp_pose.h"
 #include "store.h"
@@ -48,6 +49,28 @@ static int write_obj(FILE *f, const hp_pose *pose, const double rot[9], char *er
     return ferror(f) ? -1 : 0;
 }
 
+int hp_mesh_obj(const hp_pose *pose, const double dir[3], const double up[3], char **buf,
+                size_t *len, char *err, size_t errlen) {
+    double rot[9];
+    view_rotation(dir, up, pose->roll_deg, rot);
+    *buf = NULL;
+    *len = 0;
+    FILE *mem = open_memstream(buf, len);
+    if (!mem) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    int wr = write_obj(mem, pose, rot, err, errlen);
+    if (fclose(mem) || wr) {
+        if (!wr) snprintf(err, errlen, "cannot format the mesh");
+        free(*buf);
+        *buf = NULL;
+        *len = 0;
+        return -1;
+    }
+    return 0;
+}
+
 int hp_cmd_mesh(int argc, char **argv) {
     const char *db = "hand.db", *pose_text = NULL, *out = "-";
     for (int i = 1; i < argc; i++) {
@@ -79,7 +102,7 @@ int hp_cmd_mesh(int argc, char **argv) {
     char *buf = NULL;
     size_t blen = 0;
     hp_pose pose;
-    double dir[3], up[3], rot[9];
+    double dir[3], up[3];
     if (hp_pose_parse(pose_text, store_nviews(st), &pose, err, sizeof err)) {
         fprintf(stderr, "handpose mesh: %s\n", err);
         goto done;
@@ -96,12 +119,8 @@ int hp_cmd_mesh(int argc, char **argv) {
         fprintf(stderr, "handpose mesh: %s\n", err);
         goto done;
     }
-    view_rotation(dir, up, pose.roll_deg, rot);
-    FILE *mem = open_memstream(&buf, &blen);
-    if (!mem) goto done;
-    int wr = write_obj(mem, &pose, rot, err, sizeof err);
-    if (fclose(mem) || wr) {
-        fprintf(stderr, "handpose mesh: %s\n", wr ? err : "cannot format the mesh");
+    if (hp_mesh_obj(&pose, dir, up, &buf, &blen, err, sizeof err)) {
+        fprintf(stderr, "handpose mesh: %s\n", err);
         goto done;
     }
     code = hp_cli_write_file(out, buf, blen) ? 1 : 0;

@@ -1,7 +1,8 @@
 /*
  * cmd_serve.c - `handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N]
  * [--web DIR]`: the HTTP service over a read-only database. Routes so far: GET /render (SVG or
- * JSON of a pose's visible polygons), /model, /views, /healthz, /metrics and the static page.
+ * JSON of a pose's visible polygons), /mesh (its OBJ), /model, /views, /healthz, /metrics and
+ * the static page.
  * The database is checked before the server starts; a missing or foreign file names
  * `handpose build`. SIGINT/SIGTERM drain in-flight requests and exit 0.
  */
@@ -12,6 +13,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cmd_mesh.h"
 #include "hp_hand.h"
 #include "hp_pose.h"
 #include "hp_preprocess.h"
@@ -51,14 +53,32 @@ static int pose_from_query(const hp_http_request *req, hp_http_response *resp, c
     return 0;
 }
 
-static int handle_render(const hp_http_request *req, hp_http_response *resp, void *user) {
-    service *sv = user;
+/* The request's pose, or a 400 naming the parameter (the same checks for every pose route). */
+static int request_pose(const service *sv, const hp_http_request *req, hp_http_response *resp,
+                        hp_pose *pose) {
     char text[512], err[512];
     int rc = pose_from_query(req, resp, text, sizeof text);
     if (rc) return rc;
-    hp_pose pose;
-    if (hp_pose_parse(text, sv->nviews, &pose, err, sizeof err))
+    if (hp_pose_parse(text, sv->nviews, pose, err, sizeof err))
         return hp_http_error(resp, 400, "bad_parameter", "%s", err);
+    return 0;
+}
+
+/* The answer to store_pose_possible() != 1: 422 naming the colliding fingers, or a logged 500. */
+static int impossible_or_internal(hp_http_response *resp, int possible, const char *why) {
+    if (possible == 0)
+        return hp_http_error(resp, 422, "impossible_pose",
+                             "impossible finger combination, these fingers collide: %s", why);
+    fprintf(stderr, "handpose serve: %s\n", why);
+    return hp_http_error(resp, 500, "internal", "the database could not be read");
+}
+
+static int handle_render(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    char err[512];
+    hp_pose pose;
+    int rc = request_pose(sv, req, resp, &pose);
+    if (rc) return rc;
     unsigned mask = (1u << HP_NPARTS) - 1;
     size_t count = 0;
     const char *parts = hp_http_query(req, "parts", &count);
@@ -89,12 +109,8 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
     }
     pthread_mutex_unlock(&sv->lock);
     int status = 0;
-    if (possible == 0)
-        status = hp_http_error(resp, 422, "impossible_pose",
-                               "impossible finger combination, these fingers collide: %s", err);
-    else if (possible < 0) {
-        fprintf(stderr, "handpose serve: %s\n", err);
-        status = hp_http_error(resp, 500, "internal", "the database could not be read");
+    if (possible != 1) {
+        status = impossible_or_internal(resp, possible, err);
     } else {
         hp_renderer *r = hp_renderer_new();
         hp_scene sc = {(const hp_component *const *)comps, (uint32_t)n, HP_NPARTS};
@@ -138,6 +154,28 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
     }
     for (int i = 0; i < n; i++) store_cache_release(sv->cache, pose.view, held[i][0], held[i][1]);
     return status;
+}
+
+/* GET /mesh: the pose's OBJ, the same bytes as `handpose mesh` (hp_mesh_obj). */
+static int handle_mesh(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    char err[512];
+    hp_pose pose;
+    int rc = request_pose(sv, req, resp, &pose);
+    if (rc) return rc;
+    double dir[3], up[3];
+    pthread_mutex_lock(&sv->lock);
+    int possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
+    if (possible == 1 && store_view(sv->st, pose.view, dir, up, err, sizeof err)) possible = -1;
+    pthread_mutex_unlock(&sv->lock);
+    if (possible != 1) return impossible_or_internal(resp, possible, err);
+    char *buf;
+    size_t len;
+    if (hp_mesh_obj(&pose, dir, up, &buf, &len, err, sizeof err)) {
+        fprintf(stderr, "handpose serve: mesh: %s\n", err);
+        return hp_http_error(resp, 500, "internal", "the mesh could not be written");
+    }
+    return hp_http_set_body(resp, "model/obj", buf, len);
 }
 
 static int handle_healthz(const hp_http_request *req, hp_http_response *resp, void *user) {
@@ -246,6 +284,7 @@ int hp_cmd_serve(int argc, char **argv) {
     hp_static *st = hp_static_new(web, "/", err, sizeof err); /* optional: the page comes later */
     hp_http_route routes[] = {
         {"GET", "/render", handle_render, &sv, NULL},
+        {"GET", "/mesh", handle_mesh, &sv, NULL},
         {"GET", "/model", handle_model, &sv, NULL},
         {"GET", "/views", handle_views, &sv, NULL},
         {"GET", "/healthz", handle_healthz, &sv, NULL},
@@ -255,7 +294,7 @@ int hp_cmd_serve(int argc, char **argv) {
     hp_http_config cfg = {.listen = listen,
                           .threads = threads,
                           .routes = routes,
-                          .nroutes = st ? 6 : 5,
+                          .nroutes = sizeof routes / sizeof routes[0] - (st ? 0 : 1),
                           .metrics = sv.metrics};
     int code = 1;
     hp_http_server *srv = sv.cache && sv.metrics ? hp_http_start(&cfg, err, sizeof err) : NULL;

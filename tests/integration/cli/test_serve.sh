@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # test_serve.sh HANDPOSE - the HTTP service end to end on an ephemeral port: /render as SVG and
-# JSON (byte-identical to the CLI's JSON but for time_us), 400 (range, duplicate, missing), 422
+# JSON (byte-identical to the CLI's JSON but for time_us), /mesh byte-identical to `handpose mesh`
+# (errors the same as /render's), 400 (range, duplicate, missing), 422
 # (colliding fingers named), 404, 405, /healthz, /model, /views, /metrics, a refusal to start on a
 # missing database, and a clean exit 0 on SIGTERM.
 set -u
@@ -33,6 +34,16 @@ cmp -s "$dir/a" "$dir/b" && ok || bad "json differs from the CLI"
 [[ $(get "/render?view=0") == 400* ]] && grep -q 'is required' "$dir/body" && ok || bad missing
 [[ $(get "/render?view=0&thumb=0&index=2&middle=0&ring=0&pinky=0") == 422* ]] && grep -q 'index-middle' "$dir/body" && ok || bad impossible
 [[ $(get "/render?$pose&format=png") == 400* ]] && ok || bad format
+[[ $(get "/mesh?$pose") == "200 model/obj" ]] && ok || bad "mesh status"
+"$hp" mesh --db "$dir/h.db" --pose "view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0" >"$dir/obj"
+[[ -s "$dir/obj" ]] && cmp -s "$dir/body" "$dir/obj" && ok || bad "mesh differs from the CLI"
+[[ $(get "/mesh?view=2&thumb=6&index=8&middle=7&ring=8&pinky=8") == "200 model/obj" ]] && grep -q '^g pinky' "$dir/body" && ok || bad "mesh last settings"
+"$hp" mesh --db "$dir/h.db" --pose "view=2,thumb=6,index=8,middle=7,ring=8,pinky=8" | cmp -s - "$dir/body" && ok || bad "mesh last settings differ from the CLI"
+for q in "view=9&thumb=0&index=0&middle=0&ring=0&pinky=0" "$pose&thumb=1" "view=0" \
+    "view=0&thumb=0&index=2&middle=0&ring=0&pinky=0"; do
+    get "/render?$q" >"$dir/rs"; cp "$dir/body" "$dir/rb"
+    [[ $(get "/mesh?$q") == "$(cat "$dir/rs")" ]] && cmp -s "$dir/body" "$dir/rb" && ok || bad "mesh error differs from render for $q"
+done
 [[ $(get "/nowhere") == 404* ]] && grep -q '"error"' "$dir/body" && ok || bad 404
 [[ $(curl -s -o /dev/null -w '%{http_code}' -X POST "$url/render") == 405 ]] && ok || bad 405
 [[ $(get /healthz) == "200 application/json" ]] && grep -q '"status": "ok"' "$dir/body" && ok || bad healthz
