@@ -1,11 +1,12 @@
 /*
  * cmd_serve.c - `handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N]
- * [--web DIR]`: the HTTP service over a read-only database. Routes so far: GET /render (SVG or
- * JSON of a pose's visible polygons), /mesh (its OBJ), /model, /views, /healthz, /metrics and
- * the static page.
- * The database is checked before the server starts; a missing or foreign file names
- * `handpose build`. SIGINT/SIGTERM drain in-flight requests and exit 0.
+ * [--web DIR] [--max-body BYTES] [--timeout SEC] [--max-connections N] [--cache N]`: the HTTP
+ * service over a read-only database. Routes so far: GET /render (SVG or JSON of a pose's visible
+ * polygons), /mesh (its OBJ), /model, /views, /healthz, /metrics and the static page. The database
+ * is checked before the server starts; a missing or foreign file names `handpose build`.
+ * SIGINT/SIGTERM drain in-flight requests and exit 0.
  */
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -248,26 +249,66 @@ static int handle_views(const hp_http_request *req, hp_http_response *resp, void
     return hp_http_set_body(resp, "application/json", buf, len);
 }
 
+/* An unsigned option value in [lo, hi]; -1 with a message naming the option otherwise. */
+static int option_u64(const char *name, const char *v, uint64_t lo, uint64_t hi, uint64_t *out) {
+    char *end;
+    errno = 0;
+    unsigned long long x = strtoull(v, &end, 10);
+    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
+        fprintf(stderr, "handpose serve: %s wants an integer in %llu..%llu\n", name,
+                (unsigned long long)lo, (unsigned long long)hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+static const char serve_usage[] =
+    "usage: handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N] [--web DIR]\n"
+    "                      [--max-body BYTES] [--timeout SEC] [--max-connections N] [--cache N]\n"
+    "  --threads          worker threads (default: the online cores)\n"
+    "  --max-body         largest request body, larger ones get 413 (default 16777216)\n"
+    "  --timeout          per-connection inactivity and per-request time limit (default 15)\n"
+    "  --max-connections  open connections at once (default 1024)\n"
+    "  --cache            decoded components kept in the shared cache (default 4096)\n";
+
 int hp_cmd_serve(int argc, char **argv) {
     const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
-    unsigned threads = 0;
+    uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 4096;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--db") && i + 1 < argc)
-            db = argv[++i];
-        else if (!strcmp(argv[i], "--listen") && i + 1 < argc)
-            listen = argv[++i];
-        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
-            threads = (unsigned)atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--web") && i + 1 < argc)
-            web = argv[++i];
-        else if (!strcmp(argv[i], "--help")) {
-            puts("usage: handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N] "
-                 "[--web DIR]");
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int bad = 0;
+        if (!strcmp(a, "--help")) {
+            fputs(serve_usage, stdout);
             return 0;
+        } else if (!v) {
+            bad = 1;
+        } else if (!strcmp(a, "--db")) {
+            db = v;
+        } else if (!strcmp(a, "--listen")) {
+            listen = v;
+        } else if (!strcmp(a, "--web")) {
+            web = v;
+        } else if (!strcmp(a, "--threads")) {
+            bad = option_u64(a, v, 1, 256, &threads);
+        } else if (!strcmp(a, "--max-body")) {
+            bad = option_u64(a, v, 1, (uint64_t)1 << 32, &max_body);
+        } else if (!strcmp(a, "--timeout")) {
+            bad = option_u64(a, v, 1, 3600, &timeout);
+        } else if (!strcmp(a, "--max-connections")) {
+            bad = option_u64(a, v, 1, 65536, &max_conn);
+        } else if (!strcmp(a, "--cache")) {
+            bad = option_u64(a, v, 1, (uint64_t)1 << 24, &cache);
         } else {
-            fprintf(stderr, "handpose serve: unexpected argument '%s'\n", argv[i]);
+            bad = 1;
+        }
+        if (bad) { /* option_u64 (bad < 0) has named the option already */
+            if (bad > 0)
+                fprintf(stderr, "handpose serve: unexpected or incomplete argument '%s'\n", a);
+            fputs(serve_usage, stderr);
             return 2;
         }
+        i++;
     }
     char err[512];
     service sv = {0};
@@ -278,7 +319,7 @@ int hp_cmd_serve(int argc, char **argv) {
         return 1;
     }
     sv.nviews = store_nviews(sv.st);
-    sv.cache = store_cache_new(4096);
+    sv.cache = store_cache_new((size_t)cache);
     sv.metrics = hp_metrics_new();
     pthread_mutex_init(&sv.lock, NULL);
     hp_static *st = hp_static_new(web, "/", err, sizeof err); /* optional: the page comes later */
@@ -292,7 +333,11 @@ int hp_cmd_serve(int argc, char **argv) {
         {"GET", "/*", hp_static_handler, st, NULL},
     };
     hp_http_config cfg = {.listen = listen,
-                          .threads = threads,
+                          .threads = (unsigned)threads,
+                          .max_connections = (unsigned)max_conn,
+                          .idle_timeout_s = (unsigned)timeout,
+                          .request_timeout_ms = (unsigned)(timeout * 1000),
+                          .max_body = (size_t)max_body,
                           .routes = routes,
                           .nroutes = sizeof routes / sizeof routes[0] - (st ? 0 : 1),
                           .metrics = sv.metrics};
