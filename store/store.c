@@ -21,7 +21,7 @@
 
 static const char *schema =
     "PRAGMA application_id = 1213222468;" /* 0x48504e44 'HPND' */
-    "PRAGMA user_version = 1;"
+    "PRAGMA user_version = 2;"
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value) WITHOUT ROWID;"
     "CREATE TABLE views(id INTEGER PRIMARY KEY, dx REAL, dy REAL, dz REAL,"
     " ux REAL, uy REAL, uz REAL);"
@@ -35,9 +35,10 @@ static const char *schema =
     " setting INTEGER NOT NULL, blob BLOB NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT "
     "ROWID;"
     "CREATE TABLE missing(view INTEGER NOT NULL, part INTEGER NOT NULL, setting INTEGER NOT NULL,"
-    " message TEXT NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;";
+    " message TEXT NOT NULL, PRIMARY KEY(view, part, setting)) WITHOUT ROWID;"
+    "CREATE TABLE indexes(name TEXT PRIMARY KEY, data BLOB NOT NULL) WITHOUT ROWID;";
 
-#if STORE_APPLICATION_ID != 1213222468 || STORE_FORMAT_VERSION != 1
+#if STORE_APPLICATION_ID != 1213222468 || STORE_FORMAT_VERSION != 2
 #error "schema pragmas out of date"
 #endif
 
@@ -150,6 +151,35 @@ cleanup:
 
 int store_build(const char *path, int nviews, int jobs, store_progress_fn progress, void *ctx,
                 store_build_stats *stats, char *err, size_t errlen) {
+    return store_build_indexed(path, nviews, jobs, progress, ctx, NULL, stats, err, errlen);
+}
+
+/* Runs the hook over the committed components in `tmp` and stores its blob in `indexes`. */
+static int run_index_hook(sqlite3 *db, const char *tmp, const store_index_hook *hook, char *err,
+                          size_t errlen) {
+    uint8_t *data = NULL;
+    size_t len = 0;
+    sqlite3_stmt *q = NULL;
+    int rc = hook->build(hook->ctx, tmp, &data, &len, err, errlen);
+    if (rc) return rc < 0 ? rc : STORE_EINVAL;
+    if (len > 0x7fffffff) {
+        free(data);
+        return store_fail(err, errlen, STORE_EINVAL, "build: index %s too large", hook->name);
+    }
+    if (sqlite3_prepare_v2(db, "INSERT INTO indexes VALUES(?,?)", -1, &q, NULL) != SQLITE_OK) {
+        free(data);
+        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
+    }
+    sqlite3_bind_text(q, 1, hook->name, -1, SQLITE_TRANSIENT);
+    sqlite3_bind_blob(q, 2, data, (int)len, free);
+    rc = step_done(db, q, err, errlen);
+    sqlite3_finalize(q);
+    return rc;
+}
+
+int store_build_indexed(const char *path, int nviews, int jobs, store_progress_fn progress,
+                        void *ctx, const store_index_hook *hook, store_build_stats *stats,
+                        char *err, size_t errlen) {
     (void)jobs; /* single-threaded: see store.h */
     if (!path || !*path || nviews < 4 || nviews > 10000)
         return store_fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
@@ -286,6 +316,8 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
     sqlite3_finalize(meta);
     ins = miss = meta = NULL;
     if ((rc = sql_exec(db, "COMMIT;", err, errlen))) goto cleanup;
+    if (hook && hook->build && hook->name && (rc = run_index_hook(db, tmp, hook, err, errlen)))
+        goto cleanup;
 
     /* integrity check */
     {
@@ -795,4 +827,52 @@ int store_pose_possible(store *st, const int setting[HP_NPARTS], char *why, size
         }
     sqlite3_finalize(q);
     return possible;
+}
+
+int store_index(store *st, const char *name, uint8_t **out, size_t *len, char *err, size_t errlen) {
+    sqlite3_stmt *q = NULL;
+    if (!st || !name || !out || !len)
+        return store_fail(err, errlen, STORE_EINVAL, "index: bad argument");
+    *out = NULL, *len = 0;
+    if (sqlite3_prepare_v2(st->db, "SELECT data FROM indexes WHERE name=?", -1, &q, NULL) !=
+        SQLITE_OK)
+        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    sqlite3_bind_text(q, 1, name, -1, SQLITE_STATIC);
+    int rc = 0, s = sqlite3_step(q);
+    if (s == SQLITE_ROW) {
+        int n = sqlite3_column_bytes(q, 0);
+        const void *d = sqlite3_column_blob(q, 0);
+        *out = malloc(n > 0 ? (size_t)n : 1);
+        if (!*out)
+            rc = store_fail(err, errlen, STORE_ENOMEM, "index %s: out of memory", name);
+        else {
+            if (n > 0) memcpy(*out, d, (size_t)n);
+            *len = (size_t)n;
+        }
+    } else if (s == SQLITE_DONE)
+        rc = store_fail(err, errlen, STORE_ENOTFOUND,
+                        "the database has no %s index; rebuild it with `handpose build`", name);
+    else
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    sqlite3_finalize(q);
+    return rc;
+}
+
+int store_impossible_pairs(store *st,
+                           void (*fn)(void *ctx, int a_part, int a_setting, int b_part,
+                                      int b_setting),
+                           void *ctx, char *err, size_t errlen) {
+    sqlite3_stmt *q = NULL;
+    if (!st || !fn) return store_fail(err, errlen, STORE_EINVAL, "impossible: bad argument");
+    if (sqlite3_prepare_v2(st->db, "SELECT a_part, a_setting, b_part, b_setting FROM impossible",
+                           -1, &q, NULL) != SQLITE_OK)
+        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    int s;
+    while ((s = sqlite3_step(q)) == SQLITE_ROW)
+        fn(ctx, sqlite3_column_int(q, 0), sqlite3_column_int(q, 1), sqlite3_column_int(q, 2),
+           sqlite3_column_int(q, 3));
+    sqlite3_finalize(q);
+    if (s != SQLITE_DONE)
+        return store_fail(err, errlen, STORE_EIO, "sqlite: impossible: %s", sqlite3_errmsg(st->db));
+    return 0;
 }

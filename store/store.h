@@ -12,6 +12,8 @@
  *   components(view, part, setting, blob)         PRIMARY KEY(view, part, setting) WITHOUT ROWID;
  *                                                 blob = store_blob_encode (blob.h)
  *   missing(view, part, setting, message)         entries that failed to preprocess
+ *   indexes(name TEXT PRIMARY KEY, data)          search indexes built over the components
+ *                                                 (the vantage-point tree: structure only)
  *
  * Ownership: store_open returns a handle owning one read-only SQLite connection and its prepared
  * statements; one handle per thread (SQLite connections are opened NOMUTEX). store_close(NULL) is
@@ -32,7 +34,7 @@
 #include "hp_hand.h"
 
 #define STORE_APPLICATION_ID 0x48504e44 /* 'HPND' */
-#define STORE_FORMAT_VERSION 1
+#define STORE_FORMAT_VERSION 2
 
 /* Progress: called after each view with (done, total) views. */
 typedef void (*store_progress_fn)(void *ctx, int done, int total);
@@ -60,6 +62,30 @@ int store_build(const char *path, int nviews, int jobs, store_progress_fn progre
                 store_build_stats *stats, char *err, size_t errlen);
 
 typedef struct store store;
+
+/* An index built after the components: `build` reads the committed components at db_path (open
+ * it with store_open) and hands over a malloc'd blob that is stored as indexes(name). Any
+ * nonzero return fails the whole build, leaving no database behind. */
+typedef struct store_index_hook {
+    const char *name;
+    int (*build)(void *ctx, const char *db_path, uint8_t **data, size_t *len, char *err,
+                 size_t errlen);
+    void *ctx;
+} store_index_hook;
+
+/* store_build, then the hook (may be NULL) before the database is checked and renamed. */
+int store_build_indexed(const char *path, int nviews, int jobs, store_progress_fn progress,
+                        void *ctx, const store_index_hook *hook, store_build_stats *stats,
+                        char *err, size_t errlen);
+
+/* The blob of index `name` (malloc'd, free()); STORE_ENOTFOUND when the database has none. */
+int store_index(store *st, const char *name, uint8_t **out, size_t *len, char *err, size_t errlen);
+
+/* Calls fn for every impossible pair of finger settings (a_part < b_part). */
+int store_impossible_pairs(store *st,
+                           void (*fn)(void *ctx, int a_part, int a_setting, int b_part,
+                                      int b_setting),
+                           void *ctx, char *err, size_t errlen);
 
 /* Opens file:PATH?immutable=1 read-only and checks application_id and user_version. NULL on
  * failure with the message in err. */
