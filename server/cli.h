@@ -8,6 +8,7 @@
 int hp_cmd_render(int argc, char **argv);
 int hp_cmd_mesh(int argc, char **argv);
 int hp_cmd_serve(int argc, char **argv);
+int hp_cmd_healthcheck(int argc, char **argv);
 
 /* Writes `len` bytes to `path` through a temporary file renamed into place ("-" = stdout), so a
  * failed run never leaves a partial file. 0 or -1 with a message on stderr. */

@@ -17,6 +17,8 @@ static void usage(FILE *f) {
           "                 the pose's full meshes as Wavefront OBJ in the same view space\n"
           "  serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads N] [--web DIR]\n"
           "                 the HTTP service (GET /render, /model, /views, /healthz, /metrics)\n"
+          "  healthcheck [--url http://127.0.0.1:8080/healthz] [--timeout SEC]\n"
+          "                 exit 0 if the URL answers HTTP 200 in time (the container's check)\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -35,6 +37,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "serve")) return hp_cmd_serve(argc - 1, argv + 1);
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
+    if (!strcmp(cmd, "healthcheck")) return hp_cmd_healthcheck(argc - 1, argv + 1);
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
         usage(stdout);
         return 0;
