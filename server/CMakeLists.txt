@@ -22,4 +22,5 @@ endforeach()
 # Libraries of later layers (store/, api/) are defined after this file; CMake resolves the names.
 add_executable(handpose main.c cmd_render.c cmd_mesh.c cmd_serve.c cmd_store.c)
 target_link_libraries(handpose PRIVATE hp_scenefile hp_http hp_store hp_render)
+target_link_libraries(handpose PRIVATE hp_search)
 target_sources(handpose PRIVATE cmd_health.c)

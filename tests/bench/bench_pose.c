@@ -1,10 +1,13 @@
 /*
- * bench_pose.c - `bench_pose [--poses N]`: the hand database's costs measured on this machine.
+ * bench_pose.c - `bench_pose [--poses N] [--views K] [--no-zbuf]`: the hand database's costs
+ * measured on this machine.
  * Preprocesses every component entry (130 views x (palm + 42 finger settings) = 5,590: the
  * curves a database build stores) and reports that time; then renders N random valid poses
  * (fixed seed) from the decoded components held in memory and reports the median and p99 render
  * time with the poses' sizes. Baseline in the same run: rasterising the same poses' full meshes
- * with a z-buffer at 256 x 256 pixels.
+ * with a z-buffer at 256 x 256 pixels. --views K preprocesses and draws poses from the first K
+ * views only and --no-zbuf skips the baseline: a short run for `valgrind --tool=callgrind
+ * --toggle-collect=hp_render`, whose instruction count per pose does not depend on the load.
  */
 #include <math.h>
 #include <stdio.h>
@@ -20,19 +23,39 @@
 #include "rt_zbuf.h"
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
+
+/* FNV-1a over a result's polygons, rings and points: two builds of the renderer that print the
+ * same digest drew the same poses identically. */
+static uint64_t digest_result(uint64_t h, const hp_result *res) {
+    const unsigned char *parts[3] = {(const void *)res->polygons, (const void *)res->rings,
+                                     (const void *)res->xy};
+    size_t sizes[3] = {res->npolygons * sizeof *res->polygons, res->nrings * sizeof *res->rings,
+                       2 * (size_t)res->npoints * sizeof *res->xy};
+    for (int k = 0; k < 3; k++)
+        for (size_t i = 0; i < sizes[k]; i++) h = (h ^ parts[k][i]) * 0x100000001b3ull;
+    return h;
+}
 static uint32_t rnd(uint32_t n) {
     return bench_rand(&rng, n);
 }
 
 int main(int argc, char **argv) {
-    int poses = 10000;
+    int poses = 10000, nviews = 130, zbuf = 1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--poses") && i + 1 < argc)
             poses = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--views") && i + 1 < argc)
+            nviews = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--no-zbuf"))
+            zbuf = 0;
         else {
-            fprintf(stderr, "usage: bench_pose [--poses N]\n");
+            fprintf(stderr, "usage: bench_pose [--poses N] [--views K] [--no-zbuf]\n");
             return 2;
         }
+    }
+    if (poses < 1 || nviews < 1 || nviews > 130) {
+        fprintf(stderr, "bench_pose: --poses must be >= 1 and --views within 1..130\n");
+        return 2;
     }
     char err[512];
     hp_view views[130];
@@ -46,7 +69,7 @@ int main(int argc, char **argv) {
     }
     double t0 = bench_now_us();
     size_t nverts = 0, ncurves = 0, nentries = 0, missing = 0;
-    for (int v = 0; v < 130; v++) {
+    for (int v = 0; v < nviews; v++) {
         hp_pre_anchor *anchors = NULL;
         uint32_t nanch = 0;
         for (int p = 0; p < HP_NPARTS; p++)
@@ -80,7 +103,8 @@ int main(int argc, char **argv) {
     if (hp_collide_table(NULL, &col, err, sizeof err)) return 1;
     hp_renderer *r = hp_renderer_new();
     double *t = malloc(poses * sizeof *t), *tz = malloc(poses * sizeof *tz);
-    double segs = 0, cross = 0;
+    double segs = 0, cross = 0, nodes = 0, edges = 0;
+    uint64_t digest = 0xcbf29ce484222325ull;
     int done = 0, failed = 0;
     rt_image im;
     rt_image_init(&im, 256, 0, 0, 1, 1);
@@ -90,7 +114,7 @@ int main(int argc, char **argv) {
         do {
             for (int p = 1; p < HP_NPARTS; p++) set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
         } while (hp_collide_combination_ok(&col, set, NULL, 0) != 1);
-        int v = (int)rnd(130);
+        int v = (int)rnd((uint32_t)nviews);
         const hp_component *cs[HP_NPARTS];
         int ok = 1;
         for (int p = 0; p < HP_NPARTS; p++) ok &= (cs[p] = entry[v][p][set[p]]) != NULL;
@@ -108,8 +132,15 @@ int main(int argc, char **argv) {
             continue;
         }
         t[done] = b - a;
+        digest = digest_result(digest, &res);
         segs += res.stats.segments;
         cross += res.stats.crossings;
+        nodes += res.stats.nodes;
+        edges += res.stats.edges;
+        if (!zbuf) {
+            tz[done++] = 0;
+            continue;
+        }
         /* baseline: the same pose's full meshes through a z-buffer at 256 px */
         size_t nt = 0;
         for (int p = 0; p < HP_NPARTS; p++) {
@@ -134,13 +165,18 @@ int main(int argc, char **argv) {
     qsort(t, done, sizeof *t, bench_cmp_double);
     qsort(tz, done, sizeof *tz, bench_cmp_double);
     if (done) {
-        printf("poses: %d rendered, %d failed; mean %.0f segments, %.0f crossings per pose\n", done,
-               failed, segs / done, cross / done);
-        printf("object-space render from decoded components: median %.1f us, p99 %.1f us\n",
-               t[done / 2], t[(int)(0.99 * (done - 1))]);
-        printf("baseline z-buffer of the full meshes at 256 px (no labels extracted): median %.1f "
-               "us, p99 %.1f us; ratio %.2f\n",
-               tz[done / 2], tz[(int)(0.99 * (done - 1))], t[done / 2] / tz[done / 2]);
+        printf(
+            "poses: %d rendered, %d failed; mean %.0f segments, %.0f crossings, %.0f nodes, %.0f "
+            "edges per pose\n",
+            done, failed, segs / done, cross / done, nodes / done, edges / done);
+        printf("object-space render from decoded components: median %.1f us, p99 %.1f us; "
+               "output digest %016llx\n",
+               t[done / 2], t[(int)(0.99 * (done - 1))], (unsigned long long)digest);
+        if (zbuf)
+            printf(
+                "baseline z-buffer of the full meshes at 256 px (no labels extracted): median %.1f "
+                "us, p99 %.1f us; ratio %.2f\n",
+                tz[done / 2], tz[(int)(0.99 * (done - 1))], t[done / 2] / tz[done / 2]);
     }
     rt_image_free(&im);
     free(tris);
