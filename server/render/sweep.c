@@ -24,10 +24,20 @@
 
 #include "render_int.h"
 
+/* A vertex event keyed by its point packed into one integer (lexicographic: x, then y). */
 typedef struct vevent {
-    int32_t x, y;
+    int64_t key;
     uint32_t curve;
 } vevent;
+
+static inline int64_t vkey(int32_t x, int32_t y) {
+    return (int64_t)x * 4294967296 + ((int64_t)y + 2147483648);
+}
+
+static inline hp_pt vkey_pt(int64_t k) {
+    /* y + 2^31 is in [0, 2^32): the high half is x (arithmetic shift), the low half y + 2^31 */
+    return hp_pt_of((int32_t)(k >> 32), (int32_t)((k & 0xffffffff) - 2147483648));
+}
 
 typedef struct xevent {
     hp_pt p;
@@ -59,19 +69,13 @@ typedef struct sweep_ws {
 
 /* ---- heaps ---- */
 
-static int vev_less(const vevent *a, const vevent *b) {
-    if (a->x != b->x) return a->x < b->x;
-    return a->y < b->y;
-}
-
-static int vpush(hp_renderer_int *r, sweep_ws *w, int32_t x, int32_t y, uint32_t curve) {
+static int vpush(sweep_ws *w, const hp_vertex *v, uint32_t curve) {
     if (hp_grow(&w->vh, &w->vh_cap, w->nvh + 1, sizeof *w->vh)) return HP_ENOMEM;
-    (void)r;
     uint32_t i = w->nvh++;
-    vevent e = {x, y, curve};
+    vevent e = {vkey(v->x, v->y), curve};
     while (i > 0) {
         uint32_t p = (i - 1) / 2;
-        if (!vev_less(&e, &w->vh[p])) break;
+        if (e.key >= w->vh[p].key) break;
         w->vh[i] = w->vh[p];
         i = p;
     }
@@ -79,18 +83,23 @@ static int vpush(hp_renderer_int *r, sweep_ws *w, int32_t x, int32_t y, uint32_t
     return 0;
 }
 
-static void vpop(sweep_ws *w) {
-    vevent e = w->vh[--w->nvh];
+/* Replaces the smallest event by e and restores the heap (a pop and a push in one pass). */
+static void vreplace_top(sweep_ws *w, vevent e) {
     uint32_t n = w->nvh, i = 0;
     for (;;) {
         uint32_t l = 2 * i + 1;
         if (l >= n) break;
-        if (l + 1 < n && vev_less(&w->vh[l + 1], &w->vh[l])) l++;
-        if (!vev_less(&w->vh[l], &e)) break;
+        if (l + 1 < n && w->vh[l + 1].key < w->vh[l].key) l++;
+        if (w->vh[l].key >= e.key) break;
         w->vh[i] = w->vh[l];
         i = l;
     }
-    if (n) w->vh[i] = e;
+    w->vh[i] = e;
+}
+
+static void vpop(sweep_ws *w) {
+    vevent e = w->vh[--w->nvh];
+    if (w->nvh) vreplace_top(w, e);
 }
 
 static int xpush(sweep_ws *w, const hp_pt *p, uint32_t a, uint32_t b) {
@@ -312,7 +321,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             cs->seg++;
             cs->a++;
             const hp_vertex *a = seg_a(r, w, known);
-            if (vpush(r, w, a[1].x, a[1].y, known)) return HP_ENOMEM;
+            if (vpush(w, a + 1, known)) return HP_ENOMEM;
             int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], known, p) : 0;
             if (!rc && hi < w->ny) rc = test_pair(r, w, known, w->y[hi], p);
             return rc;
@@ -385,7 +394,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         w->cs[c].last_slot = slot;
         w->cs[c].piece_seg = w->cs[c].seg;
         const hp_vertex *a = seg_a(r, w, c);
-        if (hp_vert_pt_cmp(a, p) == 0 && vpush(r, w, a[1].x, a[1].y, c)) return HP_ENOMEM;
+        if (hp_vert_pt_cmp(a, p) == 0 && vpush(w, a + 1, c)) return HP_ENOMEM;
     }
     if (crossing) r->ncrossings++;
 
@@ -398,6 +407,28 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         rc = test_pair(r, w, w->y[lo - 1], w->y[lo], p);
     }
     return rc;
+}
+
+/* The smallest event is the only one at p: a vertex of one curve, no start, no crossing. If it is
+ * a plain change of direction with no other curve through p, advances the curve in place (no
+ * node) and returns 1; otherwise returns 0 and the event is handled as a group. */
+static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
+    uint32_t c = w->vh[0].curve;
+    cstate *cs = &w->cs[c];
+    const hp_gcurve *g = &r->curves[c];
+    uint32_t k = cs->seg + 1; /* the vertex at p */
+    if (k + 1 >= g->c->count || vkey(cs->a[1].x, cs->a[1].y) != w->vh[0].key) return 0;
+    for (uint32_t i = 0; i < g->c->fold_count; i++)
+        if (g->folds[i].vertex == k) return 0;
+    uint32_t lo = cs->pos;
+    if (lo > 0 && through(r, w, w->y[lo - 1], p)) return 0;
+    if (lo + 1 < w->ny && through(r, w, w->y[lo + 1], p)) return 0;
+    cs->seg++;
+    cs->a++;
+    vreplace_top(w, (vevent){vkey(cs->a[1].x, cs->a[1].y), c});
+    int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], c, p) : 0;
+    if (!rc && lo + 1 < w->ny) rc = test_pair(r, w, c, w->y[lo + 1], p);
+    return rc ? rc : 1;
 }
 
 int hp_sweep(hp_renderer_int *r) {
@@ -416,28 +447,33 @@ int hp_sweep(hp_renderer_int *r) {
 
     uint32_t next_start = 0;
     for (;;) {
-        /* the smallest pending point among starts, vertex events and crossings */
+        /* the smallest pending point among starts, vertex events (integer keys) and crossings */
+        int64_t kv = INT64_MAX, ks = INT64_MAX;
+        if (next_start < r->ncurves)
+            kv = ks = vkey(r->curves[next_start].v->x, r->curves[next_start].v->y);
+        if (w->nvh && w->vh[0].key < kv) kv = w->vh[0].key;
         hp_pt p;
-        int have = 0;
-        if (next_start < r->ncurves) {
-            const hp_vertex *v = r->curves[next_start].v;
-            p = hp_pt_of(v->x, v->y);
-            have = 1;
-        }
-        if (w->nvh) {
-            hp_pt q = hp_pt_of(w->vh[0].x, w->vh[0].y);
-            if (!have || hp_pt_cmp(&q, &p) < 0) p = q;
-            have = 1;
-        }
-        if (w->nxh && (!have || hp_pt_cmp(&w->xh[0].p, &p) < 0)) {
+        int xc = 1; /* sign of (next crossing - p) */
+        if (kv != INT64_MAX) {
+            p = vkey_pt(kv);
+            if (w->nxh) xc = hp_pt_cmp(&w->xh[0].p, &p);
+            if (xc < 0) p = w->xh[0].p;
+        } else if (w->nxh) {
             p = w->xh[0].p;
-            have = 1;
+            xc = 0;
+        } else {
+            break;
         }
-        if (!have) break;
+        if (xc > 0 && ks != kv && w->nvh && w->vh[0].key == kv &&
+            (w->nvh < 2 || w->vh[1].key != kv) && (w->nvh < 3 || w->vh[2].key != kv)) {
+            int rc = lone_bend(r, w, &p);
+            if (rc < 0) return hp_fail(r, rc, "out of memory in the sweep");
+            if (rc) continue;
+        }
 
         uint32_t known = UINT32_MAX;
         int crossing = 0;
-        while (w->nvh && w->vh[0].x == p.x && w->vh[0].y == p.y && p.w == 1) {
+        while (w->nvh && xc >= 0 && w->vh[0].key == kv) {
             known = w->vh[0].curve;
             vpop(w);
         }
