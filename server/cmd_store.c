@@ -10,6 +10,7 @@
 
 #include "hp_build.h"
 #include "hp_hand.h"
+#include "hp_index.h"
 #include "store.h"
 #include "store_cli.h"
 
@@ -23,10 +24,14 @@ static int parse_int(const char *s, int lo, int hi, int *out) {
 }
 
 static void build_usage(FILE *f) {
-    fputs("usage: handpose build [--out hand.db] [--views N] [--jobs N]\n"
-          "  --out    database to write (default hand.db; replaced atomically)\n"
-          "  --views  number of view directions (default 130, 4..10000)\n"
-          "  --jobs   accepted for compatibility; the build runs on one thread\n",
+    fputs("usage: handpose build [--out hand.db] [--views N] [--jobs N] [--index-views N]\n"
+          "                      [--index-stride K] [--no-index]\n"
+          "  --out           database to write (default hand.db; replaced atomically)\n"
+          "  --views         number of view directions (default 130, 4..10000)\n"
+          "  --jobs          threads (default: the number of cores)\n"
+          "  --index-views   the vantage-point tree covers views [0, N) (default: all)\n"
+          "  --index-stride  ... and every K-th valid finger combination (default 1: all)\n"
+          "  --no-index      build no tree (queries then use the greedy strategy only)\n",
           f);
 }
 
@@ -37,14 +42,26 @@ static void progress(void *ctx, int done, int total) {
     fflush(stderr);
 }
 
+static void index_progress(void *ctx, uint64_t done, uint64_t total) {
+    (void)ctx;
+    fprintf(stderr, "\rindex: pose %llu/%llu", (unsigned long long)done, (unsigned long long)total);
+    if (done == total) fputc('\n', stderr);
+    fflush(stderr);
+}
+
 int hp_cmd_build(int argc, char **argv) {
     const char *out = "hand.db";
-    int views = 130, jobs = 1;
+    int views = 130, jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), index = 1, iviews = 0, istride = 1;
+    if (jobs < 1) jobs = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             build_usage(stdout);
             return 0;
+        }
+        if (!strcmp(a, "--no-index")) {
+            index = 0;
+            continue;
         }
         if (i + 1 >= argc) {
             fprintf(stderr, "handpose build: unknown or incomplete option '%s'\n", a);
@@ -57,6 +74,16 @@ int hp_cmd_build(int argc, char **argv) {
         } else if (!strcmp(a, "--views")) {
             if (parse_int(v, 4, 10000, &views)) {
                 fprintf(stderr, "handpose build: --views wants an integer in 4..10000\n");
+                return 2;
+            }
+        } else if (!strcmp(a, "--index-views")) {
+            if (parse_int(v, 1, 10000, &iviews)) {
+                fprintf(stderr, "handpose build: --index-views wants an integer in 1..10000\n");
+                return 2;
+            }
+        } else if (!strcmp(a, "--index-stride")) {
+            if (parse_int(v, 1, 40824, &istride)) {
+                fprintf(stderr, "handpose build: --index-stride wants an integer in 1..40824\n");
                 return 2;
             }
         } else if (!strcmp(a, "--jobs")) {
@@ -74,7 +101,17 @@ int hp_cmd_build(int argc, char **argv) {
     store_build_stats st;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    int rc = store_build(out, views, jobs, isatty(2) ? progress : NULL, NULL, &st, err, sizeof err);
+    if (iviews > views) {
+        fprintf(stderr, "handpose build: --index-views %d exceeds --views %d\n", iviews, views);
+        return 2;
+    }
+    hp_index_ctx ictx = {.opts = {.nviews = iviews,
+                                  .stride = (uint32_t)istride,
+                                  .threads = jobs,
+                                  .progress = isatty(2) ? index_progress : NULL}};
+    store_index_hook hook = hp_index_hook(&ictx);
+    int rc = store_build_indexed(out, views, jobs, isatty(2) ? progress : NULL, NULL,
+                                 index ? &hook : NULL, &st, err, sizeof err);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (rc) {
         fprintf(stderr, "handpose build: %s\n", err);
@@ -85,6 +122,13 @@ int hp_cmd_build(int argc, char **argv) {
             "handpose build: %s: %d views, %u entries, %u missing (no link to the palm), "
             "%llu bytes, %.1f s\n",
             out, st.nviews, st.nentries, st.nmissing, (unsigned long long)st.file_bytes, secs);
+    if (index)
+        fprintf(stderr,
+                "handpose build: vantage-point tree over %llu poses (%llu internal nodes, %llu "
+                "bytes): rendering %.1f s, tree %.1f s\n",
+                (unsigned long long)ictx.stats.nposes, (unsigned long long)ictx.stats.ninternal,
+                (unsigned long long)ictx.stats.blob_bytes, ictx.stats.render_seconds,
+                ictx.stats.tree_seconds);
     return 0;
 }
 

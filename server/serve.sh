@@ -11,5 +11,6 @@ if [[ ! -x $bin ]] || ! "$bin" serve --help >/dev/null 2>&1; then
   echo "serve.sh: this build has no 'handpose serve' yet (see README, Status); built: build/release" >&2
   exit 1
 fi
-[[ -f hand.db ]] || "$bin" build --out hand.db
+# a missing database, or one of an older format, is (re)built
+"$bin" stats --db hand.db >/dev/null 2>&1 || "$bin" build --out hand.db
 exec "$bin" serve --db hand.db --listen "${HP_LISTEN:-127.0.0.1:8080}"

@@ -39,8 +39,8 @@ static void spit(const char *path, const uint8_t *b, size_t n) {
 }
 
 static void test_build_identical(void) {
-    char *argv[] = {"build", "--out", db1, "--views", "4", "--jobs", "2", NULL};
-    REQUIRE(hp_cmd_build(7, argv) == 0);
+    char *argv[] = {"build", "--out", db1, "--views", "4", "--jobs", "2", "--no-index", NULL};
+    REQUIRE(hp_cmd_build(8, argv) == 0);
     store_build_stats st;
     char err[512];
     REQUIRE(store_build(db2, NV, 1, NULL, NULL, &st, err, sizeof err) == 0);

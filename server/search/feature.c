@@ -1,0 +1,205 @@
+/*
+ * feature.c - the normalised label grid (hp_feature.h): moments, the canonical frame, and
+ * sampling at cell centres from exact polygons (scanlines) or from a label image.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hp_feature.h"
+#include "hp_raster.h"
+
+#define HALF_WIDTH_RG 2.0 /* the grid spans [-2 rg, 2 rg]^2 */
+#define MIN_SHARE 0.03
+#define MIN_ARM 0.05
+
+uint32_t hp_feature_distance(const hp_feature *a, const hp_feature *b) {
+    const uint64_t low = 0x1111111111111111ull;
+    uint32_t d = 0;
+    for (int w = 0; w < HP_FEATURE_WORDS; w++) {
+        uint64_t x = a->cells[w] ^ b->cells[w];
+        x = (x | x >> 1 | x >> 2 | x >> 3) & low;
+        d += (uint32_t)__builtin_popcountll(x);
+    }
+    return d;
+}
+
+double hp_feature_roll_deg(const hp_feature_frame *a, const hp_feature_frame *b) {
+    double r = (a->angle - b->angle) * 180 / M_PI;
+    r = fmod(r, 360);
+    if (r <= -180) r += 360;
+    if (r > 180) r -= 360;
+    return r;
+}
+
+/* Third central moment of the labelled area along the unit direction (ux, uy). */
+static double third_along(const hp_feature_moments *m, double A, double cx, double cy, double ux,
+                          double uy, double sx, double sy) {
+    double X3 = m->sxxx - 3 * cx * m->sxx + 3 * cx * cx * sx - cx * cx * cx * A;
+    double Y3 = m->syyy - 3 * cy * m->syy + 3 * cy * cy * sy - cy * cy * cy * A;
+    double X2Y = m->sxxy - 2 * cx * m->sxy - cy * m->sxx + cx * cx * sy + 2 * cx * cy * sx -
+                 cx * cx * cy * A;
+    double XY2 = m->sxyy - 2 * cy * m->sxy - cx * m->syy + cy * cy * sx + 2 * cx * cy * sy -
+                 cx * cy * cy * A;
+    return ux * ux * ux * X3 + 3 * ux * ux * uy * X2Y + 3 * ux * uy * uy * XY2 + uy * uy * uy * Y3;
+}
+
+int hp_feature_frame_of(const hp_feature_moments *m, int nlabels, hp_feature_frame *f) {
+    double A = 0, sx = 0, sy = 0, af = 0, fx = 0, fy = 0;
+    if (nlabels < 1 || nlabels > HP_FEATURE_MAX_LABELS) return -1;
+    for (int l = 1; l <= nlabels; l++) {
+        A += m->a[l], sx += m->sx[l], sy += m->sy[l];
+        if (l >= 2) af += m->a[l], fx += m->sx[l], fy += m->sy[l];
+    }
+    if (!(A > 0)) return -1;
+    double cx = sx / A, cy = sy / A;
+    double mu20 = m->sxx / A - cx * cx, mu02 = m->syy / A - cy * cy, mu11 = m->sxy / A - cx * cy;
+    double rg = sqrt(fmax(mu20 + mu02, 0));
+    if (!(rg > 0)) return -1;
+    f->cx = cx, f->cy = cy, f->rg = rg, f->area = A, f->by_fingers = 0, f->angle = M_PI / 2;
+    double ap = m->a[1];
+    if (ap >= MIN_SHARE * A && af >= MIN_SHARE * A) {
+        double vx = fx / af - m->sx[1] / ap, vy = fy / af - m->sy[1] / ap;
+        if (hypot(vx, vy) >= MIN_ARM * rg) {
+            f->angle = atan2(vy, vx), f->by_fingers = 1;
+            return 0;
+        }
+    }
+    double diff = mu20 - mu02;
+    if (hypot(diff, 2 * mu11) <= 1e-9 * rg * rg) return 0; /* round: keep the source's up */
+    double t = 0.5 * atan2(2 * mu11, diff), ux = cos(t), uy = sin(t);
+    if (third_along(m, A, cx, cy, ux, uy, sx, sy) < 0) t += M_PI;
+    f->angle = t;
+    return 0;
+}
+
+/* ---- moments of polygons (Green's theorem over each ring edge) ---- */
+
+static void ring_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int l,
+                         hp_feature_moments *m) {
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t k = i + 1 == n ? 0 : i + 1;
+        double x0 = xy[2 * i] * scale - ox, y0 = xy[2 * i + 1] * scale - oy;
+        double x1 = xy[2 * k] * scale - ox, y1 = xy[2 * k + 1] * scale - oy;
+        double c = x0 * y1 - x1 * y0;
+        m->a[l] += c / 2;
+        m->sx[l] += (x0 + x1) * c / 6;
+        m->sy[l] += (y0 + y1) * c / 6;
+        m->sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c / 12;
+        m->syy += (y0 * y0 + y0 * y1 + y1 * y1) * c / 12;
+        m->sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c / 24;
+        m->sxxx += (x0 * x0 * x0 + x0 * x0 * x1 + x0 * x1 * x1 + x1 * x1 * x1) * c / 20;
+        m->syyy += (y0 * y0 * y0 + y0 * y0 * y1 + y0 * y1 * y1 + y1 * y1 * y1) * c / 20;
+        m->sxxy +=
+            (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c / 60;
+        m->sxyy +=
+            (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c / 60;
+    }
+}
+
+/* Packs a SIDE x SIDE label grid. */
+static void pack(const uint8_t *grid, hp_feature *out) {
+    memset(out, 0, sizeof *out);
+    for (int k = 0; k < HP_FEATURE_CELLS; k++)
+        out->cells[k >> 4] |= (uint64_t)(grid[k] & 15) << ((k & 15) * 4);
+}
+
+/* The placement on the source of a side x side grid for a frame. */
+static void map_of(const hp_feature_frame *f, int side, hp_raster_map *m) {
+    m->cx = f->cx, m->cy = f->cy, m->angle = f->angle - M_PI / 2;
+    m->k = side / (2 * HALF_WIDTH_RG * f->rg);
+}
+
+int hp_feature_sample_result(const hp_result *res, double scale, const hp_feature_frame *f,
+                             int side, uint8_t *grid) {
+    hp_raster_map map;
+    if (!res || !f || !grid || side < 1) return -1;
+    map_of(f, side, &map);
+    memset(grid, 0, (size_t)side * (size_t)side);
+    return hp_raster_result(res, scale, &map, grid, side, side);
+}
+
+int hp_feature_sample_labels(const uint8_t *labels, int width, int height,
+                             const hp_feature_frame *f, int side, uint8_t *grid) {
+    hp_raster_map map;
+    if (!labels || !f || !grid || side < 1 || width < 1 || height < 1) return -1;
+    map_of(f, side, &map);
+    double c = cos(map.angle), sn = sin(map.angle), inv = 1 / map.k;
+    for (int j = 0; j < side; j++)
+        for (int i = 0; i < side; i++) {
+            double u = (i + 0.5 - side / 2.0) * inv, v = (side / 2.0 - (j + 0.5)) * inv;
+            double x = f->cx + c * u - sn * v, y = f->cy + sn * u + c * v;
+            double col = floor(x), row = floor(height - y);
+            uint8_t l = 0;
+            if (col >= 0 && row >= 0 && col < width && row < height)
+                l = labels[(size_t)row * (size_t)width + (size_t)col];
+            grid[(size_t)j * (size_t)side + (size_t)i] = l;
+        }
+    return 0;
+}
+
+uint32_t hp_feature_grid_distance(const uint8_t *a, const uint8_t *b, int side) {
+    uint32_t d = 0;
+    for (size_t i = 0; i < (size_t)side * (size_t)side; i++) d += a[i] != b[i];
+    return d;
+}
+
+int hp_feature_from_result(const hp_result *res, double scale, hp_feature *out,
+                           hp_feature_frame *frame) {
+    hp_feature_moments m;
+    hp_feature_frame f;
+    int nlabels = 1;
+    if (!res || !out || !(scale > 0)) return -1;
+    memset(&m, 0, sizeof m);
+    /* a reference point near the shape keeps the third moments well conditioned */
+    double ox = res->npoints ? res->xy[0] * scale : 0, oy = res->npoints ? res->xy[1] * scale : 0;
+    for (uint32_t i = 0; i < res->npolygons; i++) {
+        const hp_polygon *p = &res->polygons[i];
+        int l = p->surface + 1;
+        if (l < 1 || l > HP_FEATURE_MAX_LABELS) return -1;
+        if (l > nlabels) nlabels = l;
+        for (uint32_t r = 0; r < p->ring_count; r++) {
+            const hp_ring *ring = &res->rings[p->ring_first + r];
+            ring_moments(res->xy + 2 * (size_t)ring->first, ring->count, scale, ox, oy, l, &m);
+        }
+    }
+    if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
+    f.cx += ox, f.cy += oy;
+    uint8_t grid[HP_FEATURE_CELLS];
+    if (hp_feature_sample_result(res, scale, &f, HP_FEATURE_SIDE, grid)) return -1;
+    pack(grid, out);
+    if (frame) *frame = f;
+    return 0;
+}
+
+int hp_feature_from_labels(const uint8_t *labels, int width, int height, int nlabels,
+                           hp_feature *out, hp_feature_frame *frame) {
+    hp_feature_moments m;
+    hp_feature_frame f;
+    if (!labels || !out || width < 1 || height < 1 || nlabels < 1 ||
+        nlabels > HP_FEATURE_MAX_LABELS)
+        return -1;
+    memset(&m, 0, sizeof m);
+    double ox = width / 2.0, oy = height / 2.0;
+    for (int row = 0; row < height; row++) {
+        const uint8_t *lr = labels + (size_t)row * (size_t)width;
+        double y = height - row - 0.5 - oy;
+        for (int x = 0; x < width; x++) {
+            int l = lr[x];
+            if (!l) continue;
+            if (l > nlabels) return -1;
+            double px = x + 0.5 - ox;
+            m.a[l] += 1, m.sx[l] += px, m.sy[l] += y;
+            m.sxx += px * px, m.syy += y * y, m.sxy += px * y;
+            m.sxxx += px * px * px, m.syyy += y * y * y;
+            m.sxxy += px * px * y, m.sxyy += px * y * y;
+        }
+    }
+    if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
+    f.cx += ox, f.cy += oy;
+    uint8_t grid[HP_FEATURE_CELLS];
+    hp_feature_sample_labels(labels, width, height, &f, HP_FEATURE_SIDE, grid);
+    pack(grid, out);
+    if (frame) *frame = f;
+    return 0;
+}

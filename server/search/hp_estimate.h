@@ -1,0 +1,83 @@
+/*
+ * hp_estimate.h - from a query's part labels to ranked poses: the estimator holds everything a
+ * query renders from (valid poses, decoded components, the vantage-point tree when the
+ * database has one, the view directions) and answers queries from any number of threads.
+ *
+ * A query computes the coarse feature of its labels, searches with the chosen strategy for the
+ * HP_ESTIMATE_RERANK nearest poses by the coarse metric, renders those again on a fine grid in
+ * the same normalised frame, and ranks them by fine distance (ties: coarse distance, then id).
+ * The reported distance is the fine grid's share of differing cells, in [0, 1]. Each
+ * candidate's roll is the angle turning its canonical frame onto the query's.
+ *
+ * Ownership: hp_estimator_open borrows the store only while it runs; the estimator owns the
+ * rest (hp_estimator_free, NULL-safe). Queries bring their own renderer.
+ * Errors: 0 or a negative STORE_E* code with a message in (err, errlen). A query without a
+ * hand (no labelled pixel) is STORE_EINVAL with "no hand".
+ */
+#ifndef HP_ESTIMATE_H
+#define HP_ESTIMATE_H
+
+#include "hp_greedy.h"
+#include "hp_poseset.h"
+#include "hp_vptree.h"
+
+#define HP_ESTIMATE_RERANK 16
+#define HP_ESTIMATE_DEFAULT_BUDGET 600
+#define HP_ESTIMATE_DEFAULT_CACHE 4096
+
+typedef enum hp_strategy {
+    HP_STRATEGY_VPTREE = 0,
+    HP_STRATEGY_GREEDY = 1,
+} hp_strategy;
+
+/* "vptree" / "greedy"; -1 for any other name. */
+int hp_strategy_parse(const char *name);
+const char *hp_strategy_name(int strategy);
+
+typedef struct hp_estimator hp_estimator;
+
+/* cache_entries: vantage features kept in memory (0 = none). A database without an index
+ * opens too; then only the greedy strategy answers. */
+int hp_estimator_open(store *st, size_t cache_entries, hp_estimator **out, char *err,
+                      size_t errlen);
+void hp_estimator_free(hp_estimator *e);
+const hp_complib *hp_estimator_lib(const hp_estimator *e);
+const hp_poseset *hp_estimator_poses(const hp_estimator *e);
+const hp_vptree *hp_estimator_tree(const hp_estimator *e); /* NULL without an index */
+/* The view's direction toward the viewer (3 doubles), or NULL when out of range. */
+const double *hp_estimator_direction(const hp_estimator *e, int view);
+
+typedef struct hp_estimate_opts {
+    int strategy;    /* hp_strategy */
+    int k;           /* candidates reported, 1 .. HP_ESTIMATE_RERANK */
+    uint32_t budget; /* most renders for the search (0 = unlimited: exact for the tree) */
+} hp_estimate_opts;
+
+void hp_estimate_opts_default(hp_estimate_opts *o);
+
+typedef struct hp_candidate {
+    hp_pose pose; /* roll included, in [0, 360) */
+    uint32_t id;
+    uint32_t coarse; /* coarse cells differing */
+    uint32_t fine;   /* fine cells differing */
+    double distance; /* fine / HP_FEATURE_FINE_SIDE^2 */
+} hp_candidate;
+
+typedef struct hp_estimate {
+    hp_candidate cand[HP_ESTIMATE_RERANK];
+    int ncand;
+    uint32_t renders; /* search renders plus the re-ranking's */
+    hp_search_stats search;
+    hp_feature_frame query;
+} hp_estimate;
+
+int hp_estimate_labels(const hp_estimator *e, hp_renderer *r, const uint8_t *labels, int width,
+                       int height, const hp_estimate_opts *o, hp_estimate *out, char *err,
+                       size_t errlen);
+
+/* The same from a query feature already computed (with its fine grid), for benchmarks. */
+int hp_estimate_feature(const hp_estimator *e, hp_renderer *r, const hp_feature *q,
+                        const hp_feature_frame *qf, const uint8_t *qfine, const hp_estimate_opts *o,
+                        hp_estimate *out, char *err, size_t errlen);
+
+#endif

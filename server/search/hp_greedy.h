@@ -1,0 +1,26 @@
+/*
+ * hp_greedy.h - a search that needs no global index: views first, then each finger in turn.
+ *
+ * Stage 1 renders every view of the library with a few reference hands (open, half closed,
+ * fist) and keeps the `views` best views. Stage 2 descends from each of those: for each finger
+ * in turn (index, middle, ring, pinky, thumb) it tries every setting that keeps the combination
+ * valid and keeps the best, and repeats until a round improves nothing or the budget is spent.
+ * Every pose rendered competes for the k best. Deterministic for a given query.
+ *
+ * Ownership: nothing is kept between calls; the caller brings the renderer.
+ * Errors: 0 or a negative STORE_E* code with a message in (err, errlen).
+ */
+#ifndef HP_GREEDY_H
+#define HP_GREEDY_H
+
+#include "hp_poseset.h"
+#include "hp_topk.h"
+#include "hp_vptree.h"
+
+#define HP_GREEDY_VIEWS 4
+
+int hp_greedy_search(const hp_complib *lib, const hp_poseset *ps, hp_renderer *r,
+                     const hp_feature *q, int k, uint32_t budget, hp_match *out, int *nout,
+                     hp_search_stats *stats, char *err, size_t errlen);
+
+#endif

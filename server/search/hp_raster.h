@@ -1,0 +1,28 @@
+/*
+ * hp_raster.h - paints exact visible polygons into a label image by scanlines through pixel
+ * centres (even-odd fill; a centre on an edge goes to the side below or right of it, so that
+ * polygons tiling the plane leave neither gaps nor double cover). Used for the feature grid
+ * and to make on-grid query images from rendered poses.
+ *
+ * The map places the image on the source plane: the image centre sits at (cx, cy), the
+ * image's +x axis points along angle `angle` (radians from the source's +x), rows run down
+ * (toward -y' of that rotated frame), and k pixels span one source unit.
+ *
+ * Errors: 0, or -1 for bad arguments or out of memory. Labels are surface + 1; pixels no
+ * polygon covers keep their value.
+ */
+#ifndef HP_RASTER_H
+#define HP_RASTER_H
+
+#include <stdint.h>
+
+#include "hp_render.h"
+
+typedef struct hp_raster_map {
+    double cx, cy, angle, k;
+} hp_raster_map;
+
+int hp_raster_result(const hp_result *res, double scale, const hp_raster_map *m, uint8_t *labels,
+                     int width, int height);
+
+#endif

@@ -1,0 +1,99 @@
+/* raster.c - scanline fill of rendered polygons (hp_raster.h). */
+#include <math.h>
+#include <stdlib.h>
+
+#include "hp_raster.h"
+
+typedef struct xing {
+    int row;
+    double x;
+} xing;
+
+static int xing_cmp(const void *pa, const void *pb) {
+    const xing *a = pa, *b = pb;
+    if (a->row != b->row) return a->row < b->row ? -1 : 1;
+    return (a->x > b->x) - (a->x < b->x);
+}
+
+typedef struct frame {
+    double cx, cy, c, s, k, w2, h2;
+} frame;
+
+/* Source point -> pixel coordinates (x right, y down; pixel centres at +0.5). */
+static void to_pixel(const frame *f, double x, double y, double *px, double *py) {
+    double dx = x - f->cx, dy = y - f->cy;
+    double u = f->c * dx + f->s * dy, v = -f->s * dx + f->c * dy;
+    *px = u * f->k + f->w2;
+    *py = f->h2 - v * f->k;
+}
+
+static int grow(xing **buf, size_t *cap, xing *stack) {
+    size_t nc = *cap * 2;
+    xing *nb = *buf == stack ? malloc(nc * sizeof *nb) : realloc(*buf, nc * sizeof *nb);
+    if (!nb) return -1;
+    if (*buf == stack)
+        for (size_t i = 0; i < *cap; i++) nb[i] = stack[i];
+    *buf = nb, *cap = nc;
+    return 0;
+}
+
+/* Crossings of one polygon's ring edges with the rows' centre lines, into buf. */
+static long polygon_xings(const hp_result *res, const hp_polygon *p, double scale, const frame *f,
+                          int height, xing **buf, size_t *cap, xing *stack) {
+    size_t n = 0;
+    for (uint32_t r = 0; r < p->ring_count; r++) {
+        const hp_ring *ring = &res->rings[p->ring_first + r];
+        const double *xy = res->xy + 2 * (size_t)ring->first;
+        double ax, ay;
+        to_pixel(f, xy[2 * (ring->count - 1)] * scale, xy[2 * (ring->count - 1) + 1] * scale, &ax,
+                 &ay);
+        for (uint32_t i = 0; i < ring->count; i++) {
+            double bx, by;
+            to_pixel(f, xy[2 * i] * scale, xy[2 * i + 1] * scale, &bx, &by);
+            /* rows whose centre line y = j + 0.5 lies in [min, max) */
+            int j0 = (int)ceil(fmin(ay, by) - 0.5), j1 = (int)ceil(fmax(ay, by) - 0.5) - 1;
+            if (j0 < 0) j0 = 0;
+            if (j1 > height - 1) j1 = height - 1;
+            for (int j = j0; j <= j1; j++) {
+                if (n == *cap && grow(buf, cap, stack)) return -1;
+                (*buf)[n].row = j;
+                (*buf)[n].x = ax + (j + 0.5 - ay) * (bx - ax) / (by - ay);
+                n++;
+            }
+            ax = bx, ay = by;
+        }
+    }
+    return (long)n;
+}
+
+static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int label) {
+    for (size_t i = 0; i + 1 < n; i += 2) {
+        if (x[i].row != x[i + 1].row) continue; /* closed rings pair up within a row */
+        int a = (int)ceil(x[i].x - 0.5), b = (int)ceil(x[i + 1].x - 0.5);
+        if (a < 0) a = 0;
+        if (b > width) b = width;
+        uint8_t *row = labels + (size_t)x[i].row * (size_t)width;
+        for (int c = a; c < b; c++) row[c] = (uint8_t)label;
+    }
+}
+
+int hp_raster_result(const hp_result *res, double scale, const hp_raster_map *m, uint8_t *labels,
+                     int width, int height) {
+    if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0)) return -1;
+    frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
+    xing stack[1024], *buf = stack;
+    size_t cap = sizeof stack / sizeof stack[0];
+    int rc = 0;
+    for (uint32_t i = 0; i < res->npolygons && !rc; i++) {
+        const hp_polygon *p = &res->polygons[i];
+        long n = polygon_xings(res, p, scale, &f, height, &buf, &cap, stack);
+        if (n < 0) {
+            rc = -1;
+            break;
+        }
+        qsort(buf, (size_t)n, sizeof *buf, xing_cmp);
+        fill_spans(labels, width, buf, (size_t)n, p->surface + 1);
+    }
+    if (buf != stack) free(buf);
+    return rc;
+}
