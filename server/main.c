@@ -19,6 +19,10 @@ static void usage(FILE *f) {
           "                 the HTTP service (GET /render, /model, /views, /healthz, /metrics)\n"
           "  healthcheck [--url http://127.0.0.1:8080/healthz] [--timeout SEC]\n"
           "                 exit 0 if the URL answers HTTP 200 in time (the container's check)\n"
+          "  synth (--pose POSE | --random SEED) [--seed S] [--size 320] [--noise SIGMA]\n"
+          "        [--blur SIGMA] [--jpeg QUALITY] [--no-clutter] [--roll DEG] [--orthographic]\n"
+          "        [--distance MM] -o IMG.png|IMG.jpg\n"
+          "                 a synthetic glove photograph; its ground truth as JSON on stdout\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -35,6 +39,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "render")) return hp_cmd_render(argc - 1, argv + 1);
     if (!strcmp(cmd, "mesh")) return hp_cmd_mesh(argc - 1, argv + 1);
     if (!strcmp(cmd, "serve")) return hp_cmd_serve(argc - 1, argv + 1);
+    if (!strcmp(cmd, "synth")) return hp_cmd_synth(argc - 1, argv + 1);
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
     if (!strcmp(cmd, "healthcheck")) return hp_cmd_healthcheck(argc - 1, argv + 1);

@@ -184,6 +184,49 @@ static int check_tess(const hp_hand_tess *t, char *err, size_t errlen) {
     return 0;
 }
 
+/*
+ * The tube of a finger (thumb included) posed by joint angles deg[4] in the order of the setting
+ * table; `label` names the pose in messages.
+ */
+static int finger_mesh(int part, const double deg[4], const hp_hand_tess *tess, const char *label,
+                       hp_part_mesh *out, char *err, size_t errlen) {
+    const finger_layout *f = &layout[part];
+    hp_tube_spec s;
+    memset(&s, 0, sizeof s);
+    part_base(part, s.base);
+    if (part == HP_PART_THUMB) {
+        /* Thumb frame: d along the metacarpal, b the side it bends to (across the palm,
+         * in front of it), a = d x b points away from the palm. */
+        double d[3] = {-0.38, 0.90, -0.15}, b[3] = {0.8, 0.41, -0.35}, a[3];
+        hp_vec3_unit(d);
+        double dot = d[0] * b[0] + d[1] * b[1] + d[2] * b[2];
+        for (int i = 0; i < 3; i++) b[i] -= dot * d[i];
+        hp_vec3_unit(b);
+        hp_vec3_cross(a, d, b);
+        turn(d, a, deg[1]); /* cmc_abd: lift away from the palm */
+        turn(d, b, deg[0]); /* cmc_flex: swing across the palm */
+        memcpy(s.dir, d, sizeof d);
+        memcpy(s.bend, b, sizeof b);
+        s.bend_deg[0] = deg[2];
+        s.bend_deg[1] = deg[3];
+    } else {
+        double yaw = (f->yaw0 + deg[3]) * M_PI / 180;
+        double d[3] = {f->side * sin(yaw), cos(yaw), 0}, b[3] = {0, 0, -1};
+        turn(d, b, deg[0]); /* mcp_flex: rotate the whole finger about its base centre */
+        memcpy(s.dir, d, sizeof d);
+        memcpy(s.bend, b, sizeof b);
+        s.bend_deg[0] = deg[1];
+        s.bend_deg[1] = deg[2];
+    }
+    memcpy(s.len, f->len, sizeof s.len);
+    memcpy(s.radius, f->radius, sizeof s.radius);
+    s.arc_margin = ARC_MARGIN;
+    char sub[160];
+    int rc = hp_tube_build(&s, tess, out, sub, sizeof sub);
+    if (rc && err) snprintf(err, errlen, "hand: %s/%s: %s", part_names[part], label, sub);
+    return rc;
+}
+
 int hp_hand_part_mesh(int part, int setting, const hp_hand_tess *tess, hp_part_mesh *out, char *err,
                       size_t errlen) {
     if (!out) {
@@ -208,47 +251,59 @@ int hp_hand_part_mesh(int part, int setting, const hp_hand_tess *tess, hp_part_m
         for (int f = 1; f < HP_NPARTS; f++) part_base(f, toward[f]);
         rc = hp_palm_build(tess, toward, out, err, errlen);
     } else {
-        const finger_layout *f = &layout[part];
-        hp_tube_spec s;
-        memset(&s, 0, sizeof s);
-        part_base(part, s.base);
-        const double *deg = NULL;
         double j[4];
         for (int i = 0; i < 4; i++) j[i] = st->joints[i].deg;
-        deg = j;
-        if (part == HP_PART_THUMB) {
-            /* Thumb frame: d along the metacarpal, b the side it bends to (across the palm,
-             * in front of it), a = d x b points away from the palm. */
-            double d[3] = {-0.38, 0.90, -0.15}, b[3] = {0.8, 0.41, -0.35}, a[3];
-            hp_vec3_unit(d);
-            double dot = d[0] * b[0] + d[1] * b[1] + d[2] * b[2];
-            for (int i = 0; i < 3; i++) b[i] -= dot * d[i];
-            hp_vec3_unit(b);
-            hp_vec3_cross(a, d, b);
-            turn(d, a, deg[1]); /* cmc_abd: lift away from the palm */
-            turn(d, b, deg[0]); /* cmc_flex: swing across the palm */
-            memcpy(s.dir, d, sizeof d);
-            memcpy(s.bend, b, sizeof b);
-            s.bend_deg[0] = deg[2];
-            s.bend_deg[1] = deg[3];
-        } else {
-            double yaw = (f->yaw0 + deg[3]) * M_PI / 180;
-            double d[3] = {f->side * sin(yaw), cos(yaw), 0}, b[3] = {0, 0, -1};
-            turn(d, b, deg[0]); /* mcp_flex: rotate the whole finger about its base centre */
-            memcpy(s.dir, d, sizeof d);
-            memcpy(s.bend, b, sizeof b);
-            s.bend_deg[0] = deg[1];
-            s.bend_deg[1] = deg[2];
-        }
-        memcpy(s.len, f->len, sizeof s.len);
-        memcpy(s.radius, f->radius, sizeof s.radius);
-        s.arc_margin = ARC_MARGIN;
-        char sub[160];
-        rc = hp_tube_build(&s, tess, out, sub, sizeof sub);
-        if (rc && err) snprintf(err, errlen, "hand: %s/%s: %s", part_names[part], st->name, sub);
+        rc = finger_mesh(part, j, tess, st->name, out, err, errlen);
     }
     if (rc) return rc;
     out->part = part;
     out->setting = setting;
+    return 0;
+}
+
+void hp_hand_joint_range(int part, int joint, double *lo, double *hi) {
+    *lo = *hi = 0;
+    for (int s = 0; s < hp_hand_nsettings(part); s++) {
+        const hp_hand_setting *st = hp_hand_setting_get(part, s);
+        if (joint < 0 || joint >= st->njoints) return;
+        double d = st->joints[joint].deg;
+        if (s == 0 || d < *lo) *lo = d;
+        if (s == 0 || d > *hi) *hi = d;
+    }
+}
+
+int hp_hand_part_mesh_joints(int part, const double deg[HP_HAND_MAX_JOINTS],
+                             const hp_hand_tess *tess, hp_part_mesh *out, char *err,
+                             size_t errlen) {
+    if (!out) {
+        if (err) snprintf(err, errlen, "hand: no output");
+        return -1;
+    }
+    memset(out, 0, sizeof *out);
+    if (part < HP_PART_THUMB || part >= HP_NPARTS || !deg) {
+        if (err) snprintf(err, errlen, "hand: part %d has no joints", part);
+        return -1;
+    }
+    const hp_hand_setting *st0 = hp_hand_setting_get(part, 0);
+    for (int i = 0; i < 4; i++) {
+        double lo, hi;
+        hp_hand_joint_range(part, i, &lo, &hi);
+        if (!isfinite(deg[i]) || deg[i] < lo || deg[i] > hi) {
+            if (err)
+                snprintf(err, errlen, "hand: %s %s must be in [%g, %g] degrees", part_names[part],
+                         st0->joints[i].joint, lo, hi);
+            return -1;
+        }
+    }
+    hp_hand_tess def;
+    if (!tess) {
+        hp_hand_tess_default(&def);
+        tess = &def;
+    }
+    int rc = check_tess(tess, err, errlen);
+    if (!rc) rc = finger_mesh(part, deg, tess, "joints", out, err, errlen);
+    if (rc) return rc;
+    out->part = part;
+    out->setting = -1;
     return 0;
 }

@@ -149,4 +149,16 @@ const hp_hand_setting *hp_hand_setting_get(int part, int idx); /* NULL when out 
 int hp_hand_part_mesh(int part, int setting, const hp_hand_tess *tess, hp_part_mesh *out, char *err,
                       size_t errlen);
 
+/* Smallest and largest angle of `joint` (0..3) over the part's settings, degrees (0, 0 when out
+ * of range). Continuous poses stay within these bounds. */
+void hp_hand_joint_range(int part, int joint, double *lo, double *hi);
+
+/*
+ * Builds a finger (thumb included) posed by continuous joint angles deg[0..3], in the order and
+ * meaning of the setting table, each within hp_hand_joint_range (else -1 naming the joint). A
+ * table setting's angles give the same mesh as hp_hand_part_mesh, bit for bit; out->setting is -1.
+ */
+int hp_hand_part_mesh_joints(int part, const double deg[HP_HAND_MAX_JOINTS],
+                             const hp_hand_tess *tess, hp_part_mesh *out, char *err, size_t errlen);
+
 #endif

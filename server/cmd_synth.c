@@ -1,0 +1,180 @@
+/*
+ * cmd_synth.c - `handpose synth --pose POSE|--random SEED [--seed S] [--size N] [--noise SIGMA]
+ * [--blur SIGMA] [--jpeg QUALITY] [--no-clutter] [--roll DEG] [--orthographic] [--distance MM]
+ * -o IMG.png|IMG.jpg`: a synthetic glove photograph, with its ground truth as JSON on stdout.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "cli.h"
+#include "hp_synth_image.h"
+
+#define USAGE                                                                                      \
+    "usage: handpose synth (--pose POSE | --random SEED) [--seed S] [--size N] [--noise SIGMA]\n"  \
+    "                      [--blur SIGMA] [--jpeg QUALITY] [--no-clutter] [--roll DEG]\n"          \
+    "                      [--orthographic] [--distance MM] -o IMG.png|IMG.jpg\n"
+
+static int bad(const char *fmt, const char *a) {
+    fprintf(stderr, "handpose synth: ");
+    fprintf(stderr, fmt, a);
+    fprintf(stderr, "\n" USAGE);
+    return 2;
+}
+
+/* A finite decimal number in [lo, hi], the whole text. */
+static int parse_num(const char *s, double lo, double hi, double *out) {
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || errno || !isfinite(v) || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+/* A decimal integer in [0, hi] (digits only). */
+static int parse_uint(const char *s, uint64_t hi, uint64_t *out) {
+    if (!*s || strlen(s) > 20) return -1;
+    for (const char *p = s; *p; p++)
+        if (!isdigit((unsigned char)*p)) return -1;
+    errno = 0;
+    unsigned long long v = strtoull(s, NULL, 10);
+    if (errno || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+/* The output format from the file name: .png, .jpg or .jpeg (any case). */
+static int out_format(const char *path) {
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/')) return HP_VISION_FORMAT_NONE;
+    if (!strcasecmp(dot, ".png")) return HP_VISION_FORMAT_PNG;
+    if (!strcasecmp(dot, ".jpg") || !strcasecmp(dot, ".jpeg")) return HP_VISION_FORMAT_JPEG;
+    return HP_VISION_FORMAT_NONE;
+}
+
+typedef struct args {
+    const char *pose, *random, *seed, *roll, *out;
+    hp_synth_options opt;
+} args;
+
+static int parse_args(int argc, char **argv, args *a) {
+    memset(a, 0, sizeof *a);
+    hp_synth_options_default(&a->opt);
+    int seen_size = 0, seen_noise = 0, seen_blur = 0, seen_jpeg = 0, seen_dist = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        double d;
+        uint64_t u;
+        if (!strcmp(k, "--no-clutter")) {
+            a->opt.clutter = 0;
+            continue;
+        }
+        if (!strcmp(k, "--orthographic")) {
+            a->opt.orthographic = 1;
+            continue;
+        }
+        if (!v || strncmp(k, "-", 1)) return bad("unexpected argument '%s'", k);
+        i++;
+        if (!strcmp(k, "--pose") && !a->pose) {
+            a->pose = v;
+        } else if (!strcmp(k, "--random") && !a->random) {
+            a->random = v;
+        } else if (!strcmp(k, "--seed") && !a->seed) {
+            a->seed = v;
+        } else if (!strcmp(k, "--roll") && !a->roll) {
+            a->roll = v;
+        } else if (!strcmp(k, "-o") && !a->out) {
+            a->out = v;
+        } else if (!strcmp(k, "--size") && !seen_size++) {
+            if (parse_uint(v, HP_SYNTH_MAX_SIZE, &u) || u < HP_SYNTH_MIN_SIZE)
+                return bad("--size must be an integer in [32, 2048] pixels, not '%s'", v);
+            a->opt.width = a->opt.height = (int)u;
+        } else if (!strcmp(k, "--noise") && !seen_noise++) {
+            if (parse_num(v, 0, 255, &d))
+                return bad("--noise must be a standard deviation in [0, 255], not '%s'", v);
+            a->opt.noise_sigma = d;
+        } else if (!strcmp(k, "--blur") && !seen_blur++) {
+            if (parse_num(v, 0, 100, &d))
+                return bad("--blur must be a standard deviation in [0, 100] pixels, not '%s'", v);
+            a->opt.blur_sigma = d;
+        } else if (!strcmp(k, "--jpeg") && !seen_jpeg++) {
+            if (parse_uint(v, 100, &u) || u < 1)
+                return bad("--jpeg must be a quality in [1, 100], not '%s'", v);
+            a->opt.jpeg_quality = (int)u;
+        } else if (!strcmp(k, "--distance") && !seen_dist++) {
+            if (parse_num(v, 200, 100000, &d))
+                return bad("--distance must be a camera distance in [200, 100000] mm, not '%s'", v);
+            a->opt.distance_mm = d;
+        } else {
+            return bad("unexpected or repeated option '%s'", k);
+        }
+    }
+    if (!a->pose == !a->random)
+        return bad("%sgive exactly one of --pose POSE or --random SEED", "");
+    if (a->seed && !a->pose) return bad("%s--seed goes with --pose (--random has its own)", "");
+    if (!a->out) return bad("%s-o IMG.png|IMG.jpg is required", "");
+    if (out_format(a->out) == HP_VISION_FORMAT_NONE)
+        return bad("-o '%s' must end in .png, .jpg or .jpeg", a->out);
+    return 0;
+}
+
+/* The truth from the arguments: 0, 1 (failure) or 2 (bad input), messages printed. */
+static int make_truth(const args *a, hp_synth_truth *t) {
+    char err[512];
+    uint64_t seed = 0;
+    const uint64_t max_seed = UINT64_MAX;
+    if (a->random && parse_uint(a->random, max_seed, &seed))
+        return bad("--random must be a seed in [0, 18446744073709551615], not '%s'", a->random);
+    if (a->seed && parse_uint(a->seed, max_seed, &seed))
+        return bad("--seed must be an integer in [0, 18446744073709551615], not '%s'", a->seed);
+    double roll = 0;
+    if (a->roll && parse_num(a->roll, -360, 360, &roll))
+        return bad("--roll must be a number of degrees in [-360, 360], not '%s'", a->roll);
+    int rc;
+    if (a->pose) {
+        hp_pose pose;
+        if (hp_pose_parse(a->pose, HP_VIEWS_COUNT, &pose, err, sizeof err)) return bad("%s", err);
+        if (a->roll) pose.roll_deg = roll;
+        rc = hp_synth_from_pose(&pose, seed, t, err, sizeof err);
+    } else {
+        rc = hp_synth_random(seed, t, err, sizeof err);
+        if (!rc && a->roll) t->roll_deg = roll;
+    }
+    if (rc) {
+        fprintf(stderr, "handpose synth: %s\n", err);
+        return rc == -1 ? 2 : 1;
+    }
+    return 0;
+}
+
+int hp_cmd_synth(int argc, char **argv) {
+    args a;
+    int code = parse_args(argc, argv, &a);
+    if (code) return code;
+    hp_synth_truth t;
+    code = make_truth(&a, &t);
+    if (code) return code;
+    char err[512], *json = NULL;
+    void *bytes = NULL;
+    size_t len = 0;
+    int rc = hp_synth_encode(&t, &a.opt, out_format(a.out), &bytes, &len, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "handpose synth: %s\n", err);
+        return rc == -1 ? 2 : 1;
+    }
+    code = 1;
+    if (hp_synth_truth_json(&t, &json)) {
+        fprintf(stderr, "handpose synth: out of memory\n");
+    } else if (!hp_cli_write_file(a.out, bytes, len)) {
+        code = printf("%s\n", json) < 0 || fflush(stdout) ? 1 : 0;
+        if (code) fprintf(stderr, "handpose synth: cannot write to stdout\n");
+    }
+    free(json);
+    free(bytes);
+    return code;
+}
