@@ -1,0 +1,24 @@
+# handpose for a lab demo: `docker compose -f docker/compose.yaml up --build`, then
+# http://localhost:8080. One stateless service over the read-only database built into the image.
+services:
+  handpose:
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+    image: handpose:latest
+    ports:
+      - "8080:8080"
+    # The service writes nothing: read-only root, a small tmpfs for anything a library might put
+    # in /tmp, no capabilities, no privilege escalation.
+    read_only: true
+    tmpfs:
+      - /tmp:size=16m,mode=1777
+    cap_drop: [ALL]
+    security_opt: ["no-new-privileges:true"]
+    restart: unless-stopped
+    stop_grace_period: 10s # SIGTERM drains in-flight requests
+    # The image's own command, spelled out to tune it. Settings to add inside the list:
+    #   "--threads", "4"    worker threads (default: one per online core of the container)
+    #   "--budget", "250"   time budget of one POST /estimate in ms (an option `handpose serve`
+    #                       gains with the estimate endpoint; not accepted before then)
+    command: ["serve", "--db", "/var/lib/handpose/hand.db", "--listen", "0.0.0.0:8080", "--web", "/usr/share/handpose/web"]
