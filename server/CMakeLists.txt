@@ -32,3 +32,9 @@ target_link_libraries(hp_synth_image PUBLIC hp_model hp_vision PkgConfig::CJSON)
 target_sources(handpose PRIVATE cmd_synth.c)
 target_link_libraries(handpose PRIVATE hp_synth_image)
 
+# Image to pose: decode, segment, estimate, JSON (CLI `estimate` and POST /estimate).
+add_library(hp_estimate_image STATIC estimate_image.c)
+target_include_directories(hp_estimate_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hp_estimate_image PUBLIC hp_search hp_vision PkgConfig::CJSON)
+target_sources(handpose PRIVATE cmd_estimate.c)
+target_link_libraries(handpose PRIVATE hp_estimate_image)

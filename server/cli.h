@@ -8,6 +8,7 @@
 int hp_cmd_render(int argc, char **argv);
 int hp_cmd_mesh(int argc, char **argv);
 int hp_cmd_serve(int argc, char **argv);
+int hp_cmd_estimate(int argc, char **argv);
 int hp_cmd_synth(int argc, char **argv);
 int hp_cmd_healthcheck(int argc, char **argv);
 

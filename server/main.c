@@ -23,6 +23,8 @@ static void usage(FILE *f) {
           "        [--blur SIGMA] [--jpeg QUALITY] [--no-clutter] [--roll DEG] [--orthographic]\n"
           "        [--distance MM] -o IMG.png|IMG.jpg\n"
           "                 a synthetic glove photograph; its ground truth as JSON on stdout\n"
+          "  estimate [--db hand.db] [--k N] [--budget N] [--strategy vptree|greedy] IMAGE\n"
+          "                 the pose of a glove photograph, as JSON (what POST /estimate answers)\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -39,6 +41,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "render")) return hp_cmd_render(argc - 1, argv + 1);
     if (!strcmp(cmd, "mesh")) return hp_cmd_mesh(argc - 1, argv + 1);
     if (!strcmp(cmd, "serve")) return hp_cmd_serve(argc - 1, argv + 1);
+    if (!strcmp(cmd, "estimate")) return hp_cmd_estimate(argc - 1, argv + 1);
     if (!strcmp(cmd, "synth")) return hp_cmd_synth(argc - 1, argv + 1);
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);

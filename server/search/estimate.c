@@ -118,6 +118,7 @@ static int rerank_one(const hp_estimator *e, hp_renderer *r, const hp_match *m,
         return fail(err, errlen, STORE_ENOMEM, "estimate: out of memory");
     c->id = m->id;
     c->coarse = m->distance;
+    c->frame = m->frame;
     c->fine = hp_feature_grid_distance(grid, qfine, HP_FEATURE_FINE_SIDE);
     c->distance = (double)c->fine / cells;
     double roll = hp_feature_roll_deg(qf, &m->frame);

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "hp_feature.h"
-#include "hp_raster.h"
+#include "hp_polyfill.h"
 
 #define HALF_WIDTH_RG 2.0 /* the grid spans [-2 rg, 2 rg]^2 */
 #define MIN_SHARE 0.03
@@ -105,23 +105,23 @@ static void pack(const uint8_t *grid, hp_feature *out) {
 }
 
 /* The placement on the source of a side x side grid for a frame. */
-static void map_of(const hp_feature_frame *f, int side, hp_raster_map *m) {
+static void map_of(const hp_feature_frame *f, int side, hp_polyfill_map *m) {
     m->cx = f->cx, m->cy = f->cy, m->angle = f->angle - M_PI / 2;
     m->k = side / (2 * HALF_WIDTH_RG * f->rg);
 }
 
 int hp_feature_sample_result(const hp_result *res, double scale, const hp_feature_frame *f,
                              int side, uint8_t *grid) {
-    hp_raster_map map;
+    hp_polyfill_map map;
     if (!res || !f || !grid || side < 1) return -1;
     map_of(f, side, &map);
     memset(grid, 0, (size_t)side * (size_t)side);
-    return hp_raster_result(res, scale, &map, grid, side, side);
+    return hp_polyfill_result(res, scale, &map, grid, side, side);
 }
 
 int hp_feature_sample_labels(const uint8_t *labels, int width, int height,
                              const hp_feature_frame *f, int side, uint8_t *grid) {
-    hp_raster_map map;
+    hp_polyfill_map map;
     if (!labels || !f || !grid || side < 1 || width < 1 || height < 1) return -1;
     map_of(f, side, &map);
     double c = cos(map.angle), sn = sin(map.angle), inv = 1 / map.k;

@@ -58,9 +58,10 @@ void hp_estimate_opts_default(hp_estimate_opts *o);
 typedef struct hp_candidate {
     hp_pose pose; /* roll included, in [0, 360) */
     uint32_t id;
-    uint32_t coarse; /* coarse cells differing */
-    uint32_t fine;   /* fine cells differing */
-    double distance; /* fine / HP_FEATURE_FINE_SIDE^2 */
+    uint32_t coarse;        /* coarse cells differing */
+    uint32_t fine;          /* fine cells differing */
+    double distance;        /* fine / HP_FEATURE_FINE_SIDE^2 */
+    hp_feature_frame frame; /* its render at roll 0, millimetres */
 } hp_candidate;
 
 typedef struct hp_estimate {

@@ -1,5 +1,5 @@
 /*
- * hp_raster.h - paints exact visible polygons into a label image by scanlines through pixel
+ * hp_polyfill.h - paints exact visible polygons into a label image by scanlines through pixel
  * centres (even-odd fill; a centre on an edge goes to the side below or right of it, so that
  * polygons tiling the plane leave neither gaps nor double cover). Used for the feature grid
  * and to make on-grid query images from rendered poses.
@@ -11,18 +11,18 @@
  * Errors: 0, or -1 for bad arguments or out of memory. Labels are surface + 1; pixels no
  * polygon covers keep their value.
  */
-#ifndef HP_RASTER_H
-#define HP_RASTER_H
+#ifndef HP_POLYFILL_H
+#define HP_POLYFILL_H
 
 #include <stdint.h>
 
 #include "hp_render.h"
 
-typedef struct hp_raster_map {
+typedef struct hp_polyfill_map {
     double cx, cy, angle, k;
-} hp_raster_map;
+} hp_polyfill_map;
 
-int hp_raster_result(const hp_result *res, double scale, const hp_raster_map *m, uint8_t *labels,
-                     int width, int height);
+int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
+                       uint8_t *labels, int width, int height);
 
 #endif

@@ -1,8 +1,8 @@
-/* raster.c - scanline fill of rendered polygons (hp_raster.h). */
+/* polyfill.c - scanline fill of rendered polygons (hp_polyfill.h). */
 #include <math.h>
 #include <stdlib.h>
 
-#include "hp_raster.h"
+#include "hp_polyfill.h"
 
 typedef struct xing {
     int row;
@@ -77,8 +77,8 @@ static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int 
     }
 }
 
-int hp_raster_result(const hp_result *res, double scale, const hp_raster_map *m, uint8_t *labels,
-                     int width, int height) {
+int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
+                       uint8_t *labels, int width, int height) {
     if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0)) return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
     xing stack[1024], *buf = stack;

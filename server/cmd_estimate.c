@@ -1,0 +1,131 @@
+/*
+ * cmd_estimate.c - `handpose estimate [--db hand.db] [--k N] [--budget N] [--strategy S]
+ * [--vp-cache N] IMAGE`: the pose estimate of a glove photograph, printed as the JSON that
+ * POST /estimate answers. Exit 0, 1 (internal failure) or 2 (bad input, no hand).
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "hp_estimate_image.h"
+
+static const char usage[] =
+    "usage: handpose estimate [--db hand.db] [--k N] [--budget N] [--strategy vptree|greedy]\n"
+    "                         [--vp-cache N] IMAGE\n"
+    "  --k         candidates reported (1..16, default 5)\n"
+    "  --budget    most renders for the search (0 = exact, default 600)\n"
+    "  --strategy  vptree (default) or greedy\n"
+    "  --vp-cache  vantage-point features kept in memory (default 4096)\n";
+
+static int parse_ul(const char *name, const char *v, unsigned long lo, unsigned long hi,
+                    unsigned long *out) {
+    char *end;
+    errno = 0;
+    unsigned long x = strtoul(v, &end, 10);
+    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
+        fprintf(stderr, "handpose estimate: %s wants an integer in %lu..%lu\n", name, lo, hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+static unsigned char *slurp(const char *path, size_t *len) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 1 << 16, n = 0;
+    unsigned char *buf = malloc(cap);
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (n < cap) break;
+        unsigned char *nb = cap < ((size_t)64 << 20) ? realloc(buf, cap *= 2) : NULL;
+        if (!nb) free(buf);
+        buf = nb;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) free(buf), buf = NULL;
+    *len = n;
+    return buf;
+}
+
+int hp_cmd_estimate(int argc, char **argv) {
+    const char *db = "hand.db", *image = NULL;
+    unsigned long k = 5, budget = HP_ESTIMATE_DEFAULT_BUDGET, cache = HP_ESTIMATE_DEFAULT_CACHE;
+    int strategy = HP_STRATEGY_VPTREE;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int bad = 0;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            return 0;
+        }
+        if (a[0] != '-' && !image) {
+            image = a;
+            continue;
+        }
+        if (!v)
+            bad = 1;
+        else if (!strcmp(a, "--db"))
+            db = v;
+        else if (!strcmp(a, "--k"))
+            bad = parse_ul(a, v, 1, HP_ESTIMATE_RERANK, &k);
+        else if (!strcmp(a, "--budget"))
+            bad = parse_ul(a, v, 0, 100000000, &budget);
+        else if (!strcmp(a, "--vp-cache"))
+            bad = parse_ul(a, v, 0, 1u << 24, &cache);
+        else if (!strcmp(a, "--strategy")) {
+            if ((strategy = hp_strategy_parse(v)) < 0) {
+                fprintf(stderr, "handpose estimate: --strategy wants vptree or greedy\n");
+                bad = -1;
+            }
+        } else
+            bad = 1;
+        if (bad) {
+            if (bad > 0) fprintf(stderr, "handpose estimate: unexpected argument '%s'\n", a);
+            fputs(usage, stderr);
+            return 2;
+        }
+        i++;
+    }
+    if (!image) {
+        fputs(usage, stderr);
+        return 2;
+    }
+    size_t len = 0;
+    unsigned char *bytes = slurp(image, &len);
+    if (!bytes) {
+        fprintf(stderr, "handpose estimate: %s: %s\n", image, strerror(errno ? errno : ENOMEM));
+        return 2;
+    }
+    char err[512], code[64], *json = NULL;
+    int rc = 1;
+    hp_estimator *e = NULL;
+    hp_renderer *r = NULL;
+    store *st = store_open(db, err, sizeof err);
+    if (!st || hp_estimator_open(st, cache, &e, err, sizeof err)) {
+        fprintf(stderr, "handpose estimate: %s\n", err);
+        goto done;
+    }
+    if (!(r = hp_renderer_new())) goto done;
+    hp_estimate_opts o = {strategy, (int)k, (uint32_t)budget};
+    int status =
+        hp_estimate_image_json(e, r, bytes, len, &o, 0, &json, code, sizeof code, err, sizeof err);
+    if (status != 200) {
+        fprintf(stderr, "handpose estimate: %s: %s\n", image, err);
+        rc = status >= 500 ? 1 : 2;
+        goto done;
+    }
+    printf("%s\n", json);
+    rc = 0;
+done:
+    free(json);
+    hp_renderer_free(r);
+    hp_estimator_free(e);
+    store_close(st);
+    free(bytes);
+    return rc;
+}

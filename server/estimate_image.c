@@ -1,0 +1,175 @@
+/* estimate_image.c - decode, segment, estimate and answer as JSON (hp_estimate_image.h). */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hp_estimate_image.h"
+#include "hp_hand.h"
+#include "hp_vision.h"
+
+static double ms_since(const struct timespec *t0) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)(t.tv_sec - t0->tv_sec) * 1e3 + (double)(t.tv_nsec - t0->tv_nsec) * 1e-6;
+}
+
+static int answer(int status, const char *c, char *code, size_t codelen, char *msg, size_t msglen,
+                  const char *m) {
+    if (code && codelen) snprintf(code, codelen, "%s", c);
+    if (msg && msglen) snprintf(msg, msglen, "%s", m);
+    return status;
+}
+
+static int vision_status(int rc) {
+    return rc == HP_VISION_ERR_UNSUPPORTED ? 415
+           : rc == HP_VISION_ERR_TOO_LARGE ? 413
+           : rc == HP_VISION_ERR_CORRUPT   ? 422
+                                           : 500;
+}
+
+static const char *vision_code(int rc) {
+    return rc == HP_VISION_ERR_UNSUPPORTED ? "unsupported_media_type"
+           : rc == HP_VISION_ERR_TOO_LARGE ? "too_large"
+           : rc == HP_VISION_ERR_CORRUPT   ? "bad_image"
+                                           : "internal";
+}
+
+static cJSON *pose_json(const hp_estimator *e, const hp_pose *p) {
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddNumberToObject(o, "view", p->view);
+    cJSON_AddNumberToObject(o, "roll", round(p->roll_deg * 100) / 100);
+    const double *d = hp_estimator_direction(e, p->view);
+    if (d) cJSON_AddItemToObject(o, "direction", cJSON_CreateDoubleArray(d, 3));
+    for (int f = 1; f < HP_NPARTS; f++)
+        cJSON_AddNumberToObject(o, hp_hand_part_name(f), p->setting[f]);
+    return o;
+}
+
+static cJSON *joints_json(const hp_pose *p) {
+    cJSON *o = cJSON_CreateObject();
+    for (int f = 1; f < HP_NPARTS; f++) {
+        const hp_hand_setting *s = hp_hand_setting_get(f, p->setting[f]);
+        cJSON *j = cJSON_AddObjectToObject(o, hp_hand_part_name(f));
+        if (!s) continue;
+        cJSON_AddStringToObject(j, "setting", s->name);
+        for (int k = 0; k < s->njoints; k++)
+            cJSON_AddNumberToObject(j, s->joints[k].joint, s->joints[k].deg);
+    }
+    return o;
+}
+
+/* The SVG matrix taking the answer's rolled view space (mm, y up) onto the image (px, y down). */
+static cJSON *overlay_json(const hp_estimate *est, double px_scale, int height) {
+    const hp_candidate *c = &est->cand[0];
+    const hp_feature_frame *q = &est->query;
+    /* the candidate's frame at roll 0 came with the search; turn its centroid by the roll */
+    double a = c->pose.roll_deg * M_PI / 180, ca = cos(a), sa = sin(a);
+    const hp_feature_frame *b = &c->frame;
+    double bx = ca * b->cx - sa * b->cy, by = sa * b->cx + ca * b->cy;
+    double s = q->rg / b->rg;               /* work-image pixels per mm */
+    double qx = q->cx, qy = height - q->cy; /* y down */
+    double m[6] = {
+        s * px_scale, 0, 0, -s * px_scale, (qx - s * bx) * px_scale, (qy + s * by) * px_scale};
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "matrix", cJSON_CreateDoubleArray(m, 6));
+    return o;
+}
+
+static char *answer_json(const hp_estimator *e, const hp_estimate *est, const hp_estimate_opts *o,
+                         const hp_vision_segmentation *seg, double px_scale, int width, int height,
+                         const double t[4]) {
+    cJSON *root = cJSON_CreateObject();
+    const hp_candidate *best = &est->cand[0];
+    cJSON_AddItemToObject(root, "pose", pose_json(e, &best->pose));
+    cJSON_AddItemToObject(root, "joints", joints_json(&best->pose));
+    cJSON_AddNumberToObject(root, "distance", best->distance);
+    cJSON *cands = cJSON_AddArrayToObject(root, "candidates");
+    for (int i = 0; i < est->ncand; i++) {
+        cJSON *c = cJSON_CreateObject();
+        cJSON_AddItemToObject(c, "pose", pose_json(e, &est->cand[i].pose));
+        cJSON_AddNumberToObject(c, "distance", est->cand[i].distance);
+        cJSON_AddItemToArray(cands, c);
+    }
+    cJSON *sg = cJSON_AddObjectToObject(root, "segmentation");
+    cJSON *found = cJSON_AddArrayToObject(sg, "parts_found");
+    for (int p = 0; p < HP_NPARTS; p++)
+        if (seg->counts[p + 1])
+            cJSON_AddItemToArray(found, cJSON_CreateString(hp_hand_part_name(p)));
+    cJSON_AddNumberToObject(sg, "hand_pixels", (double)seg->hand_pixels);
+    cJSON_AddNumberToObject(sg, "width", width);
+    cJSON_AddNumberToObject(sg, "height", height);
+    cJSON_AddItemToObject(root, "overlay", overlay_json(est, px_scale, seg->height));
+    cJSON_AddStringToObject(root, "strategy", hp_strategy_name(o->strategy));
+    cJSON_AddNumberToObject(root, "budget", o->budget);
+    cJSON_AddBoolToObject(root, "exact", est->search.exact);
+    cJSON_AddNumberToObject(root, "renders", est->renders);
+    cJSON *tm = cJSON_AddObjectToObject(root, "timings_ms");
+    static const char *names[4] = {"decode", "segment", "search", "total"};
+    for (int i = 0; i < 4; i++) cJSON_AddNumberToObject(tm, names[i], round(t[i] * 1000) / 1000);
+    char *text = cJSON_PrintUnformatted(root);
+    cJSON_Delete(root);
+    return text;
+}
+
+int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *bytes, size_t n,
+                           const hp_estimate_opts *o, uint64_t max_pixels, char **json, char *code,
+                           size_t codelen, char *msg, size_t msglen) {
+    hp_vision_image *img = NULL, *work = NULL;
+    hp_vision_segmentation *seg = NULL;
+    hp_vision_rgb colours[HP_NPARTS];
+    struct timespec t0;
+    double t[4] = {0};
+    char err[512];
+    int status = 200;
+    *json = NULL;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int rc = hp_vision_decode(bytes, n, max_pixels ? max_pixels : HP_ESTIMATE_MAX_PIXELS, &img);
+    if (rc) {
+        snprintf(err, sizeof err, "the image could not be read: %s", hp_vision_strerror(rc));
+        status = answer(vision_status(rc), vision_code(rc), code, codelen, msg, msglen, err);
+        goto done;
+    }
+    t[0] = ms_since(&t0);
+    int side = img->width > img->height ? img->width : img->height;
+    double px_scale = 1; /* original pixels per work pixel */
+    if (side > HP_ESTIMATE_WORK_SIDE) {
+        px_scale = (double)side / HP_ESTIMATE_WORK_SIDE;
+        int w = (int)lround(img->width / px_scale), h = (int)lround(img->height / px_scale);
+        rc = hp_vision_resize(img, w > 0 ? w : 1, h > 0 ? h : 1, &work);
+    }
+    for (int p = 0; p < HP_NPARTS && !rc; p++) {
+        unsigned v = (unsigned)strtoul(hp_hand_part_color(p) + 1, NULL, 16);
+        colours[p] = (hp_vision_rgb){(uint8_t)(v >> 16), (uint8_t)(v >> 8), (uint8_t)v};
+    }
+    if (!rc) rc = hp_vision_segment(work ? work : img, colours, HP_NPARTS, NULL, &seg);
+    if (rc) {
+        status = answer(500, "internal", code, codelen, msg, msglen, hp_vision_strerror(rc));
+        goto done;
+    }
+    t[1] = ms_since(&t0) - t[0];
+    if (!seg->found) {
+        status = answer(422, "no_hand", code, codelen, msg, msglen,
+                        "no hand found: no large enough region of glove colours in the image");
+        goto done;
+    }
+    hp_estimate est;
+    rc = hp_estimate_labels(e, r, seg->labels, seg->width, seg->height, o, &est, err, sizeof err);
+    if (rc || est.ncand < 1) {
+        int nf = rc == STORE_ENOTFOUND;
+        status = answer(nf ? 422 : 500, nf ? "no_index" : "internal", code, codelen, msg, msglen,
+                        rc ? err : "no candidate");
+        goto done;
+    }
+    t[3] = ms_since(&t0);
+    t[2] = t[3] - t[0] - t[1];
+    *json = answer_json(e, &est, o, seg, px_scale, img->width, img->height, t);
+    if (!*json) status = answer(500, "internal", code, codelen, msg, msglen, "out of memory");
+done:
+    hp_vision_segmentation_free(seg);
+    hp_vision_image_free(work);
+    hp_vision_image_free(img);
+    return status;
+}

@@ -1,0 +1,34 @@
+/*
+ * hp_estimate_image.h - an uploaded image to the estimate's JSON: decode (with a pixel limit
+ * checked before decoding), shrink large images, segment the glove's colours, estimate, and
+ * write the answer. Shared by `handpose estimate` and POST /estimate, so both print the same.
+ *
+ * Answer: {"pose": {"view","roll","direction":[x,y,z],"thumb","index","middle","ring","pinky"},
+ *  "joints": {"thumb": {"cmc_flex": deg, ...}, ...}, "distance": d, "candidates": [{"pose",
+ *  "distance"}...], "segmentation": {"parts_found": [...], "hand_pixels": n, "width", "height"},
+ *  "overlay": {"matrix": [a,b,c,d,e,f]}, "strategy", "budget", "exact", "renders",
+ *  "timings_ms": {"decode","segment","search","total"}}.
+ * overlay.matrix maps the answer's rendered view space (millimetres, y up, roll applied, as
+ * GET /render draws it) onto the uploaded image's pixels (y down): x' = a x + c y + e,
+ * y' = b x + d y + f (the SVG matrix() order).
+ *
+ * Ownership: *json is malloc'd (free()). Errors: the return value is an HTTP status: 200 with
+ * *json set, or 400/413/415/422/500 with a short code ("no_hand", "too_large", ...) and a
+ * message in the caller's buffers (*json NULL).
+ */
+#ifndef HP_ESTIMATE_IMAGE_H
+#define HP_ESTIMATE_IMAGE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hp_estimate.h"
+
+#define HP_ESTIMATE_MAX_PIXELS (40u * 1000u * 1000u)
+#define HP_ESTIMATE_WORK_SIDE 640 /* larger images are shrunk to this before segmentation */
+
+int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *bytes, size_t n,
+                           const hp_estimate_opts *o, uint64_t max_pixels, char **json, char *code,
+                           size_t codelen, char *msg, size_t msglen);
+
+#endif
