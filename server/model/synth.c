@@ -447,10 +447,12 @@ static double value_noise(uint64_t seed, double x, double y, double cell) {
 typedef struct shape {
     int kind; /* 0 rectangle (rotated), 1 ellipse, 2 thick line */
     double cx, cy, a, b, cs, sn, alpha, col[3];
+    double hw, hh; /* half extents of its bounding box */
 } shape;
 
 static int in_shape(const shape *s, double x, double y) {
     double dx = x - s->cx, dy = y - s->cy;
+    if (fabs(dx) > s->hw || fabs(dy) > s->hh) return 0;
     double u = s->cs * dx + s->sn * dy, v = -s->sn * dx + s->cs * dy;
     if (s->kind == 1) return (u * u) / (s->a * s->a) + (v * v) / (s->b * s->b) <= 1;
     return fabs(u) <= s->a && fabs(v) <= s->b;
@@ -480,6 +482,8 @@ static void background(const hp_synth_truth *t, const hp_synth_options *o, doubl
         double ang = rng_range(&g, 0, M_PI);
         s->cs = cos(ang);
         s->sn = sin(ang);
+        s->hw = fabs(s->cs) * s->a + fabs(s->sn) * s->b;
+        s->hh = fabs(s->sn) * s->a + fabs(s->cs) * s->b;
         s->alpha = rng_range(&g, 0.4, 1);
         dull(&g, 25, 235, s->col);
     }

@@ -8,6 +8,7 @@
  * HP_SYNTH_SEEDS (default 150).
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -212,6 +213,49 @@ static void test_pinned(void) {
           fabs(t.dir[2] - PINNED_DZ) < 1e-9);
 }
 
+/* Two threads drawing at once get exactly the pictures a single thread draws (GET /sample). */
+typedef struct job {
+    uint64_t seed0;
+    uint32_t hash[6];
+} job;
+
+static uint32_t fnv(const uint8_t *p, size_t n) {
+    uint32_t h = 2166136261u;
+    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 16777619u;
+    return h;
+}
+
+static void *run_job(void *arg) {
+    job *j = arg;
+    char err[256];
+    hp_synth_options o;
+    hp_synth_options_default(&o);
+    o.width = o.height = 96;
+    o.noise_sigma = 3;
+    for (int k = 0; k < 6; k++) {
+        hp_synth_truth t;
+        hp_vision_image *img = NULL;
+        j->hash[k] = 0;
+        if (hp_synth_random(j->seed0 + (uint64_t)k, &t, err, sizeof err) ||
+            hp_synth_draw(&t, &o, &img, NULL, err, sizeof err))
+            continue;
+        j->hash[k] = fnv(img->data, img->stride * (size_t)img->height);
+        hp_vision_image_free(img);
+    }
+    return NULL;
+}
+
+static void test_threads(void) {
+    job serial[2] = {{100, {0}}, {200, {0}}}, par[2] = {{100, {0}}, {200, {0}}};
+    run_job(&serial[0]);
+    run_job(&serial[1]);
+    pthread_t th[2];
+    for (int i = 0; i < 2; i++) REQUIRE(pthread_create(&th[i], NULL, run_job, &par[i]) == 0);
+    for (int i = 0; i < 2; i++) pthread_join(th[i], NULL);
+    for (int i = 0; i < 2; i++)
+        for (int k = 0; k < 6; k++) CHECK(serial[i].hash[k] && serial[i].hash[k] == par[i].hash[k]);
+}
+
 int main(void) {
     int nseeds = getenv("HP_SYNTH_SEEDS") ? atoi(getenv("HP_SYNTH_SEEDS")) : 150;
     REQUIRE(hp_synth_views());
@@ -219,5 +263,6 @@ int main(void) {
     test_pinned();
     test_seeds(nseeds);
     test_pictures();
+    test_threads();
     return hp_test_report("synth_determinism");
 }
