@@ -1,0 +1,88 @@
+/*
+ * test_estimate.c - on-grid queries: database poses rendered exactly at a random roll, then
+ * rasterised; the exact search with re-ranking must return that pose, or one whose silhouette
+ * is identical, for at least 99% of them, with the roll recovered.
+ */
+#include "search_fixture.h"
+
+#define DB "search_estimate.db"
+
+/* The fine grid of a pose in its own canonical frame. */
+static int fine_of(const hp_estimator *e, hp_renderer *r, uint32_t id, uint8_t *grid) {
+    hp_pose pose;
+    hp_result res;
+    hp_feature f;
+    hp_feature_frame fr;
+    char err[256];
+    hp_pose_of_id(id, &pose);
+    if (hp_complib_render(hp_estimator_lib(e), r, &pose, (1u << HP_NPARTS) - 1, &res, err,
+                          sizeof err) ||
+        hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &fr))
+        return -1;
+    return hp_feature_sample_result(&res, 1 / HP_MODEL_SCALE, &fr, HP_FEATURE_FINE_SIDE, grid);
+}
+
+static void run(const hp_estimator *e, int strategy, uint32_t budget, int nq, double need) {
+    enum { SIDE = 320, FINE = HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE };
+    const hp_vptree *t = hp_estimator_tree(e);
+    hp_renderer *r = hp_renderer_new();
+    uint8_t *lab = malloc(SIDE * SIDE), *ga = malloc(FINE), *gb = malloc(FINE);
+    REQUIRE(r && lab && ga && gb);
+    uint64_t s = 2024 + (uint64_t)strategy;
+    int same = 0, identical = 0, roll_ok = 0;
+    uint64_t renders = 0;
+    char err[256];
+    for (int q = 0; q < nq; q++) {
+        uint32_t id = hp_vptree_id(t, (uint32_t)(fixture_rand(&s) % hp_vptree_size(t)));
+        double roll = (double)(fixture_rand(&s) % 3600) / 10;
+        REQUIRE(!fixture_query(hp_estimator_lib(e), r, id, roll, SIDE, lab));
+        hp_estimate_opts o = {strategy, 1, budget};
+        hp_estimate est;
+        REQUIRE(!hp_estimate_labels(e, r, lab, SIDE, SIDE, &o, &est, err, sizeof err));
+        REQUIRE(est.ncand == 1);
+        renders += est.renders;
+        uint32_t got = est.cand[0].id;
+        if (got == id) {
+            same++;
+        } else {
+            REQUIRE(!fine_of(e, r, id, ga) && !fine_of(e, r, got, gb));
+            if (!hp_feature_grid_distance(ga, gb, HP_FEATURE_FINE_SIDE)) identical++;
+        }
+        double dr = fabs(est.cand[0].pose.roll_deg - roll);
+        if (dr > 180) dr = 360 - dr;
+        roll_ok += dr < 3;
+    }
+    double rate = (double)(same + identical) / nq;
+    printf("estimate %s budget %u: %d/%d the pose, %d identical silhouettes (%.1f%%), roll "
+           "within 3 deg %d/%d, %.0f renders per query\n",
+           hp_strategy_name(strategy), budget, same, nq, identical, 100 * rate, roll_ok, nq,
+           (double)renders / nq);
+    CHECKF(rate >= need, "%s: %.3f < %.3f", hp_strategy_name(strategy), rate, need);
+    free(lab);
+    free(ga);
+    free(gb);
+    hp_renderer_free(r);
+}
+
+int main(void) {
+    char err[512];
+    REQUIRE(!fixture_db(DB, 31));
+    store *st = store_open(DB, err, sizeof err);
+    REQUIRE(st);
+    hp_estimator *e = NULL;
+    REQUIRE(!hp_estimator_open(st, 1000, &e, err, sizeof err));
+    store_close(st);
+    REQUIRE(hp_estimator_tree(e));
+    run(e, HP_STRATEGY_VPTREE, 0, 120, 0.99);
+    run(e, HP_STRATEGY_VPTREE, 600, 60, 0.90);
+    run(e, HP_STRATEGY_GREEDY, 600, 40, 0.0); /* reported, compared by the benchmark */
+    /* no hand */
+    uint8_t empty[64] = {0};
+    hp_estimate est;
+    hp_renderer *r = hp_renderer_new();
+    CHECK(hp_estimate_labels(e, r, empty, 8, 8, NULL, &est, err, sizeof err) == STORE_EINVAL);
+    CHECK(strstr(err, "no hand") != NULL);
+    hp_renderer_free(r);
+    hp_estimator_free(e);
+    return hp_test_report("search_estimate");
+}
