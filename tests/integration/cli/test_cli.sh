@@ -20,7 +20,7 @@ check() { # check NAME EXPECTED-EXIT GREP-PATTERN(stderr+stdout) CMD...
     echo "FAIL $name: exit $rc (want $want), output: ${out:0:300}" >&2
   fi
 }
-check build 0 "4 views" "$hp" build --out "$dir/h.db" --views 4
+check build 0 "4 views" "$hp" build --out "$dir/h.db" --views 4 --index-stride 200
 check stats 0 "component entries" "$hp" stats --db "$dir/h.db"
 check render-json 0 '"surface": "palm"' "$hp" render --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check render-parts 0 '"surface": "index"' "$hp" render --db "$dir/h.db" --pose view=2,thumb=0,index=0,middle=0,ring=0,pinky=0 --parts palm,index

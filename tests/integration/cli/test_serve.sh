@@ -12,7 +12,7 @@ trap '[[ -n $pid ]] && kill $pid 2>/dev/null; rm -rf "$dir"' EXIT
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-"$hp" build --out "$dir/h.db" --views 4 >/dev/null 2>&1 || bad build
+"$hp" build --out "$dir/h.db" --views 4 --no-index >/dev/null 2>&1 || bad build
 "$hp" serve --db "$dir/none.db" --listen 127.0.0.1:0 >"$dir/no.log" 2>&1
 [[ $? == 1 ]] && grep -q 'handpose build' "$dir/no.log" && ok || bad "missing database"
 "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &

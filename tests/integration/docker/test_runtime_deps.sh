@@ -115,7 +115,7 @@ check "compose command serves on 0.0.0.0:8080 over the image's database" \
 
 # --- 2. The exec forms, run here: 127.0.0.1:0 for the listen address, a small database for the
 # image's, the source web/ for the installed one.
-"$hp" build --out "$dir/h.db" --views 4 >/dev/null 2>&1 || bad "build a small database"
+"$hp" build --out "$dir/h.db" --views 4 --no-index >/dev/null 2>&1 || bad "build a small database"
 run_serve() { # run_serve ARGFILE: starts serve with the file's arguments, substituted; sets port
     local a=() w
     while read -r w; do
