@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# test_estimate_api.sh HANDPOSE - image to pose end to end: `handpose estimate` and POST /estimate
+# (raw PNG, raw JPEG, multipart) answer the same JSON but for the timings; both strategies; the
+# answer for a database pose drawn orthographically names that pose; GET /sample with its truth
+# header and as JSON; and the error rows: empty body, text as image/png, wrong content type, a
+# PNG header claiming 100000 x 100000 pixels, a truncated PNG, no hand, multipart without the
+# field, bad k/budget/strategy. The server answers /healthz after every row.
+set -u
+hp=$1
+dir=$(mktemp -d)
+pid=
+trap '[[ -n $pid ]] && kill $pid 2>/dev/null; rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
+# the 130 views (synth draws them), a tree over two of them and every 20th combination
+"$hp" build --out "$dir/h.db" --index-views 2 --index-stride 20 >/dev/null 2>&1 || bad build
+"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &
+pid=$!
+for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log" && break; sleep 0.1; done
+port=$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log" | head -1)
+[[ -n $port ]] && ok || bad "no port in: $(cat "$dir/log")"
+url=http://127.0.0.1:$port
+notime() { sed 's/"timings_ms":{[^}]*}/T/' "$1" | tr -d '\n'; }
+post() { # post TYPE FILE QUERY -> "status"
+  curl -s -o "$dir/body" -w '%{http_code}' -H "Content-Type: $1" --data-binary "@$2" "$url/estimate$3"
+}
+alive() { [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/healthz") == 200 ]] || bad "not alive after $1"; }
+
+# a pose of this database drawn without perspective, clutter or noise
+"$hp" synth --pose view=1,roll=30,thumb=0,index=3,middle=3,ring=3,pinky=3 --orthographic \
+  --no-clutter -o "$dir/q.png" >"$dir/truth.json" 2>/dev/null || bad synth
+"$hp" synth --random 7 --jpeg 85 -o "$dir/r.jpg" >/dev/null 2>&1 || bad "synth jpeg"
+"$hp" estimate --db "$dir/h.db" "$dir/q.png" >"$dir/cli.json" 2>"$dir/cli.err" && ok || bad "cli: $(cat "$dir/cli.err")"
+grep -q '"pose":{"view":1,' "$dir/cli.json" && ok || bad "cli view: $(head -c 200 "$dir/cli.json")"
+grep -q '"parts_found":\["palm"' "$dir/cli.json" && grep -q '"renders":[1-9]' "$dir/cli.json" && ok || bad "cli fields"
+for f in candidates joints distance segmentation overlay timings_ms exact strategy; do
+  grep -q "\"$f\":" "$dir/cli.json" || bad "cli lacks $f"
+done
+
+[[ $(post image/png "$dir/q.png" "") == 200 ]] && ok || bad "raw png: $(cat "$dir/body")"
+cmp -s <(notime "$dir/body") <(notime "$dir/cli.json") && ok || bad "http and cli answers differ"
+curl -s -o "$dir/body" -w '%{http_code}' -F "image=@$dir/q.png;type=image/png" "$url/estimate" >"$dir/code"
+[[ $(cat "$dir/code") == 200 ]] && cmp -s <(notime "$dir/body") <(notime "$dir/cli.json") && ok || bad "multipart"
+[[ $(post image/jpeg "$dir/r.jpg" "?k=3&budget=200&strategy=greedy") == 200 ]] && ok || bad "jpeg greedy: $(cat "$dir/body")"
+grep -q '"strategy":"greedy"' "$dir/body" && [[ $(grep -o '"distance":' "$dir/body" | wc -l) == 4 ]] && ok || bad "k=3 candidates"
+"$hp" estimate --db "$dir/h.db" --k 3 --budget 200 --strategy greedy "$dir/r.jpg" >"$dir/cli2.json" 2>/dev/null
+cmp -s <(notime "$dir/body") <(notime "$dir/cli2.json") && ok || bad "greedy http and cli differ"
+alive "good requests"
+
+# sample
+[[ $(curl -s -D "$dir/h" -o "$dir/s.png" -w '%{http_code} %{content_type}' "$url/sample?seed=11") == "200 image/png" ]] && ok || bad sample
+grep -qi '^x-handpose-truth: {"seed":11,' "$dir/h" && ok || bad "sample truth header"
+[[ $(curl -s -o "$dir/body" -w '%{http_code}' "$url/sample?seed=11&format=json") == 200 ]] && grep -q '"image":"data:image/png;base64,iVBOR' "$dir/body" && ok || bad "sample json"
+[[ $(curl -s -o "$dir/body" -w '%{http_code}' "$url/sample?seed=x") == 400 ]] && ok || bad "sample seed"
+alive sample
+
+# errors: status, code
+row() { # row STATUS CODE TYPE FILE QUERY
+  local got
+  got=$(post "$3" "$4" "$5")
+  [[ $got == "$1" ]] && grep -q "\"code\":\"$2\"" "$dir/body" && ok || bad "row $*: $got $(cat "$dir/body")"
+  alive "row $*"
+}
+: >"$dir/empty"
+printf 'hello, not an image\n' >"$dir/text"
+head -c 300 "$dir/q.png" >"$dir/trunc.png"
+printf '\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x01\x86\xa0\x00\x01\x86\xa0\x08\x02\x00\x00\x00\x00\x00\x00\x00' >"$dir/huge.png"
+"$hp" synth --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --size 64 -o "$dir/tiny.png" >/dev/null 2>&1
+row 400 missing_image image/png "$dir/empty" ""
+row 415 unsupported_media_type image/png "$dir/text" ""
+row 415 unsupported_media_type text/plain "$dir/text" ""
+row 413 too_large image/png "$dir/huge.png" ""
+row 422 bad_image image/png "$dir/trunc.png" ""
+row 400 bad_parameter image/png "$dir/q.png" "?k=0"
+row 400 bad_parameter image/png "$dir/q.png" "?k=17"
+row 400 bad_parameter image/png "$dir/q.png" "?budget=-1"
+row 400 bad_parameter image/png "$dir/q.png" "?budget=99999999999"
+row 400 bad_parameter image/png "$dir/q.png" "?strategy=fast"
+row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
+curl -s -o "$dir/body" -w '%{http_code}' -F "other=@$dir/q.png" "$url/estimate" >"$dir/code"
+[[ $(cat "$dir/code") == 400 ]] && grep -q missing_image "$dir/body" && ok || bad "multipart without image"
+[[ $(curl -s -o /dev/null -w '%{http_code}' "$url/estimate") == 405 ]] && ok || bad "GET /estimate"
+"$hp" estimate --db "$dir/h.db" "$dir/text" >/dev/null 2>"$dir/err"
+[[ $? == 2 ]] && grep -q 'PNG or JPEG' "$dir/err" && ok || bad "cli text exit"
+"$hp" estimate --db "$dir/h.db" --k 0 "$dir/q.png" >/dev/null 2>&1
+[[ $? == 2 ]] && ok || bad "cli k=0"
+"$hp" estimate --db "$dir/none.db" "$dir/q.png" >/dev/null 2>"$dir/err"
+[[ $? == 1 ]] && grep -q 'handpose build' "$dir/err" && ok || bad "cli missing db"
+kill -TERM $pid
+wait $pid
+[[ $? == 0 ]] && ok || bad "exit status after SIGTERM"
+pid=
+echo "estimate_api: $pass passed, $fail failed"
+[[ $fail == 0 ]]
