@@ -366,6 +366,8 @@ typedef struct light {
     double gain;    /* overall brightness */
     double tint[3]; /* per-channel colour of the light */
     double grad[2]; /* brightness slope across the frame (per frame width) */
+    double shadow;  /* darkening of the background under the hand's shadow (0 = none) */
+    double cast;    /* shadow offset as a share of the frame size */
 } light;
 
 static void light_of(const hp_synth_truth *t, const hp_synth_options *o, light *L) {
@@ -374,6 +376,7 @@ static void light_of(const hp_synth_truth *t, const hp_synth_options *o, light *
     L->gain = 1;
     L->tint[0] = L->tint[1] = L->tint[2] = 1;
     L->grad[0] = L->grad[1] = 0;
+    L->shadow = L->cast = 0;
     if (o->clutter) {
         rng g = rng_stream(t->seed, 3);
         double tilt = rng_range(&g, 10, 50) * DEG, az = rng_range(&g, 0, 2 * M_PI);
@@ -385,6 +388,8 @@ static void light_of(const hp_synth_truth *t, const hp_synth_options *o, light *
         for (int c = 0; c < 3; c++) L->tint[c] = rng_range(&g, 0.94, 1.06);
         L->grad[0] = rng_range(&g, -0.25, 0.25);
         L->grad[1] = rng_range(&g, -0.25, 0.25);
+        L->shadow = rng_range(&g, 0.15, 0.45);
+        L->cast = rng_range(&g, 0.02, 0.07);
     }
     memcpy(L->dir, d, sizeof d);
     hp_vec3_unit(L->dir);
@@ -547,6 +552,56 @@ static uint8_t clamp8(double x) {
 }
 
 /* Averages the samples of each pixel over the lit background into the frame. */
+/* Box blur of a w x h field along rows (dx = 1) or columns, radius rad, into out. */
+static void box_blur(const float *in, float *out, int w, int h, int rad, int rows) {
+    int n = rows ? w : h, lines = rows ? h : w;
+    for (int l = 0; l < lines; l++) {
+        double acc = 0;
+        for (int k = -rad; k <= rad; k++) {
+            int q = k < 0 ? 0 : k >= n ? n - 1 : k;
+            acc += in[rows ? (size_t)l * w + q : (size_t)q * w + l];
+        }
+        for (int i = 0; i < n; i++) {
+            out[rows ? (size_t)l * w + i : (size_t)i * w + l] = (float)(acc / (2 * rad + 1));
+            int add = i + rad + 1 < n ? i + rad + 1 : n - 1, sub = i - rad > 0 ? i - rad : 0;
+            acc += in[rows ? (size_t)l * w + add : (size_t)add * w + l] -
+                   in[rows ? (size_t)l * w + sub : (size_t)sub * w + l];
+        }
+    }
+}
+
+/* Darkens the background under the hand's soft shadow, cast away from the light. */
+static int cast_shadow(const hp_synth_options *o, const light *L, const hp_raster *r, int ss,
+                       double *bg) {
+    if (L->shadow <= 0) return 0;
+    int w = o->width, h = o->height;
+    size_t n = (size_t)w * (size_t)h;
+    float *m = calloc(n, sizeof *m), *t = malloc(n * sizeof *t);
+    if (!m || !t) {
+        free(m);
+        free(t);
+        return -2;
+    }
+    double len = L->cast * fmax(w, h), dl = hypot(L->dir[0], L->dir[1]);
+    int du = dl > 0 ? (int)lround(-L->dir[0] / dl * len) : 0;
+    int dv = dl > 0 ? (int)lround(L->dir[1] / dl * len) : 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            int sx = x - du, sy = y - dv;
+            if (sx < 0 || sy < 0 || sx >= w || sy >= h) continue;
+            m[(size_t)y * w + x] =
+                r->label[(size_t)(ss * sy + ss / 2) * r->width + (size_t)(ss * sx + ss / 2)] != 0;
+        }
+    int rad = 1 + (int)(len / 3);
+    box_blur(m, t, w, h, rad, 1);
+    box_blur(t, m, w, h, rad, 0);
+    for (size_t i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) bg[3 * i + c] *= 1 - L->shadow * m[i];
+    free(m);
+    free(t);
+    return 0;
+}
+
 static void compose(const hp_synth_options *o, const light *L, const double *bg, const hp_raster *r,
                     int ss, hp_synth_frame *f) {
     double albedo[HP_NPARTS + 1][3] = {{0}};
@@ -615,6 +670,10 @@ int hp_synth_render(const hp_synth_truth *t, const hp_synth_options *opt, hp_syn
     }
     draw_parts(&im, &L, vq, nq, &h, ss, &r);
     background(t, opt, bg);
+    if (cast_shadow(opt, &L, &r, ss, bg)) {
+        rc = fail(err, errlen, -2, "out of memory");
+        goto done;
+    }
     out->width = opt->width;
     out->height = opt->height;
     compose(opt, &L, bg, &r, ss, out);
