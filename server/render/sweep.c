@@ -51,7 +51,13 @@ typedef struct cstate {
     uint32_t pos;       /* position in the Y array while active */
     uint32_t last_node; /* node where the current piece began */
     uint32_t last_slot; /* rotation slot of that node reserved for the piece's edge */
+    uint32_t last_seg;  /* index of the curve's last segment */
+    uint32_t cluster;   /* bounding-box group of its component: other groups are never tested */
+    uint32_t self;      /* component rank for a presplit component's boundary, else NO_SELF */
+    uint32_t nfolds;
 } cstate;
+
+#define NO_SELF UINT32_MAX
 
 typedef struct sweep_ws {
     vevent *vh;
@@ -150,14 +156,10 @@ static void seg_dir(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, int
 }
 
 /* Tests neighbours a (below) and b (above) for a crossing after p and schedules it. */
-static int test_pair(hp_renderer_int *r, sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
-    const hp_gcurve *ga = &r->curves[a], *gb = &r->curves[b];
-    if (ga->comp == gb->comp) {
-        if ((r->comps[ga->comp]->flags & HP_COMP_PRESPLIT) && !ga->aux && !gb->aux) return 0;
-    } else if (r->comp_cluster[ga->comp] != r->comp_cluster[gb->comp]) {
-        return 0;
-    }
-    const hp_vertex *sa = seg_a(r, w, a), *sb = seg_a(r, w, b);
+static int test_pair(sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
+    const cstate *ca = &w->cs[a], *cb = &w->cs[b];
+    if ((ca->self == cb->self && ca->self != NO_SELF) || ca->cluster != cb->cluster) return 0;
+    const hp_vertex *sa = ca->a, *sb = cb->a;
     /* segment bounding boxes first: cheap rejection */
     if (sa[1].x < sb[0].x || sb[1].x < sa[0].x) return 0;
     int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
@@ -322,8 +324,8 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             cs->a++;
             const hp_vertex *a = seg_a(r, w, known);
             if (vpush(w, a + 1, known)) return HP_ENOMEM;
-            int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], known, p) : 0;
-            if (!rc && hi < w->ny) rc = test_pair(r, w, known, w->y[hi], p);
+            int rc = lo > 0 ? test_pair(w, w->y[lo - 1], known, p) : 0;
+            if (!rc && hi < w->ny) rc = test_pair(w, known, w->y[hi], p);
             return rc;
         }
     } else {
@@ -353,8 +355,14 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
     while (*next_start < r->ncurves && hp_vert_pt_cmp(r->curves[*next_start].v, p) == 0) {
         if (hp_grow(&w->list, &w->list_cap, n + 1, sizeof *w->list)) return HP_ENOMEM;
         uint32_t c = (*next_start)++;
-        w->cs[c].seg = 0;
-        w->cs[c].a = r->curves[c].v;
+        const hp_gcurve *g = &r->curves[c];
+        cstate *cs = &w->cs[c];
+        cs->seg = 0;
+        cs->a = g->v;
+        cs->last_seg = g->c->count - 2;
+        cs->cluster = r->comp_cluster[g->comp];
+        cs->self = !g->aux && (r->comps[g->comp]->flags & HP_COMP_PRESPLIT) ? g->comp : NO_SELF;
+        cs->nfolds = g->c->fold_count;
         w->list[n++] = c;
         uint32_t cl = r->comp_cluster[r->curves[c].comp];
         if (!r->cluster_seen[cl]) { /* nothing of another group covers its first point */
@@ -401,10 +409,10 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
     /* new neighbours */
     int rc = 0;
     if (n) {
-        if (lo > 0) rc = test_pair(r, w, w->y[lo - 1], w->y[lo], p);
-        if (!rc && lo + n < w->ny) rc = test_pair(r, w, w->y[lo + n - 1], w->y[lo + n], p);
+        if (lo > 0) rc = test_pair(w, w->y[lo - 1], w->y[lo], p);
+        if (!rc && lo + n < w->ny) rc = test_pair(w, w->y[lo + n - 1], w->y[lo + n], p);
     } else if (lo > 0 && lo < w->ny) {
-        rc = test_pair(r, w, w->y[lo - 1], w->y[lo], p);
+        rc = test_pair(w, w->y[lo - 1], w->y[lo], p);
     }
     return rc;
 }
@@ -415,19 +423,18 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
 static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     uint32_t c = w->vh[0].curve;
     cstate *cs = &w->cs[c];
-    const hp_gcurve *g = &r->curves[c];
     uint32_t k = cs->seg + 1; /* the vertex at p */
-    if (k + 1 >= g->c->count || vkey(cs->a[1].x, cs->a[1].y) != w->vh[0].key) return 0;
-    for (uint32_t i = 0; i < g->c->fold_count; i++)
-        if (g->folds[i].vertex == k) return 0;
+    if (cs->seg >= cs->last_seg || vkey(cs->a[1].x, cs->a[1].y) != w->vh[0].key) return 0;
+    for (uint32_t i = 0; i < cs->nfolds; i++)
+        if (r->curves[c].folds[i].vertex == k) return 0;
     uint32_t lo = cs->pos;
     if (lo > 0 && through(r, w, w->y[lo - 1], p)) return 0;
     if (lo + 1 < w->ny && through(r, w, w->y[lo + 1], p)) return 0;
     cs->seg++;
     cs->a++;
     vreplace_top(w, (vevent){vkey(cs->a[1].x, cs->a[1].y), c});
-    int rc = lo > 0 ? test_pair(r, w, w->y[lo - 1], c, p) : 0;
-    if (!rc && lo + 1 < w->ny) rc = test_pair(r, w, c, w->y[lo + 1], p);
+    int rc = lo > 0 ? test_pair(w, w->y[lo - 1], c, p) : 0;
+    if (!rc && lo + 1 < w->ny) rc = test_pair(w, c, w->y[lo + 1], p);
     return rc ? rc : 1;
 }
 
@@ -445,12 +452,17 @@ int hp_sweep(hp_renderer_int *r) {
         return hp_fail(r, HP_ENOMEM, "out of memory");
     for (uint32_t i = 0; i < r->ncurves; i++) r->nsegments += r->curves[i].c->count - 1;
 
-    uint32_t next_start = 0;
+    uint32_t next_start = 0, ks_of = UINT32_MAX;
+    int64_t ks = INT64_MAX;
     for (;;) {
         /* the smallest pending point among starts, vertex events (integer keys) and crossings */
-        int64_t kv = INT64_MAX, ks = INT64_MAX;
-        if (next_start < r->ncurves)
-            kv = ks = vkey(r->curves[next_start].v->x, r->curves[next_start].v->y);
+        if (ks_of != next_start) { /* the next start's key, recomputed when a curve starts */
+            ks_of = next_start;
+            ks = next_start < r->ncurves
+                     ? vkey(r->curves[next_start].v->x, r->curves[next_start].v->y)
+                     : INT64_MAX;
+        }
+        int64_t kv = ks;
         if (w->nvh && w->vh[0].key < kv) kv = w->vh[0].key;
         hp_pt p;
         int xc = 1; /* sign of (next crossing - p) */
