@@ -31,3 +31,11 @@ if((NOT DEFINED HP_GEOS_TESTS OR HP_GEOS_TESTS) AND TARGET hp_scenefile)
     add_test(NAME ${t} COMMAND test_${t})
   endforeach()
 endif()
+
+# Concurrent renders, one renderer per thread, against one thread's results (hand poses too).
+if(TARGET hp_model)
+  find_package(Threads REQUIRED)
+  add_executable(test_render_threads test_render_threads.c)
+  target_link_libraries(test_render_threads rt_support_base hp_model Threads::Threads)
+  add_test(NAME render_threads COMMAND test_render_threads)
+endif()
