@@ -59,8 +59,8 @@ typedef struct st_canon {
 
 void st_canon_make(st_canon *out, const hp_result *res, const st_map *map);
 void st_canon_free(st_canon *c);
-/* 1 if equal: every coordinate bitwise equal, or (when loose) within one rounding of the output
- * (2^-31 in absolute terms: outputs are below 2^21) for coordinates that are not integers. */
+/* 1 if equal: every coordinate bitwise equal, or (when loose) within the output's rounding
+ * (2^-31 in absolute terms: outputs are below 2^21; a crossing may round onto an integer). */
 int st_canon_equal(const st_canon *a, const st_canon *b, int loose, char *msg, size_t msglen);
 
 /* Triangles in 3-D (grid units), one component each ("T%04d" or a given prefix), one surface
@@ -80,5 +80,33 @@ void st_tris_free(st_tris *s);
 /* names[i] (NULL: "T%04zu") names triangle i's component. */
 int st_tris_build(const st_tris *s, const char *const *names, rt_built *out, char *err,
                   size_t errlen);
+
+/* ---- random flat scenes and the metamorphic build ------------------------------------------ */
+
+#include "rt_geos.h"
+
+enum { ST_FAMILIES = 4 }; /* general, coarse grid, slivers, fans */
+const char *st_family_name(int family);
+
+/* A random scene of `family` (each polygon valid alone; retried until GEOS agrees). */
+void st_gen_flat(uint64_t *rng, rt_geos *g, int family, rt_flat *out);
+
+/*
+ * Builds the flat scene as rt_flat_build does (same names, surfaces, depths and auxiliary
+ * curves), then maps every 3-D point of every curve, aux curves included, by `map` (depth kept):
+ * the transformed scene is the same solid scene seen rotated, mirrored or shifted. perm (NULL:
+ * identity) gives the order of the components in the scene array; reverse_rings adds each
+ * polygon's rings in reverse order and walks each ring from a different start.
+ */
+int st_build_mapped(const rt_flat *s, const st_map *map, const size_t *perm, int reverse_rings,
+                    rt_built *out, char *err, size_t errlen);
+
+/*
+ * One metamorphic check: renders s, and s under map (with a random component permutation and
+ * ring order from *rng), and compares the canonical forms (loose for translations, see
+ * st_canon_equal). 1 equal, 0 different (message), -1 a render failed (message).
+ */
+int st_metamorphic(hp_renderer *r, const rt_flat *s, const st_map *map, uint64_t *rng, char *msg,
+                   size_t msglen);
 
 #endif
