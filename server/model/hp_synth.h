@@ -69,7 +69,7 @@ typedef struct hp_synth_truth {
     double dir[3];   /* unit, hand frame, toward the viewer */
     double up[3];    /* unit, hand frame, orthogonal to dir (views-table convention) */
     double rot[9];   /* row-major hand frame -> view space (before roll) */
-    double roll_deg; /* [0, 360) for random poses, as given otherwise */
+    double roll_deg; /* [0, 360) for random poses (callers may override), as given otherwise */
     double joints[HP_NPARTS][HP_HAND_MAX_JOINTS]; /* degrees, setting-table order; [0] unused */
     int nearest_view;                             /* database view closest to dir */
     double view_angle_deg;                        /* angle between dir and that view */
@@ -83,8 +83,7 @@ typedef struct hp_synth_truth {
 typedef struct hp_synth_options {
     int width, height;  /* pixels, HP_SYNTH_MIN_SIZE..HP_SYNTH_MAX_SIZE */
     int orthographic;   /* 1: orthographic; 0: perspective from distance_mm */
-    int clutter;        /* 1: cluttered, tinted background and lighting; 0: plain grey, */
-                        /*    fixed light */
+    int clutter;        /* 1: clutter, shadow, random light and tint; 0: grey, fixed light */
     double distance_mm; /* perspective camera distance, 200..100000 */
     /* Post-processing, applied by hp_synth_image.h (ignored by hp_synth_render). */
     double blur_sigma;  /* 0 = none, else (0, 100] pixels */
