@@ -4,6 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash docker/install-deps.sh build test
+# The browser test drives Debian's chromium (test.txt) with playwright-core from npm. Debian's
+# npm is its own package; a NodeSource nodejs carries npm and conflicts with it.
+command -v npm >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null; }
+npm ci --prefix tests/browser --no-audit --no-fund --loglevel=error
 jobs=$(nproc)
 for cfg in plain asan; do
   dir=build/ci-$cfg
