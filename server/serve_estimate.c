@@ -28,6 +28,13 @@ hp_serve_estimate *hp_serve_estimate_new(store *st, size_t vp_cache, uint32_t bu
         free(se);
         return NULL;
     }
+    const char *first = NULL;
+    uint32_t broken = hp_complib_broken(hp_estimator_lib(se->est), &first);
+    if (broken) /* serve the rest: the poses needing these answer 500 or are skipped */
+        fprintf(
+            stderr,
+            "handpose serve: %u damaged components (first: %s); rebuild with `handpose build`\n",
+            broken, first);
     return se;
 }
 

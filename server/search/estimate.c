@@ -150,8 +150,14 @@ int hp_estimate_feature(const hp_estimator *e, hp_renderer *r, const hp_feature 
     else
         return fail(err, errlen, STORE_EINVAL, "estimate: unknown strategy");
     if (rc) return rc;
-    for (int i = 0; i < n; i++)
-        if ((rc = rerank_one(e, r, &m[i], qf, qfine, &out->cand[i], err, errlen))) return rc;
+    int kept = 0;
+    for (int i = 0; i < n; i++) {
+        rc = rerank_one(e, r, &m[i], qf, qfine, &out->cand[kept], err, errlen);
+        if (rc && rc != STORE_ECORRUPT) return rc;
+        kept += !rc;
+    }
+    if (!kept && n) return rc; /* every candidate damaged */
+    n = kept;
     qsort(out->cand, (size_t)n, sizeof *out->cand, cand_cmp);
     out->ncand = n < o->k ? n : o->k;
     out->renders = out->search.renders + (uint32_t)n;

@@ -24,8 +24,13 @@ static int measure(greedy *g, int view, uint32_t code, uint32_t *d) {
     hp_match m = {.id = hp_pose_id(view, code)};
     hp_feature f;
     int rc = hp_complib_feature(g->lib, g->r, m.id, &f, &m.frame, g->err, g->errlen);
-    if (rc) return rc;
     g->st.renders++;
+    if (rc == STORE_ECORRUPT) { /* a damaged pose is no candidate */
+        g->st.skipped++;
+        *d = UINT32_MAX;
+        return 0;
+    }
+    if (rc) return rc;
     m.distance = *d = hp_feature_distance(g->q, &f);
     hp_topk_offer(&g->best, &m);
     return 0;

@@ -14,6 +14,9 @@
  * u32 nviews covered, u32 stride of the codes covered, then n u32 ids, then ninternal x 4 u16
  * bounds (in_min, in_max, out_min, out_max), then a u32 CRC-32 of everything before it.
  *
+ * A pose whose render fails with STORE_ECORRUPT (a damaged component) is skipped: it is no
+ * candidate, and a node whose vantage point it is keeps both children.
+ *
  * Ownership: a hp_vptree owns its arrays and its vantage cache (hp_vptree_free, NULL-safe);
  * it borrows the hp_complib given to hp_vptree_load, which must outlive it. Searches are
  * reentrant: each call brings its own renderer; the cache is filled at load and then read-only.
@@ -67,6 +70,7 @@ typedef struct hp_search_stats {
     uint32_t renders;    /* features rendered for this query */
     uint32_t cache_hits; /* features taken from the vantage cache */
     uint32_t nodes;      /* nodes visited */
+    uint32_t skipped;    /* poses left out: a component of theirs is damaged */
     int exact;           /* 1 when the answer is provably the k nearest */
 } hp_search_stats;
 

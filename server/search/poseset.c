@@ -84,7 +84,10 @@ void hp_poseset_free(hp_poseset *ps) {
 
 struct hp_complib {
     int nviews;
-    hp_component **comp; /* nviews * NSLOTS, NULL where a part has fewer settings */
+    hp_component **comp; /* nviews * NSLOTS, NULL where a part has fewer settings or the entry
+                            could not be decoded */
+    uint32_t nbroken;
+    char broken[256]; /* the first decoding failure */
 };
 
 int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t errlen) {
@@ -106,17 +109,26 @@ int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t e
     for (int v = 0; v < nviews; v++)
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                int rc = store_component(
-                    st, v, p, s,
-                    &lib->comp[(size_t)v * NSLOTS + (size_t)(p * HP_HAND_MAX_SETTINGS + s)], err,
-                    errlen);
+                char msg[256];
+                size_t slot = (size_t)v * NSLOTS + (size_t)(p * HP_HAND_MAX_SETTINGS + s);
+                int rc = store_component(st, v, p, s, &lib->comp[slot], msg, sizeof msg);
+                if (rc == STORE_ECORRUPT) { /* the poses using it fail alone (see header) */
+                    if (!lib->nbroken++) snprintf(lib->broken, sizeof lib->broken, "%s", msg);
+                    continue;
+                }
                 if (rc) {
+                    if (err) snprintf(err, errlen, "%s", msg);
                     hp_complib_free(lib);
                     return rc;
                 }
             }
     *out = lib;
     return 0;
+}
+
+uint32_t hp_complib_broken(const hp_complib *lib, const char **first) {
+    if (first) *first = lib && lib->nbroken ? lib->broken : NULL;
+    return lib ? lib->nbroken : 0;
 }
 
 void hp_complib_free(hp_complib *lib) {
@@ -145,10 +157,13 @@ int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose
     for (int p = 0; p < HP_NPARTS; p++) {
         if (!(mask >> p & 1)) continue;
         if (!(c[n] = hp_complib_get(lib, pose->view, p, pose->setting[p]))) {
+            int in = pose->view >= 0 && pose->view < lib->nviews && pose->setting[p] >= 0 &&
+                     pose->setting[p] < hp_hand_nsettings(p);
             if (err)
-                snprintf(err, errlen, "pose: view %d %s setting %d is not loaded", pose->view,
-                         hp_hand_part_name(p), pose->setting[p]);
-            return STORE_ENOTFOUND;
+                snprintf(err, errlen, "pose: view %d %s setting %d is %s", pose->view,
+                         hp_hand_part_name(p), pose->setting[p],
+                         in ? "damaged in the database" : "not loaded");
+            return in ? STORE_ECORRUPT : STORE_ENOTFOUND;
         }
         n++;
     }

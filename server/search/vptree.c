@@ -307,13 +307,15 @@ static int fill_cache(hp_vptree *t, size_t want, char *err, size_t errlen) {
         uint32_t lo = queue[head][0], n = queue[head][1];
         head++;
         size_t f = t->ncached;
-        if ((rc = hp_complib_feature(t->lib, r, t->ids[lo], &t->feats[f], &t->frames[f], err,
-                                     errlen)))
-            goto done;
-        uint32_t s = slot_of(lo, ns - 1);
-        while (t->slots[s].lo) s = (s + 1) & (ns - 1);
-        t->slots[s].lo = lo + 1, t->slots[s].feat = (uint32_t)f;
-        t->ncached++;
+        rc = hp_complib_feature(t->lib, r, t->ids[lo], &t->feats[f], &t->frames[f], err, errlen);
+        if (rc && rc != STORE_ECORRUPT) goto done;
+        if (!rc) { /* a damaged pose stays uncached; its searches skip it */
+            uint32_t s = slot_of(lo, ns - 1);
+            while (t->slots[s].lo) s = (s + 1) & (ns - 1);
+            t->slots[s].lo = lo + 1, t->slots[s].feat = (uint32_t)f;
+            t->ncached++;
+        }
+        rc = 0;
         uint32_t m = (n - 1) / 2;
         if (m > HP_VPTREE_LEAF && tail < want) queue[tail][0] = lo + 1, queue[tail++][1] = m;
         if (n - 1 - m > HP_VPTREE_LEAF && tail < want)
@@ -464,8 +466,12 @@ static int measure(search *s, uint32_t pos, hp_match *m) {
     if (s->budget && s->st.renders >= s->budget) return 1;
     hp_feature f;
     int rc = hp_complib_feature(s->t->lib, s->r, m->id, &f, &m->frame, s->err, s->errlen);
-    if (rc) return rc;
     s->st.renders++;
+    if (rc == STORE_ECORRUPT) {
+        s->st.skipped++;
+        return 2;
+    }
+    if (rc) return rc;
     m->distance = hp_feature_distance(s->q, &f);
     return 0;
 }
@@ -483,15 +489,24 @@ static int visit(search *s, qnode q) {
     s->st.nodes++;
     if (q.n <= HP_VPTREE_LEAF) {
         for (uint32_t i = 0; i < q.n; i++) {
-            if ((rc = measure(s, q.lo + i, &m))) return rc;
+            if ((rc = measure(s, q.lo + i, &m)) == 2) continue; /* damaged: not a candidate */
+            if (rc) return rc;
             hp_topk_offer(&s->best, &m);
         }
         return 0;
     }
-    if ((rc = measure(s, q.lo, &m))) return rc;
-    hp_topk_offer(&s->best, &m);
     const uint16_t *bd = s->t->bounds + 4 * (size_t)q.idx;
-    uint32_t in = (q.n - 1) / 2, d = m.distance;
+    uint32_t in = (q.n - 1) / 2;
+    uint32_t out_idx = q.idx + 1 + internal_lookup(&s->t->memo, in);
+    if ((rc = measure(s, q.lo, &m)) == 2) { /* no distance to prune with: keep both sides */
+        if (push(s, (qnode){q.bound, q.lo + 1, in, q.idx + 1}) ||
+            push(s, (qnode){q.bound, q.lo + 1 + in, q.n - 1 - in, out_idx}))
+            return STORE_ENOMEM;
+        return 0;
+    }
+    if (rc) return rc;
+    hp_topk_offer(&s->best, &m);
+    uint32_t d = m.distance;
     qnode a = {max3(q.bound, (int64_t)d - bd[1], (int64_t)bd[0] - d), q.lo + 1, in, q.idx + 1};
     qnode b = {max3(q.bound, (int64_t)d - bd[3], (int64_t)bd[2] - d), q.lo + 1 + in, q.n - 1 - in,
                q.idx + 1 + internal_lookup(&s->t->memo, in)};
@@ -533,6 +548,7 @@ int hp_vptree_brute(const hp_vptree *t, hp_renderer *r, const hp_feature *q, int
         hp_feature f;
         m.id = t->ids[i];
         int rc = hp_complib_feature(t->lib, r, m.id, &f, &m.frame, err, errlen);
+        if (rc == STORE_ECORRUPT) continue;
         if (rc) return rc;
         m.distance = hp_feature_distance(q, &f);
         hp_topk_offer(&s.best, &m);
