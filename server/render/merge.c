@@ -93,10 +93,20 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
     uint32_t *uf = r->comp_cluster;
     for (uint32_t i = 0; i < n; i++) uf[i] = i;
     if (n < 2) return 0;
-    xspan *s = malloc(n * sizeof *s);
-    if (!s) return hp_fail(r, HP_ENOMEM, "out of memory");
+    if (hp_grow(&r->merge_tmp, &r->merge_tmp_cap, n * sizeof(xspan), 1))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    xspan *s = r->merge_tmp;
     for (uint32_t i = 0; i < n; i++) s[i] = (xspan){r->comps[i]->bbox[0], i};
-    qsort(s, n, sizeof *s, xspan_cmp);
+    if (n > 16) {
+        qsort(s, n, sizeof *s, xspan_cmp);
+    } else { /* a hand pose has six components: insertion sort */
+        for (uint32_t i = 1; i < n; i++) {
+            xspan x = s[i];
+            uint32_t j = i;
+            for (; j > 0 && xspan_cmp(&s[j - 1], &x) > 0; j--) s[j] = s[j - 1];
+            s[j] = x;
+        }
+    }
     for (uint32_t i = 0; i < n; i++) {
         const int32_t *a = r->comps[s[i].comp]->bbox;
         for (uint32_t j = i + 1; j < n && s[j].xmin <= a[2]; j++) {
@@ -106,7 +116,6 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
             if (x != y) uf[x > y ? x : y] = x < y ? x : y;
         }
     }
-    free(s);
     for (uint32_t i = 0; i < n; i++) uf[i] = find(uf, i);
     return 0;
 }
@@ -114,25 +123,37 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
 int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
     uint32_t n = scene->ncomponents, total = 0;
     r->scene = scene;
-    if (hp_grow(&r->comps, &r->comps_cap, n ? n : 1, sizeof *r->comps) ||
-        !(r->comp_cluster = realloc(r->comp_cluster, (n ? n : 1) * sizeof *r->comp_cluster)) ||
-        !(r->cluster_seen = realloc(r->cluster_seen, n ? n : 1)) ||
-        !(r->comp_flat = realloc(r->comp_flat, n ? n : 1)))
+    size_t m = n ? n : 1;
+    if (hp_grow(&r->comps, &r->comps_cap, m, sizeof *r->comps) ||
+        hp_grow(&r->comp_cluster, &r->comp_cluster_cap, m, sizeof *r->comp_cluster) ||
+        hp_grow(&r->cluster_seen, &r->cluster_seen_cap, m, 1) ||
+        hp_grow(&r->comp_flat, &r->comp_flat_cap, m, 1))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     memset(r->cluster_seen, 0, n ? n : 1);
     for (uint32_t i = 0; i < n; i++) {
         r->comps[i] = scene->components[i];
         total += r->comps[i]->ncurves;
     }
-    qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
+    if (n > 16) {
+        qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
+    } else {
+        for (uint32_t i = 1; i < n; i++) {
+            const hp_component *x = r->comps[i];
+            uint32_t j = i;
+            for (; j > 0 && strcmp(r->comps[j - 1]->name, x->name) > 0; j--)
+                r->comps[j] = r->comps[j - 1];
+            r->comps[j] = x;
+        }
+    }
     for (uint32_t i = 0; i < n; i++) r->comp_flat[i] = is_flat(r->comps[i]);
     int rc = mark_clusters(r, n);
     if (rc) return rc;
     if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves))
         return hp_fail(r, HP_ENOMEM, "out of memory");
 
-    cursor *heap = malloc((n ? n : 1) * sizeof *heap);
-    if (!heap) return hp_fail(r, HP_ENOMEM, "out of memory");
+    if (hp_grow(&r->merge_tmp, &r->merge_tmp_cap, (n ? n : 1) * sizeof(cursor), 1))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    cursor *heap = r->merge_tmp;
     uint32_t hn = 0;
     for (uint32_t i = 0; i < n; i++)
         if (r->comps[i]->ncurves) heap[hn++] = (cursor){i, 0};
@@ -155,7 +176,6 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         if (++top->next == k->ncurves) heap[0] = heap[--hn];
         sift_down(r, heap, hn, 0);
     }
-    free(heap);
     r->ncurves = out;
     return 0;
 }

@@ -70,6 +70,8 @@ typedef struct poly_ws {
     uint32_t nrings;
     uint32_t *order;
     size_t order_cap;
+    struct poly_key *keys;
+    size_t keys_cap;
 } poly_ws;
 
 /* ---- half-edges ---- */
@@ -345,23 +347,8 @@ static int add_ring(hp_renderer_int *r, poly_ws *w, uint32_t root, const uint32_
     int64_t ix, iy, ox, oy;
     he_dir_in(r, he[(best + n - 1) % n], &ix, &iy);
     he_dir_out(r, he[best], &ox, &oy);
-    /* the smallest point may also be a bend inside a single curve's edge */
-    hp_pt bp = r->nodes[rr->min_node].p;
-    for (uint32_t i = 0; i < n; i++) {
-        const hp_edge *e = &r->edges[he[i] >> 1];
-        const hp_piece *pc = &r->pieces[e->piece_first];
-        const hp_vertex *v = r->curves[pc->curve].v;
-        for (uint32_t k = pc->seg + 1; k <= pc->seg_head; k++) {
-            if (hp_vert_pt_cmp(&v[k], &bp) >= 0) continue;
-            bp = hp_pt_of(v[k].x, v[k].y);
-            int back = he[i] & 1;
-            const hp_vertex *a = back ? &v[k + 1] : &v[k - 1], *c = back ? &v[k - 1] : &v[k + 1];
-            ix = v[k].x - a->x;
-            iy = v[k].y - a->y;
-            ox = c->x - v[k].x;
-            oy = c->y - v[k].y;
-        }
-    }
+    /* No bend inside an edge can be smaller: an edge is a run of one x-monotone curve from its
+     * tail to its head, and its bends lie strictly between them in lexicographic order. */
     rr->ccw = hp_cross(ix, iy, ox, oy) > 0;
     return 0;
 }
@@ -437,6 +424,23 @@ static int ring_order(const void *pa, const void *pb, void *ctx) {
     return (a->min_node > b->min_node) - (a->min_node < b->min_node);
 }
 
+/* Insertion sort for the usual few elements, qsort_r beyond (stable enough: keys are unique). */
+static void sort_small(void *base, size_t n, size_t size,
+                       int (*cmp)(const void *, const void *, void *), void *ctx) {
+    if (n > 16) {
+        qsort_r(base, n, size, cmp, ctx);
+        return;
+    }
+    char *b = base, tmp[32];
+    for (size_t i = 1; i < n; i++) {
+        memcpy(tmp, b + i * size, size);
+        size_t j = i;
+        for (; j > 0 && cmp(b + (j - 1) * size, tmp, ctx) > 0; j--)
+            memcpy(b + j * size, b + (j - 1) * size, size);
+        memcpy(b + j * size, tmp, size);
+    }
+}
+
 typedef struct poly_key {
     int32_t surface;
     uint32_t min_node;
@@ -444,7 +448,8 @@ typedef struct poly_key {
     uint32_t nrings;
 } poly_key;
 
-static int poly_order(const void *pa, const void *pb) {
+static int poly_order(const void *pa, const void *pb, void *ctx) {
+    (void)ctx;
     const poly_key *a = pa, *b = pb;
     if (a->surface != b->surface) return a->surface < b->surface ? -1 : 1;
     return (a->min_node > b->min_node) - (a->min_node < b->min_node);
@@ -535,16 +540,15 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
     /* how often rings pass each node: a point where rings touch stays a vertex of both */
     memset(w->node_pos, 0, r->nnodes * sizeof *w->node_pos);
     for (uint32_t i = 0; i < w->nring_he; i++) w->node_pos[he_origin(r, w->ring_he[i])]++;
-    qsort_r(w->order, nr, sizeof *w->order, ring_order, w);
-    poly_key *keys = malloc((nr + 1) * sizeof *keys);
-    if (!keys) return HP_ENOMEM;
+    sort_small(w->order, nr, sizeof *w->order, ring_order, w);
+    if (hp_grow(&w->keys, &w->keys_cap, nr + 1, sizeof *w->keys)) return HP_ENOMEM;
+    poly_key *keys = w->keys;
     uint32_t np = 0;
     for (uint32_t i = 0; i < nr;) {
         uint32_t j = i + 1;
         while (j < nr && w->rings[w->order[j]].comp_root == w->rings[w->order[i]].comp_root) j++;
         const ring_rec *outer = &w->rings[w->order[i]];
         if (!outer->ccw || (j > i + 1 && w->rings[w->order[i + 1]].ccw)) {
-            free(keys);
             return hp_fail(r, HP_EINTERNAL, "a visible region has %s outer ring",
                            outer->ccw ? "more than one" : "no");
         }
@@ -552,7 +556,7 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
         keys[np++] = (poly_key){w->top[f], outer->min_node, i, j - i};
         i = j;
     }
-    qsort(keys, np, sizeof *keys, poly_order);
+    sort_small(keys, np, sizeof *keys, poly_order, NULL);
     int rc = 0;
     for (uint32_t k = 0; k < np && !rc; k++) {
         if (hp_grow(&r->out_polys, &r->out_polys_cap, r->nout_polys + 1, sizeof *r->out_polys)) {
@@ -566,7 +570,6 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
         for (uint32_t i = 0; i < keys[k].nrings && !rc; i++)
             rc = emit_ring(r, w, &w->rings[w->order[keys[k].ring_first + i]]);
     }
-    free(keys);
     return rc;
 }
 
@@ -606,6 +609,7 @@ void hp_polygons_free(hp_renderer_int *r) {
     free(w->ring_he);
     free(w->rings);
     free(w->order);
+    free(w->keys);
     free(w);
     r->poly = NULL;
 }

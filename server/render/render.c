@@ -76,6 +76,7 @@ void hp_renderer_free(hp_renderer *r) {
     hp_qi_free(r);
     hp_polygons_free(r);
     free(r->comps);
+    free(r->merge_tmp);
     free(r->comp_cluster);
     free(r->cluster_seen);
     free(r->comp_flat);

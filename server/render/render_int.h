@@ -68,7 +68,9 @@ typedef struct hp_renderer {
     uint8_t *comp_flat;         /* all boundary vertices at one depth: no face may hold it twice */
     hp_gcurve *curves;
     uint32_t ncurves;
-    size_t comps_cap, curves_cap;
+    size_t comps_cap, curves_cap, comp_cluster_cap, cluster_seen_cap, comp_flat_cap;
+    void *merge_tmp; /* merge.c scratch (bounding-box spans, then the cursor heap) */
+    size_t merge_tmp_cap;
 
     /* arrangement */
     hp_node *nodes;
