@@ -33,7 +33,8 @@ export function setupEstimate(model, views, onUsePose) {
 
   function showError(err) {
     el.error.hidden = !err;
-    el.error.textContent = err ? (err instanceof ApiError ? err.readable : String(err.message || err)) : "";
+    el.error.textContent =
+      err ? (err instanceof ApiError ? err.readable : String(err.message || err)) : "";
   }
 
   function fact(name, value) {
@@ -48,9 +49,11 @@ export function setupEstimate(model, views, onUsePose) {
     const d = i ? ans.candidates[i].distance : ans.distance;
     el.facts.replaceChildren(
       ...fact("Distance", d.toFixed(4)),
-      ...fact("Strategy", `${ans.strategy}, budget ${ans.budget}, ${ans.renders} renders${ans.exact ? ", exact" : ""}`),
+      ...fact("Strategy",
+              `${ans.strategy}, budget ${ans.budget}, ${ans.renders} renders${ans.exact ? ", exact" : ""}`),
       ...fact("Glove parts found", `${(seg.parts_found || []).join(", ") || "none"} (${seg.hand_pixels} px)`),
-      ...fact("Timings", `decode ${fmtMs(t.decode)}, segment ${fmtMs(t.segment)}, search ${fmtMs(t.search)}, total ${fmtMs(t.total)}; round trip ${fmtMs(roundTrip)}`));
+      ...fact("Timings", `decode ${fmtMs(t.decode)}, segment ${fmtMs(t.segment)}, ` +
+              `search ${fmtMs(t.search)}, total ${fmtMs(t.total)}; round trip ${fmtMs(roundTrip)}`));
     el.facts.dataset.distance = String(d);
   }
 
@@ -62,7 +65,8 @@ export function setupEstimate(model, views, onUsePose) {
       b.className = "candidate";
       b.dataset.index = String(i);
       b.setAttribute("aria-pressed", String(i === 0));
-      b.setAttribute("aria-label", `Candidate ${i + 1}: ${settingsText(c.pose, model)}, distance ${c.distance.toFixed(4)}`);
+      b.setAttribute("aria-label",
+                     `Candidate ${i + 1}: ${settingsText(c.pose, model)}, distance ${c.distance.toFixed(4)}`);
       const img = document.createElement("img");
       img.src = renderURL(c.pose);
       img.alt = "";
@@ -94,7 +98,8 @@ export function setupEstimate(model, views, onUsePose) {
       if (i === 0) best = polys;
       const label = `${i ? `Candidate ${i + 1}` : "Reconstructed pose"}: ${settingsText(pose, model)}`;
       el.svg.replaceChildren(inlineSVG(svgText, label));
-      el.caption.textContent = i ? `Candidate ${i + 1} of ${ans.candidates.length}` : "Reconstructed pose (best answer)";
+      el.caption.textContent =
+        i ? `Candidate ${i + 1} of ${ans.candidates.length}` : "Reconstructed pose (best answer)";
       let m = ans.overlay.matrix.slice();
       if (i && best) {
         // overlay.matrix places the answer; a candidate is laid over with the same scale, its
@@ -137,7 +142,8 @@ export function setupEstimate(model, views, onUsePose) {
       el.result.hidden = false;
       await show(0);
       if (my !== gen) return;
-      el.status.textContent = `Estimated ${label}: ${settingsText(ans.pose, model)} (distance ${ans.distance.toFixed(4)}).`;
+      el.status.textContent =
+        `Estimated ${label}: ${settingsText(ans.pose, model)} (distance ${ans.distance.toFixed(4)}).`;
     } catch (err) {
       if (err && err.name === "AbortError") return;
       if (my !== gen) return;
@@ -170,7 +176,8 @@ export function setupEstimate(model, views, onUsePose) {
     e.preventDefault();
     el.drop.classList.remove("over");
     const files = e.dataTransfer && e.dataTransfer.files;
-    if (!files || !files.length) return showError(new Error("nothing to read in what was dropped: drop an image file"));
+    if (!files || !files.length)
+      return showError(new Error("nothing to read in what was dropped: drop an image file"));
     takeFile(files[0]);
   });
   // a file dropped beside the zone must not replace the page
@@ -191,7 +198,8 @@ export function setupEstimate(model, views, onUsePose) {
         truth = null;
       }
       el.note.textContent = truth && truth.nearest
-        ? `Sample ${seed}: drawn with roll ${truth.roll.toFixed(1)}°, nearest database settings ${settingsText(truth.nearest, model)}.`
+        ? `Sample ${seed}: drawn with roll ${truth.roll.toFixed(1)}°, nearest database settings ` +
+          `${settingsText(truth.nearest, model)}.`
         : `Sample ${seed}.`;
       el.note.dataset.seed = String(seed);
       await run(blob, `sample ${seed}`);

@@ -1,8 +1,9 @@
 // page_test.mjs - the page (web/) in headless Chromium against the real `handpose serve` over a
 // small database. Checks what a person sees against what the API answers for the same input:
-// the pose table and overlay after an upload, a candidate click, a slider moved by keyboard, the
-// 422 of an impossible combination, the message for a non-image upload, the sample button, labels
-// on every control and no horizontal scrolling at phone width. Screenshots go to $HP_OUT.
+// the pose table and overlay after an upload (file picker and drop), a candidate click, a slider
+// moved by keyboard, the 422 of an impossible combination, the message for a non-image upload,
+// the sample button, labels on every control and no sideways scrolling at phone width.
+// Screenshots go to $HP_OUT.
 //
 // Environment (set by CMakeLists.txt): HP_HANDPOSE (the binary), HP_WEB (the page's folder),
 // HP_OUT (this test's build folder). Exit 0 only when every check passed.
@@ -92,6 +93,12 @@ function centroid(render) {
   return [cx / a, cy / a];
 }
 
+// Waits until the estimate's status line starts with `prefix`.
+function waitStatus(page, prefix) {
+  return page.waitForFunction((p) => document.getElementById("est-status").textContent.startsWith(p),
+                              prefix);
+}
+
 // The table's rows as {part: {setting, joints: {name: deg}}}.
 function readTable(page) {
   return page.$$eval("#pose-table tbody tr", (rows) => Object.fromEntries(rows.map((tr) => [
@@ -132,7 +139,8 @@ async function main() {
   try {
     execFileSync(bin, ["build", "--out", db, "--views", "4", "--index-stride", "50"],
                  { stdio: ["ignore", "inherit", "inherit"] });
-    execFileSync(bin, ["synth", "--random", String(SEED), "-o", img], { stdio: ["ignore", "ignore", "inherit"] });
+    execFileSync(bin, ["synth", "--random", String(SEED), "-o", img],
+                 { stdio: ["ignore", "ignore", "inherit"] });
     server = await startServer(bin, db, web);
     serverLog = server.log;
     const { base } = server;
@@ -160,7 +168,7 @@ async function main() {
 
     // 2. upload; the table, distance, candidates and overlay are the API's answer
     await page.setInputFiles("#file", img);
-    await page.waitForFunction(() => /^Estimated /.test(document.getElementById("est-status").textContent));
+    await waitStatus(page, "Estimated ");
     await page.waitForSelector("#est-svg svg path");
     checkTableAgainst(await readTable(page), api.body.pose, api.body.joints, model, "upload");
     assert.equal(Number(await page.getAttribute("#est-facts", "data-distance")), api.body.distance);
@@ -171,7 +179,8 @@ async function main() {
                      "the inline SVG holds the /render SVG's paths");
     const seg = api.body.segmentation;
     assert.equal(await page.getAttribute("#overlay", "viewBox"), `0 0 ${seg.width} ${seg.height}`);
-    assert.equal(await page.getAttribute("#overlay g", "transform"), `matrix(${api.body.overlay.matrix.join(" ")})`);
+    assert.equal(await page.getAttribute("#overlay g", "transform"),
+                 `matrix(${api.body.overlay.matrix.join(" ")})`);
     assert.equal(await page.locator("#overlay path").count(), parts.length);
     assert.equal(await page.getAttribute("#overlay", "data-aligned"), "matrix");
     assert.match(await page.textContent("#est-facts"), /decode .* segment .* search .* total /);
@@ -201,9 +210,12 @@ async function main() {
     await page.waitForFunction(() => /index=1/.test(document.getElementById("explore-svg").dataset.url || ""));
     const after = await page.innerHTML("#explore-svg");
     assert.notEqual(after, before, "the SVG changed with the slider");
-    assert.equal(await page.textContent("#ex-index-value"), model.parts.find((p) => p.name === "index").settings[1].name);
-    const want = await (await fetch(`${base}/render?view=0&roll=0&thumb=0&index=1&middle=0&ring=0&pinky=0`)).text();
-    assert.equal(await page.$$eval("#explore-svg svg path", (ps) => ps.map((p) => p.getAttribute("d")).join("|")),
+    assert.equal(await page.textContent("#ex-index-value"),
+                 model.parts.find((p) => p.name === "index").settings[1].name);
+    const moved = { view: 0, roll: 0, thumb: 0, index: 1, middle: 0, ring: 0, pinky: 0 };
+    const want = await (await fetch(`${base}/render?${renderQuery(moved)}`)).text();
+    assert.equal(await page.$$eval("#explore-svg svg path",
+                                   (ps) => ps.map((p) => p.getAttribute("d")).join("|")),
                  [...want.matchAll(/ d="([^"]*)"/g)].map((m) => m[1]).join("|"), "the drawing is /render's");
 
     // 5. an impossible combination shows the service's 422 message
@@ -235,26 +247,40 @@ async function main() {
                  `${api415.body.error.message} (HTTP 415, ${api415.body.error.code})`);
     assert.ok(await page.isHidden("#est-result"));
 
-    // 7. "Try a sample": the seed it drew, estimated by the API, gives the same table
+    // 7. the same photograph dropped on the drop zone gives the same answer again
+    await page.evaluate((b64) => {
+      const bin = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const dt = new DataTransfer();
+      dt.items.add(new File([bin], "dropped.png", { type: "image/png" }));
+      const ev = new DragEvent("drop", { dataTransfer: dt, bubbles: true, cancelable: true });
+      document.getElementById("drop").dispatchEvent(ev);
+    }, bytes.toString("base64"));
+    await waitStatus(page, "Estimated dropped.png");
+    assert.ok(await page.isHidden("#est-error"));
+    checkTableAgainst(await readTable(page), api.body.pose, api.body.joints, model, "drop");
+
+    // 8. "Try a sample": the seed it drew, estimated by the API, gives the same table
     await page.click("#sample");
-    await page.waitForFunction(() => /^Estimated sample /.test(document.getElementById("est-status").textContent));
+    await waitStatus(page, "Estimated sample ");
     assert.ok(await page.isHidden("#est-error"));
     const seed = await page.getAttribute("#sample-note", "data-seed");
     const sample = await fetch(`${base}/sample?seed=${seed}`);
     const sampleApi = await apiEstimate(base, Buffer.from(await sample.arrayBuffer()), "image/png");
     assert.equal(sampleApi.status, 200);
-    checkTableAgainst(await readTable(page), sampleApi.body.pose, sampleApi.body.joints, model, `sample ${seed}`);
+    checkTableAgainst(await readTable(page), sampleApi.body.pose, sampleApi.body.joints, model,
+                      `sample ${seed}`);
     await page.waitForSelector("#est-svg svg path");
     await page.screenshot({ path: join(out, "page.png"), fullPage: true });
 
-    // 8. every control has a name; nothing scrolls sideways at phone width
+    // 9. every control has a name; nothing scrolls sideways at phone width
     const unnamed = await page.$$eval("input, select, button, textarea", (els) => els
       .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute("aria-label") && !e.textContent.trim())
       .map((e) => e.id || e.outerHTML.slice(0, 60)));
     assert.deepEqual(unnamed, [], "controls without a label");
     await page.setViewportSize({ width: 360, height: 780 });
     await page.waitForTimeout(200);
-    const [sw, cw] = await page.evaluate(() => [document.documentElement.scrollWidth, document.documentElement.clientWidth]);
+    const [sw, cw] = await page.evaluate(() => [document.documentElement.scrollWidth,
+                                                 document.documentElement.clientWidth]);
     assert.ok(sw <= cw, `no horizontal scrolling at 360 px (content ${sw} px)`);
     await page.screenshot({ path: join(out, "page-phone.png"), fullPage: true });
 
