@@ -98,26 +98,26 @@ int hp_greedy_search(const hp_complib *lib, const hp_poseset *ps, hp_renderer *r
     greedy g = {
         .lib = lib, .ps = ps, .r = r, .q = q, .budget = budget, .err = err, .errlen = errlen};
     hp_topk_init(&g.best, k);
-    view_score *vs = malloc((size_t)nv * sizeof *vs);
+    view_score *vs = malloc((size_t)nv * NREFS * sizeof *vs);
     g.seen = malloc(HP_POSE_NCODES);
     if (!vs || !g.seen) {
         rc = STORE_ENOMEM;
         if (err) snprintf(err, errlen, "search: out of memory");
         goto done;
     }
-    for (int v = 0; v < nv && !rc; v++) {
-        vs[v] = (view_score){UINT32_MAX, 0, v};
+    /* stage 1: every (view, reference hand); stage 2 descends from them, nearest first, until
+     * the budget is spent */
+    size_t nstart = 0;
+    for (int v = 0; v < nv && !rc; v++)
         for (int i = 0; i < NREFS && !rc; i++) {
             uint32_t c = hp_pose_code(refs[i]), d;
             if (!ps->valid[c]) continue;
             rc = measure(&g, v, c, &d);
-            if (!rc && d < vs[v].d) vs[v].d = d, vs[v].code = c;
+            if (!rc && d != UINT32_MAX) vs[nstart++] = (view_score){d, c, v};
         }
-    }
     if (!rc) {
-        qsort(vs, (size_t)nv, sizeof *vs, score_cmp);
-        for (int i = 0; i < HP_GREEDY_VIEWS && i < nv && !rc; i++)
-            if (vs[i].d != UINT32_MAX) rc = descend(&g, &vs[i]);
+        qsort(vs, nstart, sizeof *vs, score_cmp);
+        for (size_t i = 0; i < nstart && !rc; i++) rc = descend(&g, &vs[i]);
     }
     g.st.exact = 0;
     if (rc == 1) rc = 0;

@@ -2,9 +2,10 @@
  * hp_greedy.h - a search that needs no global index: views first, then each finger in turn.
  *
  * Stage 1 renders every view of the library with a few reference hands (open, half closed,
- * fist) and keeps the `views` best views. Stage 2 descends from each of those: for each finger
- * in turn (index, middle, ring, pinky, thumb) it tries every setting that keeps the combination
- * valid and keeps the best, and repeats until a round improves nothing or the budget is spent.
+ * fist). Stage 2 descends from those starts, nearest first, until the budget is spent: for each
+ * finger in turn (index, middle, ring, pinky, thumb) it tries every setting that keeps the
+ * combination valid and keeps the best, and repeats until a round improves nothing. With no
+ * budget it descends from every start.
  * Every pose rendered competes for the k best. Deterministic for a given query.
  *
  * Ownership: nothing is kept between calls; the caller brings the renderer.
@@ -16,8 +17,6 @@
 #include "hp_poseset.h"
 #include "hp_topk.h"
 #include "hp_vptree.h"
-
-#define HP_GREEDY_VIEWS 4
 
 int hp_greedy_search(const hp_complib *lib, const hp_poseset *ps, hp_renderer *r,
                      const hp_feature *q, int k, uint32_t budget, hp_match *out, int *nout,
