@@ -155,20 +155,27 @@ static void seg_dir(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, int
     *dy = (int64_t)a[1].y - a[0].y;
 }
 
-/* Tests neighbours a (below) and b (above) for a crossing after p and schedules it. */
-static int test_pair(sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
-    const cstate *ca = &w->cs[a], *cb = &w->cs[b];
-    if ((ca->self == cb->self && ca->self != NO_SELF) || ca->cluster != cb->cluster) return 0;
-    const hp_vertex *sa = ca->a, *sb = cb->a;
-    /* segment bounding boxes first: cheap rejection */
-    if (sa[1].x < sb[0].x || sb[1].x < sa[0].x) return 0;
-    int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
-    int32_t bylo = sb[0].y < sb[1].y ? sb[0].y : sb[1].y, byhi = sb[0].y ^ sb[1].y ^ bylo;
-    if (ayhi < bylo || byhi < aylo) return 0;
+/* The segments' intersection, if after p, scheduled as a crossing of a (below) and b (above). */
+static __attribute__((noinline)) int schedule_crossing(sweep_ws *w, uint32_t a, uint32_t b,
+                                                       const hp_vertex *sa, const hp_vertex *sb,
+                                                       const hp_pt *p) {
     hp_pt q;
     if (!hp_seg_intersect(sa, sa + 1, sb, sb + 1, &q)) return 0;
     if (hp_pt_cmp(&q, p) <= 0) return 0;
     return xpush(w, &q, a, b) ? HP_ENOMEM : 0;
+}
+
+/* Tests neighbours a (below) and b (above) for a crossing after p and schedules it. Inline: most
+ * pairs are rejected by the filters or the segments' bounding boxes. */
+static inline int test_pair(sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
+    const cstate *ca = &w->cs[a], *cb = &w->cs[b];
+    if ((ca->self == cb->self && ca->self != NO_SELF) || ca->cluster != cb->cluster) return 0;
+    const hp_vertex *sa = ca->a, *sb = cb->a;
+    if (sa[1].x < sb[0].x || sb[1].x < sa[0].x) return 0;
+    int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
+    int32_t bylo = sb[0].y < sb[1].y ? sb[0].y : sb[1].y, byhi = sb[0].y ^ sb[1].y ^ bylo;
+    if (ayhi < bylo || byhi < aylo) return 0;
+    return schedule_crossing(w, a, b, sa, sb, p);
 }
 
 /* ---- one event group ---- */
