@@ -2,6 +2,7 @@
 #include "store_fail.h"
 #include "store.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -10,6 +11,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <signal.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -18,6 +20,7 @@
 #include "hp_collide.h"
 #include "hp_entry.h"
 #include "hp_views.h"
+#include "store_pool.h"
 
 static const char *schema =
     "PRAGMA application_id = 1213222468;" /* 0x48504e44 'HPND' */
@@ -177,10 +180,76 @@ static int run_index_hook(sqlite3 *db, const char *tmp, const store_index_hook *
     return rc;
 }
 
+/* Inserts one view's entries (store_pool_run calls this in view order). */
+typedef struct build_sink {
+    sqlite3 *db;
+    sqlite3_stmt *ins, *miss;
+    store_build_stats *st;
+    store_progress_fn progress;
+    void *ctx;
+} build_sink;
+
+static int sink_view(void *ctx, int v, const store_pool_entry *e, int n, char *err, size_t errlen) {
+    build_sink *b = ctx;
+    int rc = 0;
+    for (int i = 0; i < n && !rc; i++) {
+        sqlite3_stmt *q = e[i].blob ? b->ins : b->miss;
+        sqlite3_bind_int(q, 1, v);
+        sqlite3_bind_int(q, 2, e[i].part);
+        sqlite3_bind_int(q, 3, e[i].setting);
+        if (e[i].blob) {
+            sqlite3_bind_blob(q, 4, e[i].blob, (int)e[i].len, SQLITE_STATIC);
+            b->st->nentries++;
+            b->st->ncurves += e[i].ncurves;
+            b->st->nverts += e[i].nverts;
+            b->st->nfolds += e[i].nfolds;
+            b->st->blob_bytes += e[i].len;
+        } else {
+            sqlite3_bind_text(q, 4, e[i].missing, -1, SQLITE_STATIC);
+            b->st->nmissing++;
+        }
+        rc = step_done(b->db, q, err, errlen);
+    }
+    if (!rc && b->progress) b->progress(b->ctx, v + 1, b->st->nviews);
+    return rc;
+}
+
+/* Removes the temporary files of earlier builds of `path` whose process is gone (killed
+ * midway): PATH.build-PID.tmp and PATH.vacuum-PID.tmp. A live builder's files stay. */
+static void remove_stale(const char *path) {
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    size_t dl = slash ? (size_t)(slash - path) : 0, bl = strlen(base);
+    char *dname = slash ? strndup(path, dl ? dl : 1) : strdup(".");
+    DIR *d = dname ? opendir(dname) : NULL;
+    struct dirent *de;
+    while (d && (de = readdir(d))) {
+        const char *n = de->d_name, *rest;
+        if (strncmp(n, base, bl) || n[bl] != '.') continue;
+        if (!strncmp(n + bl, ".build-", 7))
+            rest = n + bl + 7;
+        else if (!strncmp(n + bl, ".vacuum-", 8))
+            rest = n + bl + 8;
+        else
+            continue;
+        char *end;
+        long pid = strtol(rest, &end, 10);
+        if (end == rest || strcmp(end, ".tmp") || pid <= 0) continue;
+        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
+        char *full = malloc(strlen(dname) + strlen(n) + 2);
+        if (full) {
+            sprintf(full, "%s/%s", dname, n);
+            unlink(full);
+            free(full);
+        }
+    }
+    if (d) closedir(d);
+    free(dname);
+}
+
 int store_build_indexed(const char *path, int nviews, int jobs, store_progress_fn progress,
                         void *ctx, const store_index_hook *hook, store_build_stats *stats,
                         char *err, size_t errlen) {
-    (void)jobs; /* single-threaded: see store.h */
     if (!path || !*path || nviews < 4 || nviews > 10000)
         return store_fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
     int rc = 0;
@@ -189,7 +258,6 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     hp_view *views = NULL;
     hp_hand_meshes *hm = NULL;
     hp_collide_result col = {0};
-    hp_pre_anchor *anchors = NULL;
     char *tmp = NULL, *vac = NULL, *dir = NULL;
     int built_meshes = 0;
     store_build_stats st = {0};
@@ -218,6 +286,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     snprintf(vac, pl + 64, "%s.vacuum-%ld.tmp", path, (long)getpid());
     unlink(tmp);
     unlink(vac);
+    remove_stale(path);
 
     double radius = 0;
     if (hp_views_generate(nviews, views, &radius)) {
@@ -253,51 +322,10 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     }
     if ((rc = insert_tables(db, views, nviews, radius, &col, err, errlen))) goto cleanup;
 
-    for (int v = 0; v < nviews; v++) {
-        uint32_t nanch = 0;
-        free(anchors);
-        anchors = NULL;
-        for (int p = 0; p < HP_NPARTS; p++)
-            for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                hp_component *c = NULL;
-                int e = p == HP_PART_PALM ? hp_entry_palm(hm, views[v].rot, &c, &anchors, &nanch,
-                                                          emsg, sizeof emsg)
-                                          : hp_entry_finger(hm, views[v].rot, p, s, anchors, nanch,
-                                                            &c, emsg, sizeof emsg);
-                if (e) {
-                    hp_component_free(c);
-                    sqlite3_bind_int(miss, 1, v);
-                    sqlite3_bind_int(miss, 2, p);
-                    sqlite3_bind_int(miss, 3, s);
-                    sqlite3_bind_text(miss, 4, emsg, -1, SQLITE_TRANSIENT);
-                    if ((rc = step_done(db, miss, err, errlen))) goto cleanup;
-                    st.nmissing++;
-                    continue;
-                }
-                uint8_t *blob = NULL;
-                size_t len = 0;
-                e = store_blob_encode(c, &blob, &len);
-                if (e) {
-                    hp_component_free(c);
-                    rc = store_fail(
-                        err, errlen, e, "build: view %d %s setting %d: cannot encode (%s)", v,
-                        hp_hand_part_name(p), s,
-                        e == STORE_ENOMEM ? "out of memory" : "non-canonical component");
-                    goto cleanup;
-                }
-                st.nentries++;
-                st.ncurves += c->ncurves;
-                st.nverts += c->nverts;
-                st.nfolds += c->nfolds;
-                st.blob_bytes += len;
-                hp_component_free(c);
-                sqlite3_bind_int(ins, 1, v);
-                sqlite3_bind_int(ins, 2, p);
-                sqlite3_bind_int(ins, 3, s);
-                sqlite3_bind_blob(ins, 4, blob, (int)len, free);
-                if ((rc = step_done(db, ins, err, errlen))) goto cleanup;
-            }
-        if (progress) progress(ctx, v + 1, nviews);
+    {
+        build_sink bs = {db, ins, miss, &st, progress, ctx};
+        if ((rc = store_pool_run(hm, views, nviews, jobs, sink_view, &bs, err, errlen)))
+            goto cleanup;
     }
     if ((rc = meta_int(db, meta, "format", STORE_FORMAT_VERSION, err, errlen)) ||
         (rc = meta_int(db, meta, "blob_version", STORE_BLOB_VERSION, err, errlen)) ||
@@ -378,7 +406,6 @@ cleanup:
         if (tmp) unlink(tmp);
         if (vac) unlink(vac);
     }
-    free(anchors);
     hp_collide_result_free(&col);
     if (built_meshes) hp_hand_meshes_free(hm);
     free(hm);

@@ -54,9 +54,10 @@ typedef struct store_build_stats {
  * view, the collision table. Builds into a temporary file in path's folder, checks it (PRAGMA
  * integrity_check), VACUUM INTO a second temporary file, fsyncs it and renames it over `path`,
  * then fsyncs the folder: a build that stops midway leaves the previous file (or none). Identical
- * parameters give a byte-identical file. `jobs` is accepted but the build runs on one thread:
- * the preprocessing (hp_builder_finish's sort context, the renderer's) keeps static state and is
- * not thread-safe. progress and stats may be NULL.
+ * parameters give a byte-identical file. Views are preprocessed on `jobs`
+ * threads and stored in view order, so the file does not depend on `jobs`. Temporary files left
+ * by an earlier build of the same path whose process is gone are removed first. progress and
+ * stats may be NULL.
  */
 int store_build(const char *path, int nviews, int jobs, store_progress_fn progress, void *ctx,
                 store_build_stats *stats, char *err, size_t errlen);

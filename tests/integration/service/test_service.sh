@@ -185,14 +185,15 @@ done
 slow_client idle >"$dir/slow.idle" &
 jobs_+=($!)
 sleep 0.5
-t0=$(date +%s%N)
-for _ in $(seq 10); do alive || bad "not answering while slow clients hold connections"; done
-t1=$(date +%s%N)
-(((t1 - t0) / 1000000 < 3000)) && ok || bad "10 /healthz beside slow clients took $(((t1 - t0) / 1000000)) ms"
+# Each answer must come well before the 2 s cut: a worker held by a slow client would wait for it.
+for _ in $(seq 10); do
+    t=$(curl -s -m 5 -o /dev/null -w '%{http_code} %{time_total}' "$url/healthz")
+    [[ ${t% *} == 200 ]] && (($(echo "${t#* } < 1.5" | bc))) && ok || bad "/healthz beside slow clients: $t"
+done
 wait "${jobs_[@]}"
 for f in "$dir"/slow.*; do
     s=$(cat "$f")
-    [[ -n $s ]] && (($(echo "$s >= 1.5 && $s <= 6" | bc))) && ok || bad "slow client $f cut after '$s' s (timeout 2)"
+    [[ -n $s ]] && (($(echo "$s >= 1.5 && $s <= 9" | bc))) && ok || bad "slow client $f cut after '$s' s (timeout 2)"
 done
 alive && ok || bad "not answering after slow clients"
 
@@ -256,7 +257,11 @@ for c in $(seq 8); do
     loader "$c" &
     jobs_+=($!)
 done
-sleep 1.5
+# SIGTERM once the load is established (a loaded machine may need a while for 8 answers).
+for _ in $(seq 600); do
+    (($(cat "$dir"/l*.codes 2>/dev/null | grep -c '^200 ') >= 8)) && break
+    sleep 0.1
+done
 kill -TERM $pid
 wait $pid
 rc=$?

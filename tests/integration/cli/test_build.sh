@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# test_build.sh HANDPOSE - `handpose build` is deterministic for any --jobs (1, 2, 3 give the same
+# bytes), and a build killed midway (kill -9) leaves the previous database intact, or none at all;
+# the next build removes the killed build's temporary files but never a live builder's.
+set -u
+hp=$1
+dir=$(mktemp -d)
+bg=
+trap '[[ -n $bg ]] && kill -9 $bg 2>/dev/null; rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
+
+for j in 1 2 3; do
+    "$hp" build --out "$dir/j$j.db" --views 4 --jobs "$j" --no-index 2>"$dir/j$j.log" || bad "build --jobs $j: $(cat "$dir/j$j.log")"
+done
+[[ -s $dir/j1.db ]] && cmp -s "$dir/j1.db" "$dir/j2.db" && cmp -s "$dir/j1.db" "$dir/j3.db" && ok || bad "--jobs 1, 2, 3 differ"
+grep -q '172 entries' "$dir/j2.log" && ok || bad "entries: $(cat "$dir/j2.log")"
+
+# kill_midway OUT: starts a long build of OUT, kills it -9 once its temporary file exists.
+kill_midway() {
+    "$hp" build --out "$1" --views 400 --jobs 2 --no-index 2>/dev/null &
+    bg=$!
+    for _ in $(seq 600); do
+        compgen -G "$1.build-$bg.tmp" >/dev/null && break
+        sleep 0.05
+    done
+    sleep 0.5
+    kill -9 $bg
+    wait $bg 2>/dev/null
+    bg=
+}
+cp "$dir/j1.db" "$dir/h.db"
+cp "$dir/j1.db" "$dir/ref.db"
+kill_midway "$dir/h.db"
+cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "the previous database changed after kill -9"
+compgen -G "$dir/h.db.*.tmp" >/dev/null && ok || bad "no temporary file of the killed build (killed too late?)"
+kill_midway "$dir/new.db"
+[[ ! -e $dir/new.db ]] && ok || bad "a killed first build left a database"
+# A live process's temporary file (this shell's pid) must survive the next build.
+touch "$dir/h.db.build-$$.tmp"
+"$hp" build --out "$dir/h.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "rebuild after kill"
+"$hp" build --out "$dir/new.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "first build after kill"
+cmp -s "$dir/h.db" "$dir/ref.db" && cmp -s "$dir/new.db" "$dir/ref.db" && ok || bad "rebuilt databases differ"
+left=$(cd "$dir" && ls *.tmp 2>/dev/null | grep -v "^h.db.build-$$.tmp$")
+[[ -z $left ]] && ok || bad "stale temporary files left: $left"
+[[ -e $dir/h.db.build-$$.tmp ]] && ok || bad "a live builder's temporary file was removed"
+"$hp" stats --db "$dir/h.db" >/dev/null && ok || bad "stats on the rebuilt database"
+echo "test_build: $pass passed, $fail failed"
+[[ $fail == 0 ]]
