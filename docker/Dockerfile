@@ -1,4 +1,3 @@
-# syntax=docker/dockerfile:1
 # handpose in a container. From the repository root:
 #   docker build -f docker/Dockerfile -t handpose .
 #   docker run --rm -p 8080:8080 handpose        (http://localhost:8080)
@@ -14,12 +13,9 @@ COPY docker/packages/build.txt /opt/handpose-deps/packages/build.txt
 RUN bash /opt/handpose-deps/install-deps.sh build && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
-# web/ is optional for the server (it serves the API without it), so an absent folder is made empty.
 RUN cmake -S . -B /tmp/build -DCMAKE_BUILD_TYPE=Release -DHP_TESTS=OFF -DHP_BENCH=OFF \
     && cmake --build /tmp/build -j"$(nproc)" --target handpose \
-    && install -D -m 0755 /tmp/build/server/handpose /out/usr/local/bin/handpose \
-    && mkdir -p web /out/usr/share/handpose \
-    && cp -R web /out/usr/share/handpose/web
+    && install -D -m 0755 /tmp/build/server/handpose /out/usr/local/bin/handpose
 
 FROM debian:bookworm AS runtime
 COPY docker/install-deps.sh /opt/handpose-deps/install-deps.sh
@@ -30,9 +26,14 @@ RUN bash /opt/handpose-deps/install-deps.sh runtime \
        --shell /usr/sbin/nologin handpose
 COPY --from=build /out/ /
 # The database is built once here, owned by root and read-only: the service only reads it.
+# HP_BUILD_ARGS adds `handpose build` options (say "--views 4 --no-index" for a quick image).
+# BuildKit reuses this layer while the binary's bytes are unchanged; web/ comes after it, so
+# editing the page never rebuilds the database.
+ARG HP_BUILD_ARGS=""
 RUN mkdir -p /var/lib/handpose \
-    && handpose build --out /var/lib/handpose/hand.db \
+    && handpose build --out /var/lib/handpose/hand.db $HP_BUILD_ARGS \
     && chmod 0444 /var/lib/handpose/hand.db && chmod 0555 /var/lib/handpose
+COPY web/ /usr/share/handpose/web/
 USER handpose
 EXPOSE 8080
 HEALTHCHECK --interval=30s --timeout=5s --start-period=15s --retries=3 \

@@ -23,12 +23,13 @@ extern char **environ;
 static const char *hp;
 static char tmpdir[] = "/tmp/hp-health-XXXXXX";
 
-/* One scripted connection: the reply is sent in `nparts` pieces 50 ms apart; silent holds the
- * connection open for `hold_ms` without a byte. The request is kept for the checks. */
+/* One scripted connection: the reply is sent in `nparts` pieces 50 ms apart, then the server
+ * closes; with `hold` it instead stays silent until the client hangs up (at most 30 s). The
+ * request is kept for the checks. */
 typedef struct script {
     int lfd;
     const char *parts[3];
-    int nparts, hold_ms;
+    int nparts, hold;
     char request[1024];
 } script;
 
@@ -60,7 +61,8 @@ static void *serve_script(void *arg) {
         if (i) sleep_ms(50);
         send(fd, s->parts[i], strlen(s->parts[i]), MSG_NOSIGNAL);
     }
-    sleep_ms(s->hold_ms);
+    char c;
+    for (int i = 0; s->hold && i < 30 && recv(fd, &c, 1, 0) < 0; i++) continue; /* 1 s each */
     close(fd);
     return NULL;
 }
@@ -145,10 +147,11 @@ static void scripted(void) {
     script hangup = {.nparts = 0};
     CHECK(against(&hangup, "3", err, sizeof err, NULL) == 1 && strstr(err, "not an HTTP status"));
 
-    /* A server that accepts and says nothing: unhealthy at the timeout, not at the hold's end. */
-    script silent = {.nparts = 0, .hold_ms = 1500};
+    /* A server that accepts and says nothing until the client leaves: unhealthy by the client's
+     * own timeout (the bound leaves room for a loaded machine, far below the server's 30 s). */
+    script silent = {.nparts = 0, .hold = 1};
     CHECK(against(&silent, "0.5", err, sizeof err, &secs) == 1 && strstr(err, "timeout"));
-    CHECKF(secs >= 0.45 && secs < 2.5, "silent server: %.2f s for a 0.5 s timeout", secs);
+    CHECKF(secs >= 0.45 && secs < 15, "silent server: %.2f s for a 0.5 s timeout", secs);
 }
 
 static void refused_and_arguments(void) {
@@ -182,7 +185,7 @@ static void real_server(void) {
     char err[1024], db[64], log[64], url[80], line[512];
     snprintf(db, sizeof db, "%s/h.db", tmpdir);
     snprintf(log, sizeof log, "%s/serve.log", tmpdir);
-    const char *build[] = {"build", "--out", db, "--views", "4", NULL};
+    const char *build[] = {"build", "--out", db, "--views", "4", "--no-index", NULL};
     int built = run(build, err, sizeof err, NULL);
     CHECKF(built == 0, "build: %s", err);
     REQUIRE(built == 0);

@@ -90,8 +90,8 @@ dbpath=$(arg "$dir/cmd" --db)
 check "the database serve reads ($dbpath) is built at image build before USER" \
     grep -q "handpose build --out $dbpath" <(stage_of 2 | sed "/\tUSER\t/q" | cut -f3)
 webpath=$(arg "$dir/cmd" --web)
-check "serve's --web ($webpath) is where the build stage puts web/" \
-    grep -q "cp -R web /out$webpath\( \|$\)" <(ins 1 RUN)
+check "serve's --web ($webpath) is where the runtime stage puts web/" \
+    grep -qx "web/\? $webpath/\?" <(ins 2 COPY)
 probe=$(arg "$dir/health" --timeout) limit=$(ins 2 HEALTHCHECK | sed -n 's/.*--timeout=\([0-9]*\)s.*/\1/p')
 check "the probe's own timeout (${probe}s) ends before Docker's (${limit}s)" \
     test -n "$probe" -a -n "$limit" -a "${probe%.*}" -lt "${limit:-0}"
