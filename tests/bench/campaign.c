@@ -57,6 +57,7 @@ int main(int argc, char **argv) {
     if (!g || !r) return 1;
     unsigned long long tried = 0, failed = 0, fam_n[ST_FAMILIES] = {0}, fam_f[ST_FAMILIES] = {0};
     unsigned long long stage_f[RT_CRASH + 2] = {0}; /* last slot: the metamorphic check */
+    unsigned long long rounding = 0; /* metamorphic failures that vanish within the rounding */
     double t0 = now_s(), worst = 0;
     for (unsigned long long k = 0; k < scenes; k++) {
         if (seconds > 0 && (k & 15) == 0 && now_s() - t0 > seconds) break;
@@ -83,6 +84,7 @@ int main(int argc, char **argv) {
         }
         tried++;
         fam_n[fam]++;
+        if (meta == 2) rounding++;
         if (st != RT_OK || meta != 1) {
             failed++;
             fam_f[fam]++;
@@ -107,6 +109,9 @@ int main(int argc, char **argv) {
         if (stage_f[st])
             printf("  failures at %s: %llu\n", st <= RT_CRASH ? rt_stage_name(st) : "metamorphic",
                    stage_f[st]);
+    printf("  of the metamorphic failures, %llu are equal within the output's rounding of "
+           "crossings (tests/unit/stress/pending/README.md)\n",
+           rounding);
     printf("  largest GEOS difference %.3g of the bbox area\n", worst);
     hp_renderer_free(r);
     rt_geos_free(g);

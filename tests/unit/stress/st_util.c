@@ -583,6 +583,10 @@ int st_metamorphic(hp_renderer *r, const rt_flat *s, const st_map *map, uint64_t
                 st_canon_make(&got, &res, NULL);
                 int loose = map->t[0] != 0 || map->t[1] != 0;
                 out = st_canon_equal(&want, &got, loose, msg, msglen);
+                if (out == 0 && !loose) { /* only the output's rounding of crossings? */
+                    char m2[64];
+                    if (st_canon_equal(&want, &got, 1, m2, sizeof m2)) out = 2;
+                }
             }
         }
         st_canon_free(&want);

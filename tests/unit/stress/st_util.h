@@ -104,7 +104,8 @@ int st_build_mapped(const rt_flat *s, const st_map *map, const size_t *perm, int
 /*
  * One metamorphic check: renders s, and s under map (with a random component permutation and
  * ring order from *rng), and compares the canonical forms (loose for translations, see
- * st_canon_equal). 1 equal, 0 different (message), -1 a render failed (message).
+ * st_canon_equal). 1 equal, 0 different (message), -1 a render failed (message), 2 equal only
+ * up to the output's rounding of crossings under a rotation or mirror (pending/README.md).
  */
 int st_metamorphic(hp_renderer *r, const rt_flat *s, const st_map *map, uint64_t *rng, char *msg,
                    size_t msglen);
