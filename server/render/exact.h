@@ -117,6 +117,12 @@ static inline hp_depth hp_depth_at(const hp_vertex *a, const hp_vertex *b, const
     hp_depth d;
     int64_t dx = (int64_t)b->x - a->x;
     int64_t dz = (int64_t)b->z - a->z;
+    if (p->w == 1) { /* a grid point: every term is under 2^43 */
+        int64_t px = (int64_t)p->x, py = (int64_t)p->y;
+        d.ext = dx > 0 ? dx : (int64_t)b->y - a->y;
+        d.num = (int64_t)a->z * d.ext + dz * (dx > 0 ? px - a->x : py - a->y);
+        return d;
+    }
     if (dx > 0) {
         d.ext = dx;
         d.num = (hp_i128)a->z * dx * p->w + (hp_i128)dz * (p->x - (hp_i128)a->x * p->w);

@@ -179,6 +179,10 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
         hp_grow(&w->wsum, &w->wsum_cap, d, sizeof *w->wsum))
         return HP_ENOMEM;
     memset(w->acc, 0, d * sizeof *w->acc);
+    /* at most one level per piece end, one member per piece end */
+    if (hp_grow(&w->lv, &w->lv_cap, w->nlv + k, sizeof *w->lv) ||
+        hp_grow(&w->members, &w->members_cap, w->nmembers + k, sizeof *w->members))
+        return HP_ENOMEM;
     nd->qi_first = w->nlv;
 
     int32_t tsum = 0; /* layers of nearer classes at this depth present at gap 0 */
@@ -187,7 +191,6 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
         while (j < k && same_class(&w->an[i], &w->an[j])) j++;
         int new_level = i == 0 || hp_depth_cmp(&w->an[i].depth, &w->an[i - 1].depth) != 0;
         if (new_level) {
-            if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 1, sizeof *w->lv)) return HP_ENOMEM;
             w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
             tsum = 0;
         }
@@ -199,8 +202,6 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
             /* a fold's lap lies across the piece's ray: it covers both sides */
             pe->c_above = tsum + prefix(w->acc, x->gap_above) + x->cover;
             pe->c_below = tsum + prefix(w->acc, x->gap_below) + x->cover;
-            if (hp_grow(&w->members, &w->members_cap, w->nmembers + 1, sizeof *w->members))
-                return HP_ENOMEM;
             w->members[w->nmembers++] = 2 * x->piece + (x->is_tail ? 0 : 1);
             w->lv[L].count++;
         }
