@@ -225,6 +225,19 @@ static int handle_mesh(const hp_http_request *req, hp_http_response *resp,
   return hp_http_set_body(resp, "model/obj", buf, len);
 }
 
+/* GET /metrics: the decoded-component cache's counts as gauges, then the registry. */
+static int handle_metrics(const hp_http_request *req, hp_http_response *resp,
+                          void *user) {
+  service *sv = user;
+  uint64_t hits = 0, misses = 0;
+  size_t size = 0;
+  store_cache_counts(sv->cache, &hits, &misses, &size);
+  hp_metrics_gauge_set(sv->metrics, "component_cache_hits", (double)hits);
+  hp_metrics_gauge_set(sv->metrics, "component_cache_misses", (double)misses);
+  hp_metrics_gauge_set(sv->metrics, "component_cache_entries", (double)size);
+  return hp_metrics_handler(req, resp, sv->metrics);
+}
+
 static int handle_healthz(const hp_http_request *req, hp_http_response *resp,
                           void *user) {
   (void)req;
@@ -415,7 +428,7 @@ int hp_cmd_serve(int argc, char **argv) {
       {"GET", "/model", handle_model, &sv, NULL},
       {"GET", "/views", handle_views, &sv, NULL},
       {"GET", "/healthz", handle_healthz, &sv, NULL},
-      {"GET", "/metrics", hp_metrics_handler, sv.metrics, NULL},
+      {"GET", "/metrics", handle_metrics, &sv, NULL},
   };
   size_t nroutes = 6;
   nroutes += hp_serve_estimate_routes(se, routes + nroutes);

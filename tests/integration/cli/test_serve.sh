@@ -50,6 +50,7 @@ done
 [[ $(get /model) == 200* ]] && grep -q '"valid_combinations"' "$dir/body" && ok || bad model
 [[ $(get /views) == 200* ]] && [[ $(grep -o '"index"' "$dir/body" | wc -l) == 4 ]] && ok || bad views
 [[ $(get /metrics) == 200* ]] && grep -q '^renders_total [1-9]' "$dir/body" && ok || bad metrics
+grep -q "^component_cache_hits [0-9]" "$dir/body" && grep -q "^component_cache_misses [1-9]" "$dir/body" && ok || bad "cache metrics"
 kill -TERM $pid
 wait $pid
 rc=$?
