@@ -18,7 +18,8 @@ services:
     restart: unless-stopped
     stop_grace_period: 10s # SIGTERM drains in-flight requests
     # The image's own command, spelled out to tune it. Settings to add inside the list:
-    #   "--threads", "4"    worker threads (default: one per online core of the container)
-    #   "--budget", "250"   time budget of one POST /estimate in ms (an option `handpose serve`
-    #                       gains with the estimate endpoint; not accepted before then)
+    #   "--threads", "4"    worker threads (default: the online cores the container sees; match
+    #                       it to a CPU limit, which does not change that count)
+    #   "--budget", "600"   renders one POST /estimate may spend unless its query asks for fewer
+    #                       or more (the service's default is 600)
     command: ["serve", "--db", "/var/lib/handpose/hand.db", "--listen", "0.0.0.0:8080", "--web", "/usr/share/handpose/web"]
