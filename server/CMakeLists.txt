@@ -38,3 +38,11 @@ target_include_directories(hp_estimate_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hp_estimate_image PUBLIC hp_search hp_vision PkgConfig::CJSON)
 target_sources(handpose PRIVATE cmd_estimate.c serve_estimate.c)
 target_link_libraries(handpose PRIVATE hp_estimate_image)
+
+# Benchmarks: handpose bench estimate|report (server/bench/), with the renderer benchmark's scene family.
+add_library(hp_bench STATIC bench/bench_common.c bench/bench_estimate.c bench/bench_report.c
+  bench/bench_raster.c bench/bench_space.c bench/svgplot.c ${PROJECT_SOURCE_DIR}/tests/bench/scenegen.c)
+target_include_directories(hp_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench)
+target_link_libraries(hp_bench PUBLIC hp_search hp_synth_image hp_model hp_vision hp_store hp_render ${MATH_LIBRARY})
+target_sources(handpose PRIVATE cmd_bench.c)
+target_link_libraries(handpose PRIVATE hp_bench)

@@ -11,6 +11,7 @@ int hp_cmd_serve(int argc, char **argv);
 int hp_cmd_estimate(int argc, char **argv);
 int hp_cmd_synth(int argc, char **argv);
 int hp_cmd_healthcheck(int argc, char **argv);
+int hp_cmd_bench(int argc, char **argv);
 
 /* Writes `len` bytes to `path` through a temporary file renamed into place ("-" = stdout), so a
  * failed run never leaves a partial file. 0 or -1 with a message on stderr. */

@@ -25,6 +25,10 @@ static void usage(FILE *f) {
           "                 a synthetic glove photograph; its ground truth as JSON on stdout\n"
           "  estimate [--db hand.db] [--k N] [--budget N] [--strategy vptree|greedy] IMAGE\n"
           "                 the pose of a glove photograph, as JSON (what POST /estimate answers)\n"
+          "  bench estimate [--db hand.db] [--queries N] [--budgets 100,600] [--strategies ...]\n"
+          "                 pose error against query time (on-grid recall, off-grid photos)\n"
+          "  bench report [--out DIR] [--quick] [--db hand.db]\n"
+          "                 error against run time: report.md and SVG plots\n"
           "  build [--out hand.db] [--views N] [--jobs N]\n"
           "                 build the component database (atomically replaces --out)\n"
           "  stats [--db hand.db]\n"
@@ -46,6 +50,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "build")) return hp_cmd_build(argc - 1, argv + 1);
     if (!strcmp(cmd, "stats")) return hp_cmd_stats(argc - 1, argv + 1);
     if (!strcmp(cmd, "healthcheck")) return hp_cmd_healthcheck(argc - 1, argv + 1);
+    if (!strcmp(cmd, "bench")) return hp_cmd_bench(argc - 1, argv + 1);
     if (!strcmp(cmd, "help") || !strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
         usage(stdout);
         return 0;

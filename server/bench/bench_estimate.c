@@ -1,0 +1,204 @@
+/*
+ * bench_estimate.c - `handpose bench estimate`: on-grid exact-search recall, then off-grid
+ * photos for each strategy and budget (and the exact search's point), with query times and
+ * renders, on one database. Prints markdown tables.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "hp_bench.h"
+
+static const char usage[] =
+    "usage: handpose bench estimate [--db hand.db] [--queries N] [--seed S]\n"
+    "           [--budgets 100,300,600,2000] [--strategies vptree,greedy] [--exact-queries N]\n"
+    "           [--exact-offgrid N] [--vp-cache N] [--time-limit SEC]\n"
+    "  --queries        off-grid synthetic photos (default 1000, seeds S, S+1, ...)\n"
+    "  --exact-queries  on-grid queries for the exact search's recall (default 1000)\n"
+    "  --exact-offgrid  off-grid photos for the exact search's point (default 100)\n"
+    "  --time-limit     seconds per configuration before it stops early (default 900)\n";
+
+void hpb_print_ongrid(FILE *f, const hpb_ongrid *g, int wanted) {
+    fprintf(f, "| on-grid queries | the pose | identical silhouette | recall | roll within 3 deg "
+               "| median IoU on the query | median ms | p99 ms | median renders |\n"
+               "|---|---|---|---|---|---|---|---|---|\n");
+    fprintf(f, "| %d%s | %d | %d | %.1f%% | %d | %.4f | %.1f | %.1f | %.0f |\n", g->n,
+            g->cut_short || g->n < wanted ? " (time limit)" : "", g->same, g->identical,
+            100 * g->rate, g->roll_ok, g->iou_med, g->ms_med, g->ms_p99, g->renders_med);
+}
+
+void hpb_print_rows(FILE *f, const hpb_row *rows, int n) {
+    fprintf(f, "| strategy | budget | photos | median view err (deg) | p90 view err | median roll "
+               "err (deg) | thumb | index | middle | ring | pinky | all five | median IoU | "
+               "median ms | p99 ms | search ms | median renders | p99 renders |\n");
+    fprintf(f, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int i = 0; i < n; i++) {
+        const hpb_row *r = &rows[i];
+        char b[32];
+        if (r->budget)
+            snprintf(b, sizeof b, "%u", r->budget);
+        else
+            snprintf(b, sizeof b, "%s", r->strategy == HP_STRATEGY_VPTREE ? "exact" : "none");
+        fprintf(f,
+                "| %s | %s | %d%s | %.2f | %.2f | %.1f | %.0f%% | %.0f%% | %.0f%% | %.0f%% | "
+                "%.0f%% | %.0f%% | %.3f | %.1f | %.1f | %.1f | %.0f | %.0f |\n",
+                hp_strategy_name(r->strategy), b, r->n, r->cut_short ? " (time limit)" : "",
+                r->view_med, r->view_p90, r->roll_med, 100 * r->finger[0], 100 * r->finger[1],
+                100 * r->finger[2], 100 * r->finger[3], 100 * r->finger[4], 100 * r->all5,
+                r->iou_med, r->ms_med, r->ms_p99, r->search_ms_med, r->renders_med, r->renders_p99);
+    }
+}
+
+static int parse_ul(const char *name, const char *v, unsigned long lo, unsigned long hi,
+                    unsigned long *out) {
+    char *end;
+    errno = 0;
+    unsigned long x = strtoul(v, &end, 10);
+    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
+        fprintf(stderr, "handpose bench estimate: %s wants an integer in %lu..%lu\n", name, lo, hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+int hp_bench_estimate_main(int argc, char **argv) {
+    const char *db = "hand.db";
+    unsigned long nq = 1000, seed = 1, exact_q = 1000, exact_off = 100,
+                  cache = HP_ESTIMATE_DEFAULT_CACHE, limit = 900;
+    uint32_t budgets[16] = {100, 300, 600, 2000};
+    int nb = 4, strategies[2] = {HP_STRATEGY_VPTREE, HP_STRATEGY_GREEDY}, ns = 2;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(usage, stdout);
+            return 0;
+        }
+        int bad = !v;
+        if (bad)
+            ;
+        else if (!strcmp(a, "--db"))
+            db = v;
+        else if (!strcmp(a, "--queries"))
+            bad = parse_ul(a, v, 0, 1000000, &nq);
+        else if (!strcmp(a, "--seed"))
+            bad = parse_ul(a, v, 0, 1ul << 62, &seed);
+        else if (!strcmp(a, "--exact-queries"))
+            bad = parse_ul(a, v, 0, 1000000, &exact_q);
+        else if (!strcmp(a, "--exact-offgrid"))
+            bad = parse_ul(a, v, 0, 1000000, &exact_off);
+        else if (!strcmp(a, "--vp-cache"))
+            bad = parse_ul(a, v, 0, 1ul << 24, &cache);
+        else if (!strcmp(a, "--time-limit"))
+            bad = parse_ul(a, v, 0, 1ul << 30, &limit);
+        else if (!strcmp(a, "--budgets")) {
+            if ((nb = hpb_parse_list(v, budgets, 16)) < 0) {
+                fprintf(stderr, "handpose bench estimate: --budgets wants numbers like 100,600\n");
+                bad = 1;
+            }
+        } else if (!strcmp(a, "--strategies")) {
+            ns = 0;
+            char tmp[64];
+            snprintf(tmp, sizeof tmp, "%s", v);
+            for (char *t = strtok(tmp, ","); t && !bad; t = strtok(NULL, ",")) {
+                int s = hp_strategy_parse(t);
+                if (s < 0 || ns == 2)
+                    bad = 1;
+                else
+                    strategies[ns++] = s;
+            }
+            if (bad || !ns)
+                bad = 1, fprintf(stderr, "handpose bench estimate: --strategies: vptree,greedy\n");
+        } else {
+            fprintf(stderr, "handpose bench estimate: unknown option '%s'\n", a);
+            bad = 1;
+        }
+        if (bad) {
+            fputs(usage, stderr);
+            return 2;
+        }
+        i++;
+    }
+    char err[512];
+    int rc = 1;
+    hp_estimator *e = NULL;
+    hpb_queryset qs = {0};
+    hpb_row *rows = calloc((size_t)(2 * nb + 1), sizeof *rows);
+    uint8_t *blob = NULL;
+    size_t blen = 0;
+    double t0 = hpb_now();
+    long rss0 = hpb_rss_kb();
+    store *st = store_open(db, err, sizeof err);
+    if (!rows || !st || hp_estimator_open(st, cache, &e, err, sizeof err)) goto fail;
+    double t_open = hpb_now() - t0;
+    if (store_index(st, HP_VPTREE_NAME, &blob, &blen, err, sizeof err) && hp_estimator_tree(e))
+        goto fail;
+    store_close(st);
+    st = NULL;
+    struct stat sb;
+    long long fbytes = stat(db, &sb) == 0 ? (long long)sb.st_size : -1;
+    const hp_vptree *tree = hp_estimator_tree(e);
+    printf("# handpose bench estimate\n\ndatabase %s: %lld bytes, %d views, %u valid finger "
+           "combinations; vantage-point tree over %u poses, %zu bytes (structure only), %zu "
+           "vantage features cached; open %.2f s, resident %ld MB\n\n",
+           db, fbytes, hp_complib_nviews(hp_estimator_lib(e)), hp_estimator_poses(e)->ncodes,
+           hp_vptree_size(tree), blen, hp_vptree_cached(tree), t_open,
+           (hpb_rss_kb() - rss0) / 1024);
+    fflush(stdout);
+    if (tree && exact_q) {
+        hpb_ongrid g;
+        if (hpb_run_ongrid(e, (int)exact_q, seed * 7919 + 17, (double)limit, &g, err, sizeof err))
+            goto fail;
+        printf("## On-grid queries, exact search (budget 0)\n\n");
+        hpb_print_ongrid(stdout, &g, (int)exact_q);
+        printf("\n");
+        fflush(stdout);
+    }
+    if (hpb_queries_make((int)(nq > exact_off ? nq : exact_off), seed, NULL, 0, 0, &qs, err,
+                         sizeof err))
+        goto fail;
+    int nrows = 0;
+    for (int s = 0; s < ns; s++) {
+        if (strategies[s] == HP_STRATEGY_VPTREE && !tree) continue;
+        for (int b = 0; b < nb; b++) {
+            if (!budgets[b] && strategies[s] == HP_STRATEGY_VPTREE) continue;
+            hpb_queryset sub = {qs.q, (int)nq};
+            if (hpb_run_offgrid(e, &sub, strategies[s], budgets[b], (double)limit, &rows[nrows],
+                                err, sizeof err))
+                goto fail;
+            fprintf(stderr, "bench estimate: %s budget %u done\n", hp_strategy_name(strategies[s]),
+                    budgets[b]);
+            nrows++;
+        }
+    }
+    if (tree && exact_off) {
+        hpb_queryset sub = {qs.q, (int)exact_off};
+        if (hpb_run_offgrid(e, &sub, HP_STRATEGY_VPTREE, 0, (double)limit, &rows[nrows], err,
+                            sizeof err))
+            goto fail;
+        nrows++;
+    }
+    printf("## Off-grid synthetic photos (seeds %lu..%lu; 320 px, clutter, blur 0.7, noise 3)\n\n",
+           seed, seed + (nq > exact_off ? nq : exact_off) - 1);
+    hpb_print_rows(stdout, rows, nrows);
+    printf("\nview error: angle between the answer view's direction and the true direction "
+           "(covering radius of the views: 11.37 deg for 130); fingers: answer setting == the "
+           "truth's nearest setting; IoU: the answer placed by its overlay on the photo against "
+           "the drawn silhouette; ms: segmentation + search + re-ranking, one thread. Total run "
+           "%.1f s.\n",
+           hpb_now() - t0);
+    rc = 0;
+    goto done;
+fail:
+    fprintf(stderr, "handpose bench estimate: %s\n", err);
+done:
+    free(blob);
+    free(rows);
+    hpb_queries_free(&qs);
+    hp_estimator_free(e);
+    store_close(st);
+    return rc;
+}
