@@ -184,12 +184,23 @@ int hp_bench_estimate_main(int argc, char **argv) {
     printf("## Off-grid synthetic photos (seeds %lu..%lu; 320 px, clutter, blur 0.7, noise 3)\n\n",
            seed, seed + (nq > exact_off ? nq : exact_off) - 1);
     hpb_print_rows(stdout, rows, nrows);
+    int nv = hp_complib_nviews(hp_estimator_lib(e));
+    double radius = NAN;
+    hp_view *vw = malloc((size_t)nv * sizeof *vw);
+    if (!vw || hp_views_generate(nv, vw, &radius)) radius = NAN;
+    free(vw);
     printf("\nview error: angle between the answer view's direction and the true direction "
-           "(covering radius of the views: 11.37 deg for 130); fingers: answer setting == the "
-           "truth's nearest setting; IoU: the answer placed by its overlay on the photo against "
-           "the drawn silhouette; ms: segmentation + search + re-ranking, one thread. Total run "
-           "%.1f s.\n",
-           hpb_now() - t0);
+           "(covering radius of the %d views: %.2f deg); fingers: answer setting == the truth's "
+           "nearest setting; IoU: the answer placed by its overlay on the photo against the "
+           "drawn silhouette; ms: segmentation + search + re-ranking, one thread.\n",
+           nv, radius);
+    for (int i = 0; i < nrows; i++)
+        if (rows[i].strategy == HP_STRATEGY_VPTREE && rows[i].budget == HP_ESTIMATE_DEFAULT_BUDGET)
+            printf("\nGoal with the defaults (vptree, budget %u): median query %.1f ms (goal <= "
+                   "100: %s), median view error %.2f deg (goal <= %.2f: %s).\n",
+                   rows[i].budget, rows[i].ms_med, rows[i].ms_med <= 100 ? "met" : "not met",
+                   rows[i].view_med, radius, rows[i].view_med <= radius ? "met" : "not met");
+    printf("\nTotal run %.1f s.\n", hpb_now() - t0);
     rc = 0;
     goto done;
 fail:

@@ -42,7 +42,8 @@ static void acc_line(double *a, int w, int h, double x0, double y0, double x1, d
     }
     double dxdy = (x1 - x0) / (y1 - y0), x = x0;
     int ys = (int)floor(y0), ye = (int)ceil(y1);
-    if (ys < 0 || ye > h) return; /* the window has a margin: never happens */
+    if (ys < 0 || ye > h || fmin(x0, x1) < 0 || fmax(x0, x1) > w - 2)
+        return; /* the window holds every polygon with a margin: never happens */
     for (int y = ys; y < ye; y++) {
         double *row = a + (size_t)y * (size_t)w;
         double dy = fmin(y + 1.0, y1) - fmax((double)y, y0), xn = x + dxdy * dy, d = dy * dir;
@@ -124,10 +125,16 @@ static void zbuf(const hp_hand_meshes *hm, const double *rot, const hp_pose *pos
     }
 }
 
-/* The pose's window: its meshes' bounding box with a margin of 3% and 2 pixels. */
-static void window_of(const hp_hand_meshes *hm, const double *rot, const hp_pose *pose, int side,
-                      win *wn) {
+/* The pose's window: the bounding box of its meshes and of its exact polygons, with a margin
+ * of 3% and 2 pixels, so that both images hold everything. */
+static void window_of(const hp_hand_meshes *hm, const double *rot, const hp_pose *pose,
+                      const hp_result *res, int side, win *wn) {
     double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < res->npoints; i++) {
+        double x = res->xy[2 * i], y = res->xy[2 * i + 1];
+        lo[0] = fmin(lo[0], x), hi[0] = fmax(hi[0], x), lo[1] = fmin(lo[1], y),
+        hi[1] = fmax(hi[1], y);
+    }
     for (int p = 0; p < HP_NPARTS; p++) {
         const hp_mesh *m = &hm->pm[p][pose->setting[p]].mesh;
         for (uint32_t i = 0; i < m->nv; i++) {
@@ -220,7 +227,7 @@ int hpb_run_raster(const hp_complib *lib, const hp_poseset *ps, int nposes, int 
         const double *rot = views[view].rot;
         for (int s = 0; s < nsizes; s++) {
             win wn;
-            window_of(hm, rot, &pose, 32 << s, &wn);
+            window_of(hm, rot, &pose, &res, 32 << s, &wn);
             int zreps = reps > 3 && s >= 5 ? 3 : reps; /* the largest frames: fewer repeats */
             for (int k = 0; k < zreps; k++) {
                 double t0 = hpb_now();

@@ -14,6 +14,9 @@ for s in "## 1. Renderer accuracy" "## 2. Pose error" "## 3. Space against time"
 done
 grep -qE "This report took [0-9.]+ s in all" "$md" || fail "run time not stated"
 grep -qE "^Machine: .*Date: " "$md" || fail "machine not described"
+# the exact-area oracle of section 1: per-pixel coverage sums equal the polygons' shoelace area
+chk=$(grep -oE "shoelace area to [0-9.e+-]+" "$md" | awk '{print $4}')
+awk -v c="$chk" 'BEGIN { exit (c != "" && c + 0 < 1e-6) ? 0 : 1 }' || fail "coverage check $chk"
 # table rows: every cell non-empty and numeric results finite
 rows=$(grep -c '^| ' "$md")
 [ "$rows" -ge 40 ] || fail "only $rows table rows"
