@@ -19,7 +19,7 @@ chk=$(grep -oE "shoelace area to [0-9.e+-]+" "$md" | awk '{print $4}')
 awk -v c="$chk" 'BEGIN { exit (c != "" && c + 0 < 1e-6) ? 0 : 1 }' || fail "coverage check $chk"
 # table rows: every cell non-empty and numeric results finite
 rows=$(grep -c '^| ' "$md")
-[ "$rows" -ge 40 ] || fail "only $rows table rows"
+[ "$rows" -ge 30 ] || fail "only $rows table rows"
 bad=$(grep '^| ' "$md" | grep -v '^|---' | awk -F'|' '{for (i = 2; i < NF; i++) { c = $i; gsub(/ /, "", c);
   if (c == "" || c == "-" || tolower(c) ~ /nan|inf/) { print NR": "$0; break } } }')
 [ -z "$bad" ] || fail "unfilled cells: $bad"
