@@ -20,6 +20,16 @@ typedef struct hp_pt {
     int64_t w; /* > 0 */
 } hp_pt;
 
+/* x / w (w > 0) as a double: the integer part exact, the fraction one correctly rounded division
+ * of two exact doubles, the sign applied last. So integers come out exact, the result is within
+ * an ulp, monotone in x / w and odd in x (a mirrored scene mirrors exactly), where
+ * (double)x / (double)w rounds x first once |x| > 2^53. */
+static inline double hp_ratio_to_double(hp_i128 x, int64_t w) {
+    hp_i128 a = x < 0 ? -x : x, q = a / w, r = a % w;
+    double v = (double)q + (double)(int64_t)r / (double)w;
+    return x < 0 ? -v : v;
+}
+
 static inline hp_pt hp_pt_of(int32_t x, int32_t y) {
     hp_pt p = {x, y, 1};
     return p;

@@ -141,7 +141,7 @@ static int bad_list(hp_renderer_int *r, uint32_t h, const char *what) {
     const hp_pt *a = &r->nodes[e->tail].p;
     return hp_fail(r, HP_ETOPOLOGY,
                    "inconsistent surface list at the edge from (%.6g, %.6g) on %s: %s",
-                   (double)a->x / (double)a->w, (double)a->y / (double)a->w, name, what);
+                   hp_ratio_to_double(a->x, a->w), hp_ratio_to_double(a->y, a->w), name, what);
 }
 
 typedef struct op {
@@ -516,8 +516,8 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
             if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
                 return HP_ENOMEM;
             const hp_pt *p = &r->nodes[v].p;
-            r->out_xy[r->nout_xy++] = (double)p->x / (double)p->w;
-            r->out_xy[r->nout_xy++] = (double)p->y / (double)p->w;
+            r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->x, p->w);
+            r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->y, p->w);
             ring->count++;
         }
         if (emit_bends(r, he[i], ring)) return HP_ENOMEM;

@@ -125,7 +125,7 @@ static int self_overlap(hp_renderer_int *r, uint32_t piece, uint32_t node) {
     return hp_fail(r, HP_ETOPOLOGY,
                    "%s: the surface overlaps itself at (%.6g, %.6g) (two sheets of one component "
                    "at the same depth)",
-                   name, (double)p->x / (double)p->w, (double)p->y / (double)p->w);
+                   name, hp_ratio_to_double(p->x, p->w), hp_ratio_to_double(p->y, p->w));
 }
 
 /* Prefix sum of acc over slots [0, gap). */
@@ -237,7 +237,7 @@ static int mismatch(hp_renderer_int *r, uint32_t piece, uint32_t node) {
     return hp_fail(r, HP_ETOPOLOGY,
                    "inconsistent depth order at (%.6g, %.6g) on %s: surfaces intersect or the "
                    "curve data (depths, folds) contradict each other",
-                   (double)p->x / (double)p->w, (double)p->y / (double)p->w, name);
+                   hp_ratio_to_double(p->x, p->w), hp_ratio_to_double(p->y, p->w), name);
 }
 
 /* Applies a known base to every piece end of level L and follows the pieces to their far ends. */
