@@ -29,309 +29,274 @@
 #include "svg.h"
 
 typedef struct service {
-  store *st;
-  store_cache *cache;
-  pthread_mutex_t
-      lock; /* the store's SQLite connection serves one thread at a time */
-  hp_metrics *metrics;
-  const char *db;
-  int nviews;
+    store *st;
+    store_cache *cache;
+    pthread_mutex_t lock; /* the store's SQLite connection serves one thread at a time */
+    hp_metrics *metrics;
+    const char *db;
+    int nviews;
 } service;
 
 /* 0 if the first value of `key` holds a NUL byte (its decoded length is longer
  * than its text). */
 static int value_whole(const hp_http_request *req, const char *key) {
-  for (size_t i = 0; i < req->nquery; i++)
-    if (!strcmp(req->query[i].name, key))
-      return strlen(req->query[i].value) == req->query[i].value_len;
-  return 1;
+    for (size_t i = 0; i < req->nquery; i++)
+        if (!strcmp(req->query[i].name, key))
+            return strlen(req->query[i].value) == req->query[i].value_len;
+    return 1;
 }
 
 /* Reads the pose fields from the query: each at most once (400 otherwise), as
  * POSE text. */
-static int pose_from_query(const hp_http_request *req, hp_http_response *resp,
-                           char *out, size_t outlen) {
-  static const char *keys[] = {"view",   "roll", "thumb", "index",
-                               "middle", "ring", "pinky"};
-  size_t used = 0;
-  out[0] = 0;
-  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
-    size_t count = 0;
-    const char *v = hp_http_query(req, keys[k], &count);
-    if (count > 1)
-      return hp_http_error(resp, 400, "bad_parameter",
-                           "parameter '%s' is given %zu times", keys[k], count);
-    if (!v)
-      continue;
-    /* the POSE text joins fields with ',': a value carrying one (or a NUL, a
-     * space, '=') could smuggle in another field, so only number characters
-     * pass */
-    if (strspn(v, "0123456789+-.eE") != strlen(v) || !value_whole(req, keys[k]))
-      return hp_http_error(resp, 400, "bad_parameter",
-                           "parameter '%s' is not a number", keys[k]);
-    used += (size_t)snprintf(out + used, outlen - used, "%s%s=%s",
-                             used ? "," : "", keys[k], v);
-    if (used >= outlen)
-      return hp_http_error(resp, 400, "bad_parameter",
-                           "parameter '%s' is too long", keys[k]);
-  }
-  return 0;
+static int pose_from_query(const hp_http_request *req, hp_http_response *resp, char *out,
+                           size_t outlen) {
+    static const char *keys[] = {"view", "roll", "thumb", "index", "middle", "ring", "pinky"};
+    size_t used = 0;
+    out[0] = 0;
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+        size_t count = 0;
+        const char *v = hp_http_query(req, keys[k], &count);
+        if (count > 1)
+            return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is given %zu times",
+                                 keys[k], count);
+        if (!v) continue;
+        /* the POSE text joins fields with ',': a value carrying one (or a NUL, a
+         * space, '=') could smuggle in another field, so only number characters
+         * pass */
+        if (strspn(v, "0123456789+-.eE") != strlen(v) || !value_whole(req, keys[k]))
+            return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is not a number",
+                                 keys[k]);
+        used += (size_t)snprintf(out + used, outlen - used, "%s%s=%s", used ? "," : "", keys[k], v);
+        if (used >= outlen)
+            return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is too long", keys[k]);
+    }
+    return 0;
 }
 
 /* The request's pose, or a 400 naming the parameter (the same checks for every
  * pose route). */
-static int request_pose(const service *sv, const hp_http_request *req,
-                        hp_http_response *resp, hp_pose *pose) {
-  char text[512], err[512];
-  int rc = pose_from_query(req, resp, text, sizeof text);
-  if (rc)
-    return rc;
-  if (hp_pose_parse(text, sv->nviews, pose, err, sizeof err))
-    return hp_http_error(resp, 400, "bad_parameter", "%s", err);
-  return 0;
+static int request_pose(const service *sv, const hp_http_request *req, hp_http_response *resp,
+                        hp_pose *pose) {
+    char text[512], err[512];
+    int rc = pose_from_query(req, resp, text, sizeof text);
+    if (rc) return rc;
+    if (hp_pose_parse(text, sv->nviews, pose, err, sizeof err))
+        return hp_http_error(resp, 400, "bad_parameter", "%s", err);
+    return 0;
 }
 
 /* The answer to store_pose_possible() != 1: 422 naming the colliding fingers,
  * or a logged 500. */
-static int impossible_or_internal(hp_http_response *resp, int possible,
-                                  const char *why) {
-  if (possible == 0)
-    return hp_http_error(
-        resp, 422, "impossible_pose",
-        "impossible finger combination, these fingers collide: %s", why);
-  fprintf(stderr, "handpose serve: %s\n", why);
-  return hp_http_error(resp, 500, "internal", "the database could not be read");
+static int impossible_or_internal(hp_http_response *resp, int possible, const char *why) {
+    if (possible == 0)
+        return hp_http_error(resp, 422, "impossible_pose",
+                             "impossible finger combination, these fingers collide: %s", why);
+    fprintf(stderr, "handpose serve: %s\n", why);
+    return hp_http_error(resp, 500, "internal", "the database could not be read");
 }
 
-static int handle_render(const hp_http_request *req, hp_http_response *resp,
-                         void *user) {
-  service *sv = user;
-  char err[512];
-  hp_pose pose;
-  int rc = request_pose(sv, req, resp, &pose);
-  if (rc)
-    return rc;
-  unsigned mask = (1u << HP_NPARTS) - 1;
-  size_t count = 0;
-  const char *parts = hp_http_query(req, "parts", &count);
-  if (count > 1)
-    return hp_http_error(resp, 400, "bad_parameter",
-                         "parameter 'parts' is repeated");
-  if (parts && hp_parts_parse(parts, &mask, err, sizeof err))
-    return hp_http_error(resp, 400, "bad_parameter", "%s", err);
-  const char *format = hp_http_query(req, "format", &count);
-  if (count > 1 || (format && strcmp(format, "svg") && strcmp(format, "json")))
-    return hp_http_error(resp, 400, "bad_parameter",
-                         "format must be svg or json");
-  int json = format && !strcmp(format, "json");
+static int handle_render(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    char err[512];
+    hp_pose pose;
+    int rc = request_pose(sv, req, resp, &pose);
+    if (rc) return rc;
+    unsigned mask = (1u << HP_NPARTS) - 1;
+    size_t count = 0;
+    const char *parts = hp_http_query(req, "parts", &count);
+    if (count > 1)
+        return hp_http_error(resp, 400, "bad_parameter", "parameter 'parts' is repeated");
+    if (parts && hp_parts_parse(parts, &mask, err, sizeof err))
+        return hp_http_error(resp, 400, "bad_parameter", "%s", err);
+    const char *format = hp_http_query(req, "format", &count);
+    if (count > 1 || (format && strcmp(format, "svg") && strcmp(format, "json")))
+        return hp_http_error(resp, 400, "bad_parameter", "format must be svg or json");
+    int json = format && !strcmp(format, "json");
 
-  hp_component *comps[HP_NPARTS];
-  int held[HP_NPARTS][2], n = 0, possible;
-  pthread_mutex_lock(&sv->lock);
-  possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
-  for (int p = 0; possible == 1 && p < HP_NPARTS; p++) {
-    if (!(mask >> p & 1))
-      continue;
-    const hp_component *c;
-    if (store_cache_get(sv->cache, sv->st, pose.view, p, pose.setting[p], &c,
-                        err, sizeof err)) {
-      possible = -1;
-      break;
+    hp_component *comps[HP_NPARTS];
+    int held[HP_NPARTS][2], n = 0, possible;
+    pthread_mutex_lock(&sv->lock);
+    possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
+    for (int p = 0; possible == 1 && p < HP_NPARTS; p++) {
+        if (!(mask >> p & 1)) continue;
+        const hp_component *c;
+        if (store_cache_get(sv->cache, sv->st, pose.view, p, pose.setting[p], &c, err,
+                            sizeof err)) {
+            possible = -1;
+            break;
+        }
+        comps[n] = (hp_component *)c;
+        held[n][0] = p;
+        held[n++][1] = pose.setting[p];
     }
-    comps[n] = (hp_component *)c;
-    held[n][0] = p;
-    held[n++][1] = pose.setting[p];
-  }
-  pthread_mutex_unlock(&sv->lock);
-  int status = 0;
-  if (possible != 1) {
-    status = impossible_or_internal(resp, possible, err);
-  } else {
-    hp_renderer *r = hp_renderer_new();
-    hp_scene sc = {(const hp_component *const *)comps, (uint32_t)n, HP_NPARTS};
-    hp_result res;
-    char *buf = NULL;
-    size_t blen = 0;
-    FILE *mem = NULL;
-    double *xy = NULL;
-    if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
-      fprintf(stderr, "handpose serve: render: %s\n",
-              r ? err : "out of memory");
-      status = hp_http_error(resp, 500, "internal",
-                             "the pose could not be rendered");
-    } else if (!(xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy)) ||
-               !(mem = open_memstream(&buf, &blen))) {
-      status = hp_http_error(resp, 500, "internal", "out of memory");
+    pthread_mutex_unlock(&sv->lock);
+    int status = 0;
+    if (possible != 1) {
+        status = impossible_or_internal(resp, possible, err);
     } else {
-      double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
-      for (uint32_t i = 0; i < res.npoints; i++) {
-        xy[2 * i] = c * res.xy[2 * i] - s * res.xy[2 * i + 1];
-        xy[2 * i + 1] = s * res.xy[2 * i] + c * res.xy[2 * i + 1];
-      }
-      res.xy = xy;
-      const char *names[HP_NPARTS], *colors[HP_NPARTS];
-      for (int p = 0; p < HP_NPARTS; p++) {
-        names[p] = hp_hand_part_name(p);
-        colors[p] = hp_hand_part_color(p);
-      }
-      hp_svg_style style = {1 / HP_MODEL_SCALE, HP_NPARTS, colors, names};
-      int wr = json ? hp_result_write_json(mem, &res, 1 / HP_MODEL_SCALE,
-                                           HP_NPARTS, names)
-                    : hp_svg_write(mem, &res, &style);
-      if (fclose(mem) || wr) {
-        status = hp_http_error(resp, 500, "internal",
-                               "the answer could not be written");
-      } else {
-        hp_http_set_body(resp, json ? "application/json" : "image/svg+xml", buf,
-                         blen);
-        buf = NULL;
-        hp_metrics_counter_add(sv->metrics, "renders_total", 1);
-      }
+        hp_renderer *r = hp_renderer_new();
+        hp_scene sc = {(const hp_component *const *)comps, (uint32_t)n, HP_NPARTS};
+        hp_result res;
+        char *buf = NULL;
+        size_t blen = 0;
+        FILE *mem = NULL;
+        double *xy = NULL;
+        if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
+            fprintf(stderr, "handpose serve: render: %s\n", r ? err : "out of memory");
+            status = hp_http_error(resp, 500, "internal", "the pose could not be rendered");
+        } else if (!(xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy)) ||
+                   !(mem = open_memstream(&buf, &blen))) {
+            status = hp_http_error(resp, 500, "internal", "out of memory");
+        } else {
+            double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+            for (uint32_t i = 0; i < res.npoints; i++) {
+                xy[2 * i] = c * res.xy[2 * i] - s * res.xy[2 * i + 1];
+                xy[2 * i + 1] = s * res.xy[2 * i] + c * res.xy[2 * i + 1];
+            }
+            res.xy = xy;
+            const char *names[HP_NPARTS], *colors[HP_NPARTS];
+            for (int p = 0; p < HP_NPARTS; p++) {
+                names[p] = hp_hand_part_name(p);
+                colors[p] = hp_hand_part_color(p);
+            }
+            hp_svg_style style = {1 / HP_MODEL_SCALE, HP_NPARTS, colors, names};
+            int wr = json ? hp_result_write_json(mem, &res, 1 / HP_MODEL_SCALE, HP_NPARTS, names)
+                          : hp_svg_write(mem, &res, &style);
+            if (fclose(mem) || wr) {
+                status = hp_http_error(resp, 500, "internal", "the answer could not be written");
+            } else {
+                hp_http_set_body(resp, json ? "application/json" : "image/svg+xml", buf, blen);
+                buf = NULL;
+                hp_metrics_counter_add(sv->metrics, "renders_total", 1);
+            }
+        }
+        free(buf);
+        free(xy);
+        hp_renderer_free(r);
     }
-    free(buf);
-    free(xy);
-    hp_renderer_free(r);
-  }
-  for (int i = 0; i < n; i++)
-    store_cache_release(sv->cache, pose.view, held[i][0], held[i][1]);
-  return status;
+    for (int i = 0; i < n; i++) store_cache_release(sv->cache, pose.view, held[i][0], held[i][1]);
+    return status;
 }
 
 /* GET /mesh: the pose's OBJ, the same bytes as `handpose mesh` (hp_mesh_obj).
  */
-static int handle_mesh(const hp_http_request *req, hp_http_response *resp,
-                       void *user) {
-  service *sv = user;
-  char err[512];
-  hp_pose pose;
-  int rc = request_pose(sv, req, resp, &pose);
-  if (rc)
-    return rc;
-  double dir[3], up[3];
-  pthread_mutex_lock(&sv->lock);
-  int possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
-  if (possible == 1 && store_view(sv->st, pose.view, dir, up, err, sizeof err))
-    possible = -1;
-  pthread_mutex_unlock(&sv->lock);
-  if (possible != 1)
-    return impossible_or_internal(resp, possible, err);
-  char *buf;
-  size_t len;
-  if (hp_mesh_obj(&pose, dir, up, &buf, &len, err, sizeof err)) {
-    fprintf(stderr, "handpose serve: mesh: %s\n", err);
-    return hp_http_error(resp, 500, "internal",
-                         "the mesh could not be written");
-  }
-  return hp_http_set_body(resp, "model/obj", buf, len);
+static int handle_mesh(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    char err[512];
+    hp_pose pose;
+    int rc = request_pose(sv, req, resp, &pose);
+    if (rc) return rc;
+    double dir[3], up[3];
+    pthread_mutex_lock(&sv->lock);
+    int possible = store_pose_possible(sv->st, pose.setting, err, sizeof err);
+    if (possible == 1 && store_view(sv->st, pose.view, dir, up, err, sizeof err)) possible = -1;
+    pthread_mutex_unlock(&sv->lock);
+    if (possible != 1) return impossible_or_internal(resp, possible, err);
+    char *buf;
+    size_t len;
+    if (hp_mesh_obj(&pose, dir, up, &buf, &len, err, sizeof err)) {
+        fprintf(stderr, "handpose serve: mesh: %s\n", err);
+        return hp_http_error(resp, 500, "internal", "the mesh could not be written");
+    }
+    return hp_http_set_body(resp, "model/obj", buf, len);
 }
 
 /* GET /metrics: the decoded-component cache's counts as gauges, then the registry. */
-static int handle_metrics(const hp_http_request *req, hp_http_response *resp,
-                          void *user) {
-  service *sv = user;
-  uint64_t hits = 0, misses = 0;
-  size_t size = 0;
-  store_cache_counts(sv->cache, &hits, &misses, &size);
-  hp_metrics_gauge_set(sv->metrics, "component_cache_hits", (double)hits);
-  hp_metrics_gauge_set(sv->metrics, "component_cache_misses", (double)misses);
-  hp_metrics_gauge_set(sv->metrics, "component_cache_entries", (double)size);
-  return hp_metrics_handler(req, resp, sv->metrics);
+static int handle_metrics(const hp_http_request *req, hp_http_response *resp, void *user) {
+    service *sv = user;
+    uint64_t hits = 0, misses = 0;
+    size_t size = 0;
+    store_cache_counts(sv->cache, &hits, &misses, &size);
+    hp_metrics_gauge_set(sv->metrics, "component_cache_hits", (double)hits);
+    hp_metrics_gauge_set(sv->metrics, "component_cache_misses", (double)misses);
+    hp_metrics_gauge_set(sv->metrics, "component_cache_entries", (double)size);
+    return hp_metrics_handler(req, resp, sv->metrics);
 }
 
-static int handle_healthz(const hp_http_request *req, hp_http_response *resp,
-                          void *user) {
-  (void)req;
-  service *sv = user;
-  char body[512];
-  int n = snprintf(
-      body, sizeof body,
-      "{\"status\": \"ok\", \"views\": %d, \"database\": ", sv->nviews);
-  char *json = NULL;
-  size_t len = 0, cap = 0;
-  hp_http_json_append_string(&json, &len, &cap, sv->db);
-  snprintf(body + n, sizeof body - n, "%s}\n", json ? json : "null");
-  free(json);
-  return hp_http_set_body_copy(resp, "application/json", body, strlen(body));
+static int handle_healthz(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char body[512];
+    int n = snprintf(body, sizeof body,
+                     "{\"status\": \"ok\", \"views\": %d, \"database\": ", sv->nviews);
+    char *json = NULL;
+    size_t len = 0, cap = 0;
+    hp_http_json_append_string(&json, &len, &cap, sv->db);
+    snprintf(body + n, sizeof body - n, "%s}\n", json ? json : "null");
+    free(json);
+    return hp_http_set_body_copy(resp, "application/json", body, strlen(body));
 }
 
-static int handle_model(const hp_http_request *req, hp_http_response *resp,
-                        void *user) {
-  (void)req;
-  service *sv = user;
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f)
-    return hp_http_error(resp, 500, "internal", "out of memory");
-  fputs("{\"parts\": [", f);
-  for (int p = 0; p < HP_NPARTS; p++) {
-    fprintf(f, "%s{\"name\": \"%s\", \"color\": \"%s\", \"settings\": [",
-            p ? ", " : "", hp_hand_part_name(p), hp_hand_part_color(p));
-    for (int s = 0; s < hp_hand_nsettings(p); s++) {
-      const hp_hand_setting *st = hp_hand_setting_get(p, s);
-      fprintf(f, "%s{\"index\": %d, \"name\": \"%s\", \"joints_deg\": {",
-              s ? ", " : "", s, st->name);
-      for (int j = 0; j < st->njoints; j++)
-        fprintf(f, "%s\"%s\": %g", j ? ", " : "", st->joints[j].joint,
-                st->joints[j].deg);
-      fputs("}}", f);
+static int handle_model(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return hp_http_error(resp, 500, "internal", "out of memory");
+    fputs("{\"parts\": [", f);
+    for (int p = 0; p < HP_NPARTS; p++) {
+        fprintf(f, "%s{\"name\": \"%s\", \"color\": \"%s\", \"settings\": [", p ? ", " : "",
+                hp_hand_part_name(p), hp_hand_part_color(p));
+        for (int s = 0; s < hp_hand_nsettings(p); s++) {
+            const hp_hand_setting *st = hp_hand_setting_get(p, s);
+            fprintf(f, "%s{\"index\": %d, \"name\": \"%s\", \"joints_deg\": {", s ? ", " : "", s,
+                    st->name);
+            for (int j = 0; j < st->njoints; j++)
+                fprintf(f, "%s\"%s\": %g", j ? ", " : "", st->joints[j].joint, st->joints[j].deg);
+            fputs("}}", f);
+        }
+        fputs("]}", f);
     }
-    fputs("]}", f);
-  }
-  int64_t valid = -1;
-  store_meta_int(sv->st, "valid_combinations", &valid, NULL, 0);
-  fprintf(f, "], \"views\": %d, \"valid_combinations\": %lld}\n", sv->nviews,
-          (long long)valid);
-  if (fclose(f)) {
-    free(buf);
-    return hp_http_error(resp, 500, "internal", "out of memory");
-  }
-  return hp_http_set_body(resp, "application/json", buf, len);
+    int64_t valid = -1;
+    store_meta_int(sv->st, "valid_combinations", &valid, NULL, 0);
+    fprintf(f, "], \"views\": %d, \"valid_combinations\": %lld}\n", sv->nviews, (long long)valid);
+    if (fclose(f)) {
+        free(buf);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    return hp_http_set_body(resp, "application/json", buf, len);
 }
 
-static int handle_views(const hp_http_request *req, hp_http_response *resp,
-                        void *user) {
-  (void)req;
-  service *sv = user;
-  char *buf = NULL, err[256];
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f)
-    return hp_http_error(resp, 500, "internal", "out of memory");
-  fputs("{\"views\": [", f);
-  pthread_mutex_lock(&sv->lock);
-  for (int v = 0; v < sv->nviews; v++) {
-    double d[3], u[3];
-    if (store_view(sv->st, v, d, u, err, sizeof err))
-      break;
-    fprintf(f,
-            "%s{\"index\": %d, \"direction\": [%.9f, %.9f, %.9f], \"up\": "
-            "[%.9f, %.9f, %.9f]}",
-            v ? ",\n " : "\n ", v, d[0], d[1], d[2], u[0], u[1], u[2]);
-  }
-  pthread_mutex_unlock(&sv->lock);
-  fputs("]}\n", f);
-  if (fclose(f)) {
-    free(buf);
-    return hp_http_error(resp, 500, "internal", "out of memory");
-  }
-  return hp_http_set_body(resp, "application/json", buf, len);
+static int handle_views(const hp_http_request *req, hp_http_response *resp, void *user) {
+    (void)req;
+    service *sv = user;
+    char *buf = NULL, err[256];
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return hp_http_error(resp, 500, "internal", "out of memory");
+    fputs("{\"views\": [", f);
+    pthread_mutex_lock(&sv->lock);
+    for (int v = 0; v < sv->nviews; v++) {
+        double d[3], u[3];
+        if (store_view(sv->st, v, d, u, err, sizeof err)) break;
+        fprintf(f,
+                "%s{\"index\": %d, \"direction\": [%.9f, %.9f, %.9f], \"up\": "
+                "[%.9f, %.9f, %.9f]}",
+                v ? ",\n " : "\n ", v, d[0], d[1], d[2], u[0], u[1], u[2]);
+    }
+    pthread_mutex_unlock(&sv->lock);
+    fputs("]}\n", f);
+    if (fclose(f)) {
+        free(buf);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    return hp_http_set_body(resp, "application/json", buf, len);
 }
 
 /* An unsigned option value in [lo, hi]; -1 with a message naming the option
  * otherwise. */
-static int option_u64(const char *name, const char *v, uint64_t lo, uint64_t hi,
-                      uint64_t *out) {
-  char *end;
-  errno = 0;
-  unsigned long long x = strtoull(v, &end, 10);
-  if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
-    fprintf(stderr, "handpose serve: %s wants an integer in %llu..%llu\n", name,
-            (unsigned long long)lo, (unsigned long long)hi);
-    return -1;
-  }
-  *out = x;
-  return 0;
+static int option_u64(const char *name, const char *v, uint64_t lo, uint64_t hi, uint64_t *out) {
+    char *end;
+    errno = 0;
+    unsigned long long x = strtoull(v, &end, 10);
+    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
+        fprintf(stderr, "handpose serve: %s wants an integer in %llu..%llu\n", name,
+                (unsigned long long)lo, (unsigned long long)hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
 }
 
 static const char serve_usage[] =
@@ -354,113 +319,106 @@ static const char serve_usage[] =
     "4096)\n";
 
 int hp_cmd_serve(int argc, char **argv) {
-  const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
-  uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024,
-           cache = 4096;
-  uint64_t budget = 600, vp_cache = 4096;
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    int bad = 0;
-    if (!strcmp(a, "--help")) {
-      fputs(serve_usage, stdout);
-      return 0;
-    } else if (!v) {
-      bad = 1;
-    } else if (!strcmp(a, "--db")) {
-      db = v;
-    } else if (!strcmp(a, "--listen")) {
-      listen = v;
-    } else if (!strcmp(a, "--web")) {
-      web = v;
-    } else if (!strcmp(a, "--threads")) {
-      bad = option_u64(a, v, 1, 256, &threads);
-    } else if (!strcmp(a, "--max-body")) {
-      bad = option_u64(a, v, 1, (uint64_t)1 << 32, &max_body);
-    } else if (!strcmp(a, "--timeout")) {
-      bad = option_u64(a, v, 1, 3600, &timeout);
-    } else if (!strcmp(a, "--max-connections")) {
-      bad = option_u64(a, v, 1, 65536, &max_conn);
-    } else if (!strcmp(a, "--budget")) {
-      bad = option_u64(a, v, 1, 200000, &budget);
-    } else if (!strcmp(a, "--vp-cache")) {
-      bad = option_u64(a, v, 0, (uint64_t)1 << 24, &vp_cache);
-    } else if (!strcmp(a, "--cache")) {
-      bad = option_u64(a, v, 1, (uint64_t)1 << 24, &cache);
+    const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
+    uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 4096;
+    uint64_t budget = 600, vp_cache = 4096;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int bad = 0;
+        if (!strcmp(a, "--help")) {
+            fputs(serve_usage, stdout);
+            return 0;
+        } else if (!v) {
+            bad = 1;
+        } else if (!strcmp(a, "--db")) {
+            db = v;
+        } else if (!strcmp(a, "--listen")) {
+            listen = v;
+        } else if (!strcmp(a, "--web")) {
+            web = v;
+        } else if (!strcmp(a, "--threads")) {
+            bad = option_u64(a, v, 1, 256, &threads);
+        } else if (!strcmp(a, "--max-body")) {
+            bad = option_u64(a, v, 1, (uint64_t)1 << 32, &max_body);
+        } else if (!strcmp(a, "--timeout")) {
+            bad = option_u64(a, v, 1, 3600, &timeout);
+        } else if (!strcmp(a, "--max-connections")) {
+            bad = option_u64(a, v, 1, 65536, &max_conn);
+        } else if (!strcmp(a, "--budget")) {
+            bad = option_u64(a, v, 1, 200000, &budget);
+        } else if (!strcmp(a, "--vp-cache")) {
+            bad = option_u64(a, v, 0, (uint64_t)1 << 24, &vp_cache);
+        } else if (!strcmp(a, "--cache")) {
+            bad = option_u64(a, v, 1, (uint64_t)1 << 24, &cache);
+        } else {
+            bad = 1;
+        }
+        if (bad) { /* option_u64 (bad < 0) has named the option already */
+            if (bad > 0)
+                fprintf(stderr, "handpose serve: unexpected or incomplete argument '%s'\n", a);
+            fputs(serve_usage, stderr);
+            return 2;
+        }
+        i++;
+    }
+    char err[512];
+    service sv = {0};
+    sv.db = db;
+    sv.st = store_open(db, err, sizeof err);
+    if (!sv.st) {
+        fprintf(stderr, "handpose serve: %s\n", err);
+        return 1;
+    }
+    sv.nviews = store_nviews(sv.st);
+    sv.cache = store_cache_new((size_t)cache);
+    sv.metrics = hp_metrics_new();
+    pthread_mutex_init(&sv.lock, NULL);
+    hp_serve_estimate *se = hp_serve_estimate_new(sv.st, (size_t)vp_cache, (uint32_t)budget,
+                                                  sv.metrics, err, sizeof err);
+    if (!se) {
+        fprintf(stderr, "handpose serve: %s\n", err);
+        store_cache_free(sv.cache);
+        hp_metrics_free(sv.metrics);
+        store_close(sv.st);
+        pthread_mutex_destroy(&sv.lock);
+        return 1;
+    }
+    hp_static *st = hp_static_new(web, "/", err, sizeof err); /* optional: the page comes later */
+    hp_http_route routes[16] = {
+        {"GET", "/render", handle_render, &sv, NULL},
+        {"GET", "/mesh", handle_mesh, &sv, NULL},
+        {"GET", "/model", handle_model, &sv, NULL},
+        {"GET", "/views", handle_views, &sv, NULL},
+        {"GET", "/healthz", handle_healthz, &sv, NULL},
+        {"GET", "/metrics", handle_metrics, &sv, NULL},
+    };
+    size_t nroutes = 6;
+    nroutes += hp_serve_estimate_routes(se, routes + nroutes);
+    if (st) routes[nroutes++] = (hp_http_route){"GET", "/*", hp_static_handler, st, NULL};
+    hp_http_config cfg = {.listen = listen,
+                          .threads = (unsigned)threads,
+                          .max_connections = (unsigned)max_conn,
+                          .idle_timeout_s = (unsigned)timeout,
+                          .request_timeout_ms = (unsigned)(timeout * 1000),
+                          .max_body = (size_t)max_body,
+                          .routes = routes,
+                          .nroutes = nroutes,
+                          .metrics = sv.metrics};
+    int code = 1;
+    hp_http_server *srv = sv.cache && sv.metrics ? hp_http_start(&cfg, err, sizeof err) : NULL;
+    if (!srv) {
+        fprintf(stderr, "handpose serve: %s\n", sv.cache ? err : "out of memory");
     } else {
-      bad = 1;
+        fprintf(stderr, "handpose serve: listening on http://%s (port %u), database %s\n", listen,
+                hp_http_port(srv), db);
+        code = hp_http_run_until_signal(srv) ? 1 : 0;
+        hp_http_stop(srv);
     }
-    if (bad) { /* option_u64 (bad < 0) has named the option already */
-      if (bad > 0)
-        fprintf(stderr,
-                "handpose serve: unexpected or incomplete argument '%s'\n", a);
-      fputs(serve_usage, stderr);
-      return 2;
-    }
-    i++;
-  }
-  char err[512];
-  service sv = {0};
-  sv.db = db;
-  sv.st = store_open(db, err, sizeof err);
-  if (!sv.st) {
-    fprintf(stderr, "handpose serve: %s\n", err);
-    return 1;
-  }
-  sv.nviews = store_nviews(sv.st);
-  sv.cache = store_cache_new((size_t)cache);
-  sv.metrics = hp_metrics_new();
-  pthread_mutex_init(&sv.lock, NULL);
-  hp_serve_estimate *se = hp_serve_estimate_new(
-      sv.st, (size_t)vp_cache, (uint32_t)budget, sv.metrics, err, sizeof err);
-  if (!se) {
-    fprintf(stderr, "handpose serve: %s\n", err);
+    hp_static_free(st);
+    hp_serve_estimate_free(se);
     store_cache_free(sv.cache);
     hp_metrics_free(sv.metrics);
     store_close(sv.st);
     pthread_mutex_destroy(&sv.lock);
-    return 1;
-  }
-  hp_static *st = hp_static_new(
-      web, "/", err, sizeof err); /* optional: the page comes later */
-  hp_http_route routes[16] = {
-      {"GET", "/render", handle_render, &sv, NULL},
-      {"GET", "/mesh", handle_mesh, &sv, NULL},
-      {"GET", "/model", handle_model, &sv, NULL},
-      {"GET", "/views", handle_views, &sv, NULL},
-      {"GET", "/healthz", handle_healthz, &sv, NULL},
-      {"GET", "/metrics", handle_metrics, &sv, NULL},
-  };
-  size_t nroutes = 6;
-  nroutes += hp_serve_estimate_routes(se, routes + nroutes);
-  if (st)
-    routes[nroutes++] =
-        (hp_http_route){"GET", "/*", hp_static_handler, st, NULL};
-  hp_http_config cfg = {.listen = listen,
-                        .threads = (unsigned)threads,
-                        .max_connections = (unsigned)max_conn,
-                        .idle_timeout_s = (unsigned)timeout,
-                        .request_timeout_ms = (unsigned)(timeout * 1000),
-                        .max_body = (size_t)max_body,
-                        .routes = routes,
-                        .nroutes = nroutes,
-                        .metrics = sv.metrics};
-  int code = 1;
-  hp_http_server *srv =
-      sv.cache && sv.metrics ? hp_http_start(&cfg, err, sizeof err) : NULL;
-  if (!srv) {
-    fprintf(stderr, "handpose serve: %s\n", sv.cache ? err : "out of memory");
-  } else {
-    fprintf(stderr,
-            "handpose serve: listening on http://%s (port %u), database %s\n",
-            listen, hp_http_port(srv), db);
-    code = hp_http_run_until_signal(srv) ? 1 : 0;
-    hp_http_stop(srv);
-  }
-  hp_static_free(st);
-  hp_serve_estimate_free(se);
-  store_cache_free(sv.cache);
-  hp_metrics_free(sv.metrics);
-  store_close(sv.st);
-  pthread_mutex_destroy(&sv.lock);
-  return code;
+    return code;
 }
