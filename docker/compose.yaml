@@ -20,6 +20,6 @@ services:
     # The image's own command, spelled out to tune it. Settings to add inside the list:
     #   "--threads", "4"    worker threads (default: the online cores the container sees; match
     #                       it to a CPU limit, which does not change that count)
-    #   "--budget", "600"   renders one POST /estimate may spend unless its query asks for fewer
+    #   "--budget", "300"   renders one POST /estimate may spend unless its query asks for fewer
     #                       or more (the service's default is 600)
     command: ["serve", "--db", "/var/lib/handpose/hand.db", "--listen", "0.0.0.0:8080", "--web", "/usr/share/handpose/web"]

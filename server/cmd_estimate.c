@@ -15,7 +15,7 @@ static const char usage[] =
     "usage: handpose estimate [--db hand.db] [--k N] [--budget N] [--strategy vptree|greedy]\n"
     "                         [--vp-cache N] IMAGE\n"
     "  --k         candidates reported (1..16, default 5)\n"
-    "  --budget    most renders for the search (0 = exact, default 600)\n"
+    "  --budget    most renders for the search (0 = exact, default 300)\n"
     "  --strategy  vptree (default) or greedy\n"
     "  --vp-cache  vantage-point features kept in memory (default 4096)\n";
 

@@ -19,6 +19,7 @@
 #include "cmd_mesh.h"
 #include "hp_hand.h"
 #include "hp_pose.h"
+#include "hp_estimate.h"
 #include "hp_preprocess.h"
 #include "http.h"
 #include "metrics.h"
@@ -311,17 +312,17 @@ static const char serve_usage[] =
     "  --timeout          per-connection inactivity and per-request time limit "
     "(default 15)\n"
     "  --max-connections  open connections at once (default 1024)\n"
-    "  --cache            decoded components kept in the shared cache (default "
-    "4096)\n"
+    "  --cache            decoded components kept in the shared cache (default 8192: "
+    "all of a 130-view database)\n"
     "  --budget           renders per POST /estimate unless the query says "
-    "(default 600)\n"
+    "(default 300)\n"
     "  --vp-cache         vantage-point features kept in memory (default "
     "4096)\n";
 
 int hp_cmd_serve(int argc, char **argv) {
     const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
-    uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 4096;
-    uint64_t budget = 600, vp_cache = 4096;
+    uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 8192;
+    uint64_t budget = HP_ESTIMATE_DEFAULT_BUDGET, vp_cache = HP_ESTIMATE_DEFAULT_CACHE;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;

@@ -22,7 +22,7 @@
 #include "hp_vptree.h"
 
 #define HP_ESTIMATE_RERANK 16
-#define HP_ESTIMATE_DEFAULT_BUDGET 600
+#define HP_ESTIMATE_DEFAULT_BUDGET 300
 #define HP_ESTIMATE_DEFAULT_CACHE 4096
 
 typedef enum hp_strategy {
