@@ -14,6 +14,33 @@ const char *hp_svg_default_color(uint32_t i) {
     return palette[i % (sizeof palette / sizeof palette[0])];
 }
 
+/* A path coordinate with six decimals, trailing zeros dropped (a millionth of the unit is far
+ * below anything an SVG viewer shows): integer formatting, because printf's exact decimal
+ * conversion of doubles dominated the cost of a /render answer. Huge values fall back to %.10g. */
+static char *put_num(char *b, double v) {
+    if (!(fabs(v) < 1e12)) return b + sprintf(b, "%.10g", v + 0.0);
+    long long n = llround(v * 1e6);
+    if (n == 0) {
+        *b++ = '0';
+        return b;
+    }
+    if (n < 0) *b++ = '-', n = -n;
+    long long ip = n / 1000000, fp = n % 1000000;
+    char tmp[24];
+    int t = 0;
+    do tmp[t++] = (char)('0' + ip % 10), ip /= 10;
+    while (ip);
+    while (t) *b++ = tmp[--t];
+    if (fp) {
+        int digits = 6;
+        while (fp % 10 == 0) fp /= 10, digits--;
+        *b++ = '.';
+        for (int i = digits - 1; i >= 0; i--) b[i] = (char)('0' + fp % 10), fp /= 10;
+        b += digits;
+    }
+    return b;
+}
+
 int hp_svg_color_valid(const char *c) {
     if (!c || c[0] != '#') return 0;
     size_t n = strlen(c + 1);
@@ -82,9 +109,13 @@ int hp_svg_write(FILE *f, const hp_result *res, const hp_svg_style *style) {
             const hp_ring *ring = &res->rings[pg->ring_first + r];
             for (uint32_t k = 0; k < ring->count; k++) {
                 const double *pt = &res->xy[2 * (size_t)(ring->first + k)];
-                /* + 0.0 turns -0 into 0 */
-                fprintf(f, "%s%.10g %.10g", k ? " L" : (r ? " M" : "M"), pt[0] * unit + 0.0,
-                        -pt[1] * unit + 0.0);
+                char buf[96], *b = buf;
+                const char *cmd = k ? " L" : (r ? " M" : "M");
+                while (*cmd) *b++ = *cmd++;
+                b = put_num(b, pt[0] * unit);
+                *b++ = ' ';
+                b = put_num(b, -pt[1] * unit);
+                fwrite(buf, 1, (size_t)(b - buf), f);
             }
             fputs(" Z", f);
         }
