@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include "hp_bench.h"
+#include "hp_ongrid.h"
 #include "hp_polyfill.h"
 #include "hp_preprocess.h"
 #include "hp_synth_image.h"
@@ -80,36 +81,6 @@ static double roll_diff(double a, double b) {
     return d > 180 ? 360 - d : d;
 }
 
-int hpb_ongrid_query(const hp_complib *lib, hp_renderer *r, uint32_t id, double roll, int side,
-                     uint8_t *labels) {
-    hp_pose pose;
-    hp_result res;
-    hp_feature f;
-    hp_feature_frame fr;
-    char err[256];
-    hp_pose_of_id(id, &pose);
-    if (hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err) ||
-        hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &fr))
-        return -1;
-    hp_polyfill_map m = {fr.cx, fr.cy, -roll * M_PI / 180, side / (5 * fr.rg)};
-    memset(labels, 0, (size_t)side * (size_t)side);
-    return hp_polyfill_result(&res, 1 / HP_MODEL_SCALE, &m, labels, side, side);
-}
-
-/* The fine grid of pose id in its own canonical frame. */
-static int fine_of(const hp_complib *lib, hp_renderer *r, uint32_t id, uint8_t *grid) {
-    hp_pose pose;
-    hp_result res;
-    hp_feature f;
-    hp_feature_frame fr;
-    char err[256];
-    hp_pose_of_id(id, &pose);
-    if (hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err) ||
-        hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &fr))
-        return -1;
-    return hp_feature_sample_result(&res, 1 / HP_MODEL_SCALE, &fr, HP_FEATURE_FINE_SIDE, grid);
-}
-
 int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_limit, hpb_ongrid *out,
                    char *err, size_t errlen) {
     enum { SIDE = HPB_QUERY_SIDE, FINE = HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE };
@@ -137,7 +108,7 @@ int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_lim
         }
         uint32_t id = hp_vptree_id(t, (uint32_t)(hpb_rand(&s) % hp_vptree_size(t)));
         double roll = (double)(hpb_rand(&s) % 3600) / 10;
-        if (hpb_ongrid_query(lib, r, id, roll, SIDE, lab)) {
+        if (hp_ongrid_query(lib, r, id, roll, SIDE, lab)) {
             fail(err, errlen, "on-grid query: render failed");
             goto done;
         }
@@ -152,7 +123,7 @@ int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_lim
         if (got == id) {
             out->same++;
         } else {
-            if (fine_of(lib, r, id, ga) || fine_of(lib, r, got, gb)) {
+            if (hp_ongrid_fine(lib, r, id, ga) || hp_ongrid_fine(lib, r, got, gb)) {
                 fail(err, errlen, "on-grid query: fine grid failed");
                 goto done;
             }

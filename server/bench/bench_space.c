@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "hp_bench.h"
+#include "hp_ongrid.h"
 #include "hp_preprocess.h"
 #include "hp_views.h"
 #include "scenegen.h"
@@ -236,7 +237,7 @@ int hpb_time_tree(const hp_vptree *t, const hp_complib *lib, int nq, uint32_t bu
         uint32_t id = hp_vptree_id(t, (uint32_t)(hpb_rand(&s) % hp_vptree_size(t)));
         hp_feature qf;
         hp_feature_frame fr;
-        if (hpb_ongrid_query(lib, r, id, (double)(hpb_rand(&s) % 360), HPB_QUERY_SIDE, lab) ||
+        if (hp_ongrid_query(lib, r, id, (double)(hpb_rand(&s) % 360), HPB_QUERY_SIDE, lab) ||
             hp_feature_from_labels(lab, HPB_QUERY_SIDE, HPB_QUERY_SIDE, HP_NPARTS, &qf, &fr)) {
             fail(err, errlen, "on-grid query failed");
             goto done;

@@ -42,10 +42,6 @@ int hpb_parse_list(const char *s, uint32_t *out, int max); /* "100,300" -> count
 
 #define HPB_QUERY_SIDE 320
 
-/* A label image of pose id at roll (degrees): the on-grid query. */
-int hpb_ongrid_query(const hp_complib *lib, hp_renderer *r, uint32_t id, double roll, int side,
-                     uint8_t *labels);
-
 typedef struct hpb_ongrid {
     int n, same, identical, roll_ok; /* roll_ok: within 3 degrees */
     double rate;                     /* (same + identical) / n */

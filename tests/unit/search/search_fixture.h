@@ -14,6 +14,7 @@
 
 #include "hp_estimate.h"
 #include "hp_index.h"
+#include "hp_ongrid.h"
 #include "hp_polyfill.h"
 #include "hp_preprocess.h"
 #include "hp_test.h"
@@ -38,22 +39,10 @@ static inline uint64_t fixture_rand(uint64_t *s) {
     return z ^ (z >> 31);
 }
 
-/* A render of pose id turned by roll (degrees) into a side x side label image, the hand
- * spanning about 60% of it: the on-grid query of a database pose. */
+/* The on-grid query of a database pose (hp_ongrid.h). */
 static inline int fixture_query(const hp_complib *lib, hp_renderer *r, uint32_t id, double roll,
                                 int side, uint8_t *labels) {
-    hp_pose pose;
-    hp_result res;
-    hp_feature f;
-    hp_feature_frame fr;
-    char err[256];
-    hp_pose_of_id(id, &pose);
-    if (hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err) ||
-        hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &fr))
-        return -1;
-    hp_polyfill_map m = {fr.cx, fr.cy, -roll * M_PI / 180, side / (5 * fr.rg)};
-    memset(labels, 0, (size_t)side * (size_t)side);
-    return hp_polyfill_result(&res, 1 / HP_MODEL_SCALE, &m, labels, side, side);
+    return hp_ongrid_query(lib, r, id, roll, side, labels);
 }
 
 #endif

@@ -7,21 +7,6 @@
 
 #define DB "search_estimate.db"
 
-/* The fine grid of a pose in its own canonical frame. */
-static int fine_of(const hp_estimator *e, hp_renderer *r, uint32_t id, uint8_t *grid) {
-    hp_pose pose;
-    hp_result res;
-    hp_feature f;
-    hp_feature_frame fr;
-    char err[256];
-    hp_pose_of_id(id, &pose);
-    if (hp_complib_render(hp_estimator_lib(e), r, &pose, (1u << HP_NPARTS) - 1, &res, err,
-                          sizeof err) ||
-        hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &fr))
-        return -1;
-    return hp_feature_sample_result(&res, 1 / HP_MODEL_SCALE, &fr, HP_FEATURE_FINE_SIDE, grid);
-}
-
 static void run(const hp_estimator *e, int strategy, uint32_t budget, int nq, double need) {
     enum { SIDE = 320, FINE = HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE };
     const hp_vptree *t = hp_estimator_tree(e);
@@ -45,7 +30,8 @@ static void run(const hp_estimator *e, int strategy, uint32_t budget, int nq, do
         if (got == id) {
             same++;
         } else {
-            REQUIRE(!fine_of(e, r, id, ga) && !fine_of(e, r, got, gb));
+            REQUIRE(!hp_ongrid_fine(hp_estimator_lib(e), r, id, ga) &&
+                    !hp_ongrid_fine(hp_estimator_lib(e), r, got, gb));
             if (!hp_feature_grid_distance(ga, gb, HP_FEATURE_FINE_SIDE)) identical++;
         }
         double dr = fabs(est.cand[0].pose.roll_deg - roll);
