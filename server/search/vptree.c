@@ -128,27 +128,24 @@ static int render_all(const hp_complib *lib, const uint32_t *ids, hp_feature *fe
 typedef struct builder {
     const hp_feature *feats;
     uint32_t *pos;    /* tree order: indices into feats/ids */
-    uint64_t *key;    /* scratch: distance << 32 | pos */
+    uint64_t *key;    /* scratch: distance << 32 | pos, the node's range of it */
     uint16_t *bounds; /* 4 per internal node, pre-order */
-    uint32_t next;
-    uint64_t rng;
+    size_memo memo;   /* filled before the build: read-only while threads run */
+    uint64_t seed;
 } builder;
 
-static int key_cmp(const void *a, const void *b) {
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return (x > y) - (x < y);
-}
-
 /* Picks the vantage point among a few candidates: the one whose distances to a sample spread
- * widest (Yianilos), then swaps it to the front. */
+ * widest (Yianilos), then swaps it to the front. The generator is seeded by the node itself,
+ * so the tree is the same however the subtrees are shared among threads. */
 static void choose_vantage(builder *b, uint32_t lo, uint32_t n) {
+    uint64_t rng = b->seed ^ ((uint64_t)lo << 32 | n);
     uint32_t best = lo;
     double best_var = -1;
     for (int c = 0; c < 5; c++) {
-        uint32_t cand = lo + (uint32_t)(splitmix(&b->rng) % n);
+        uint32_t cand = lo + (uint32_t)(splitmix(&rng) % n);
         double s = 0, s2 = 0;
         for (int k = 0; k < 24; k++) {
-            uint32_t o = lo + (uint32_t)(splitmix(&b->rng) % n);
+            uint32_t o = lo + (uint32_t)(splitmix(&rng) % n);
             double d = hp_feature_distance(&b->feats[b->pos[cand]], &b->feats[b->pos[o]]);
             s += d, s2 += d * d;
         }
@@ -160,21 +157,83 @@ static void choose_vantage(builder *b, uint32_t lo, uint32_t n) {
     b->pos[best] = t;
 }
 
-static void build_node(builder *b, uint32_t lo, uint32_t n) {
-    if (n <= HP_VPTREE_LEAF) return;
-    uint32_t idx = b->next++, m = (n - 1) / 2;
+/* Moves the k-th smallest of a[0..n) to a[k], smaller ones before it, larger after
+ * (quickselect, median-of-three pivots; keys are distinct). */
+static void select_kth(uint64_t *a, size_t n, size_t k) {
+    size_t lo = 0, hi = n - 1;
+    while (hi > lo) {
+        size_t mid = lo + (hi - lo) / 2;
+        uint64_t x = a[lo], y = a[mid], z = a[hi];
+        uint64_t pivot = x < y ? (y < z ? y : x < z ? z : x) : (x < z ? x : y < z ? z : y);
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot) i++;
+            while (a[j] > pivot) j--;
+            if (i <= j) {
+                uint64_t t = a[i];
+                a[i] = a[j], a[j] = t;
+                i++;
+                if (j == 0) break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return;
+    }
+}
+
+typedef struct subtree {
+    builder *b;
+    uint32_t lo, n, idx;
+    int depth;
+} subtree;
+
+static void *build_node(void *arg);
+
+static void build_range(builder *b, uint32_t lo, uint32_t n, uint32_t idx, int depth) {
+    subtree t = {b, lo, n, idx, depth};
+    build_node(&t);
+}
+
+static void *build_node(void *arg) {
+    subtree *t = arg;
+    builder *b = t->b;
+    uint32_t lo = t->lo, n = t->n, idx = t->idx;
+    if (n <= HP_VPTREE_LEAF) return NULL;
+    uint32_t m = (n - 1) / 2;
     choose_vantage(b, lo, n);
     const hp_feature *v = &b->feats[b->pos[lo]];
+    uint64_t *key = b->key + lo; /* subtrees use disjoint ranges of the scratch */
     for (uint32_t i = 1; i < n; i++)
-        b->key[i - 1] =
+        key[i - 1] =
             (uint64_t)hp_feature_distance(v, &b->feats[b->pos[lo + i]]) << 32 | b->pos[lo + i];
-    qsort(b->key, n - 1, sizeof *b->key, key_cmp);
-    for (uint32_t i = 1; i < n; i++) b->pos[lo + i] = (uint32_t)b->key[i - 1];
+    select_kth(key, n - 1, m);
+    uint64_t in_min = UINT64_MAX, in_max = 0, out_max = 0;
+    for (uint32_t i = 0; i < m; i++) {
+        if (key[i] < in_min) in_min = key[i];
+        if (key[i] > in_max) in_max = key[i];
+    }
+    for (uint32_t i = m; i < n - 1; i++)
+        if (key[i] > out_max) out_max = key[i];
+    for (uint32_t i = 1; i < n; i++) b->pos[lo + i] = (uint32_t)key[i - 1];
     uint16_t *bd = b->bounds + 4 * (size_t)idx;
-    bd[0] = (uint16_t)(b->key[0] >> 32), bd[1] = (uint16_t)(b->key[m - 1] >> 32);
-    bd[2] = (uint16_t)(b->key[m] >> 32), bd[3] = (uint16_t)(b->key[n - 2] >> 32);
-    build_node(b, lo + 1, m);
-    build_node(b, lo + 1 + m, n - 1 - m);
+    bd[0] = (uint16_t)(in_min >> 32), bd[1] = (uint16_t)(in_max >> 32);
+    bd[2] = (uint16_t)(key[m] >> 32), bd[3] = (uint16_t)(out_max >> 32);
+    uint32_t out_idx = idx + 1 + internal_lookup(&b->memo, m);
+    /* the top splits run their outside child on a thread of its own */
+    pthread_t th;
+    subtree out = {b, lo + 1 + m, n - 1 - m, out_idx, t->depth + 1};
+    int threaded = t->depth < 1 && n > 4096 && pthread_create(&th, NULL, build_node, &out) == 0;
+    build_range(b, lo + 1, m, idx + 1, t->depth + 1);
+    if (threaded)
+        pthread_join(th, NULL);
+    else
+        build_node(&out);
+    return NULL;
 }
 
 static void put32(uint8_t *p, uint32_t v) {
@@ -221,7 +280,7 @@ int hp_vptree_build(const hp_complib *lib, const hp_poseset *ps, const hp_vptree
     uint32_t ninternal = internal_count(&memo, n);
     uint32_t *ids = malloc((size_t)n * sizeof *ids);
     hp_feature *feats = malloc((size_t)n * sizeof *feats);
-    builder b = {.feats = feats, .rng = o->seed ^ 0x6870767074726565ull};
+    builder b = {.feats = feats, .seed = o->seed ^ 0x6870767074726565ull, .memo = memo};
     b.pos = malloc((size_t)n * sizeof *b.pos);
     b.key = malloc((size_t)n * sizeof *b.key);
     b.bounds = malloc(4 * (size_t)(ninternal ? ninternal : 1) * sizeof *b.bounds);
@@ -236,7 +295,7 @@ int hp_vptree_build(const hp_complib *lib, const hp_poseset *ps, const hp_vptree
     if ((rc = render_all(lib, ids, feats, n, o, err, errlen))) goto done;
     double t1 = seconds();
     for (uint32_t i = 0; i < n; i++) b.pos[i] = i;
-    build_node(&b, 0, n);
+    build_range(&b, 0, n, 0, 0);
     *blob = serialise(ids, b.pos, n, b.bounds, ninternal, nviews, stride, len);
     if (!*blob) rc = fail(err, errlen, STORE_ENOMEM, "index: out of memory", 0);
     if (stats) {
