@@ -111,7 +111,7 @@ int hp_cmd_estimate(int argc, char **argv) {
         goto done;
     }
     if (!(r = hp_renderer_new())) goto done;
-    hp_estimate_opts o = {strategy, (int)k, (uint32_t)budget};
+    hp_estimate_opts o = {strategy, (int)k, (uint32_t)budget, 0, 0};
     int status =
         hp_estimate_image_json(e, r, bytes, len, &o, 0, &json, code, sizeof code, err, sizeof err);
     if (status != 200) {

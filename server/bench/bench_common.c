@@ -81,8 +81,8 @@ static double roll_diff(double a, double b) {
     return d > 180 ? 360 - d : d;
 }
 
-int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_limit, hpb_ongrid *out,
-                   char *err, size_t errlen) {
+int hpb_run_ongrid(const hp_estimator *e, int nq, int pool, uint64_t seed, double time_limit,
+                   hpb_ongrid *out, char *err, size_t errlen) {
     enum { SIDE = HPB_QUERY_SIDE, FINE = HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE };
     const hp_vptree *t = hp_estimator_tree(e);
     const hp_complib *lib = hp_estimator_lib(e);
@@ -112,7 +112,7 @@ int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_lim
             fail(err, errlen, "on-grid query: render failed");
             goto done;
         }
-        hp_estimate_opts o = {HP_STRATEGY_VPTREE, 1, 0};
+        hp_estimate_opts o = {HP_STRATEGY_VPTREE, 1, 0, pool, 0};
         hp_estimate est;
         double t0 = hpb_now();
         if (hp_estimate_labels(e, r, lab, SIDE, SIDE, &o, &est, err, errlen)) goto done;
@@ -256,7 +256,9 @@ int hpb_run_offgrid(const hp_estimator *e, const hpb_queryset *qs, int strategy,
             out->nohand++;
             continue;
         }
-        hp_estimate_opts o = {strategy, 1, budget};
+        /* the exact point: the exact coarse nearest, then the refinement (a pool of 16 costs
+         * seconds per photo in an exact search) */
+        hp_estimate_opts o = {strategy, 1, budget, budget ? 0 : 1, 0};
         hp_estimate est;
         double t0 = hpb_now();
         int erc = hp_estimate_labels(e, r, q->labels, SIDE, SIDE, &o, &est, err, errlen);

@@ -15,9 +15,10 @@
 static const char usage[] =
     "usage: handpose bench estimate [--db hand.db] [--queries N] [--seed S]\n"
     "           [--budgets 100,300,600,2000] [--strategies vptree,greedy] [--exact-queries N]\n"
-    "           [--exact-offgrid N] [--vp-cache N] [--time-limit SEC]\n"
+    "           [--exact-pool N] [--exact-offgrid N] [--vp-cache N] [--time-limit SEC]\n"
     "  --queries        off-grid synthetic photos (default 1000, seeds S, S+1, ...)\n"
     "  --exact-queries  on-grid queries for the exact search's recall (default 1000)\n"
+    "  --exact-pool     coarse nearest the on-grid exact search finds and re-ranks (default 1)\n"
     "  --exact-offgrid  off-grid photos for the exact search's point (default 100)\n"
     "  --time-limit     seconds per configuration before it stops early (default 900)\n";
 
@@ -67,7 +68,7 @@ static int parse_ul(const char *name, const char *v, unsigned long lo, unsigned 
 
 int hp_bench_estimate_main(int argc, char **argv) {
     const char *db = "hand.db";
-    unsigned long nq = 1000, seed = 1, exact_q = 1000, exact_off = 100,
+    unsigned long nq = 1000, seed = 1, exact_q = 1000, exact_off = 100, pool = 1,
                   cache = HP_ESTIMATE_DEFAULT_CACHE, limit = 900;
     uint32_t budgets[16] = {100, 300, 600, 2000};
     int nb = 4, strategies[2] = {HP_STRATEGY_VPTREE, HP_STRATEGY_GREEDY}, ns = 2;
@@ -88,6 +89,8 @@ int hp_bench_estimate_main(int argc, char **argv) {
             bad = parse_ul(a, v, 0, 1ul << 62, &seed);
         else if (!strcmp(a, "--exact-queries"))
             bad = parse_ul(a, v, 0, 1000000, &exact_q);
+        else if (!strcmp(a, "--exact-pool"))
+            bad = parse_ul(a, v, 1, HP_ESTIMATE_RERANK, &pool);
         else if (!strcmp(a, "--exact-offgrid"))
             bad = parse_ul(a, v, 0, 1000000, &exact_off);
         else if (!strcmp(a, "--vp-cache"))
@@ -150,9 +153,11 @@ int hp_bench_estimate_main(int argc, char **argv) {
     fflush(stdout);
     if (tree && exact_q) {
         hpb_ongrid g;
-        if (hpb_run_ongrid(e, (int)exact_q, seed * 7919 + 17, (double)limit, &g, err, sizeof err))
+        if (hpb_run_ongrid(e, (int)exact_q, (int)pool, seed * 7919 + 17, (double)limit, &g, err,
+                           sizeof err))
             goto fail;
-        printf("## On-grid queries, exact search (budget 0)\n\n");
+        printf("## On-grid queries, exact search (budget 0, %lu coarse nearest re-ranked)\n\n",
+               pool);
         hpb_print_ongrid(stdout, &g, (int)exact_q);
         printf("\n");
         fflush(stdout);
@@ -192,7 +197,8 @@ int hp_bench_estimate_main(int argc, char **argv) {
     printf("\nview error: angle between the answer view's direction and the true direction "
            "(covering radius of the %d views: %.2f deg); fingers: answer setting == the truth's "
            "nearest setting; IoU: the answer placed by its overlay on the photo against the "
-           "drawn silhouette; ms: segmentation + search + re-ranking, one thread.\n",
+           "drawn silhouette; ms: segmentation + search + re-ranking + refinement, one thread; the "
+           "exact point: the exact coarse nearest, then refined.\n",
            nv, radius);
     for (int i = 0; i < nrows; i++)
         if (rows[i].strategy == HP_STRATEGY_VPTREE && rows[i].budget == HP_ESTIMATE_DEFAULT_BUDGET)

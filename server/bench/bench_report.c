@@ -332,22 +332,24 @@ int hp_bench_report_main(int argc, char **argv) {
     out(&md,
         "\n## 2. Pose error against query time\n\nOff-grid synthetic photos (seeds 1..%d, "
         "%d px, clutter, blur 0.7, noise 3), segmented like uploads; vantage cache %d "
-        "entries. The exact search's point uses the first %d photos. View error: angle "
+        "entries. The exact search's point (the exact coarse nearest, then refined) uses the "
+        "first %d photos. View error: angle "
         "between the answer view's direction and the true one; fingers: the answer's "
         "setting is the truth's nearest; IoU: the answer placed by its overlay on the "
-        "photo against the drawn silhouette; time: segmentation + search + re-ranking on "
-        "one thread.\n\n",
+        "photo against the drawn silhouette; time: segmentation + search + re-ranking + "
+        "refinement on one thread; renders: all three.\n\n",
         nq, HPB_QUERY_SIDE, HP_ESTIMATE_DEFAULT_CACHE, pl->exact_off);
     FILE *tf = tmpfile();
     if (!tf) goto fail;
     hpb_print_rows(tf, rows, nrows);
     out_file(&md, tf);
     hpb_ongrid og;
-    if (hpb_run_ongrid(e, pl->ongrid, 7919 + 17, pl->limit, &og, err, sizeof err)) goto fail;
+    if (hpb_run_ongrid(e, pl->ongrid, 1, 7919 + 17, pl->limit, &og, err, sizeof err)) goto fail;
     out(&md,
         "\nOn-grid queries (database poses rendered exactly at a random roll, painted into "
-        "%d px label images), exact search: the pose or one with an identical silhouette; "
-        "IoU of the answer placed on the query itself (a check of the placement).\n\n",
+        "%d px label images), exact search for the coarse nearest, then refined: the pose or "
+        "one with an identical silhouette; IoU of the answer placed on the query itself (a "
+        "check of the placement).\n\n",
         HPB_QUERY_SIDE);
     if (!(tf = tmpfile())) goto fail;
     hpb_print_ongrid(tf, &og, pl->ongrid);

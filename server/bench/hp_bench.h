@@ -50,10 +50,10 @@ typedef struct hpb_ongrid {
     int cut_short;  /* 1 when the time limit stopped the run early */
 } hpb_ongrid;
 
-/* nq exact-search (budget 0, vptree) on-grid queries; stops early after time_limit seconds
- * (0 = none). */
-int hpb_run_ongrid(const hp_estimator *e, int nq, uint64_t seed, double time_limit, hpb_ongrid *out,
-                   char *err, size_t errlen);
+/* nq exact-search (budget 0, vptree) on-grid queries, the pool coarse nearest of each re-ranked
+ * (1 .. HP_ESTIMATE_RERANK); stops early after time_limit seconds (0 = none). */
+int hpb_run_ongrid(const hp_estimator *e, int nq, int pool, uint64_t seed, double time_limit,
+                   hpb_ongrid *out, char *err, size_t errlen);
 
 typedef struct hpb_query {
     hp_synth_truth truth;

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "hp_estimate.h"
+#include "hp_polyfill.h"
 #include "hp_preprocess.h"
 
 struct hp_estimator {
@@ -35,6 +36,8 @@ void hp_estimate_opts_default(hp_estimate_opts *o) {
     o->strategy = HP_STRATEGY_VPTREE;
     o->k = 5;
     o->budget = HP_ESTIMATE_DEFAULT_BUDGET;
+    o->pool = HP_ESTIMATE_RERANK;
+    o->refine = HP_ESTIMATE_DEFAULT_REFINE;
 }
 
 static int load_tree(hp_estimator *e, store *st, size_t cache, char *err, size_t errlen) {
@@ -104,74 +107,216 @@ static int cand_cmp(const void *pa, const void *pb) {
     return (a->id > b->id) - (a->id < b->id);
 }
 
-/* Renders a candidate again and measures it on the fine grid in its own frame. */
-static int rerank_one(const hp_estimator *e, hp_renderer *r, const hp_match *m,
-                      const hp_feature_frame *qf, const uint8_t *qfine, hp_candidate *c, char *err,
-                      size_t errlen) {
-    static const int cells = HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE;
-    uint8_t grid[HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE];
+/* A query as the scoring sees it: its coarse feature and frame, its labels, and the window
+ * (its hand's bounding box with a margin) in which candidates are painted and compared. */
+typedef struct query {
+    const hp_feature *f;
+    hp_feature_frame frame;
+    const uint8_t *labels;
+    int width, height;
+    int x0, r0, ww, wh; /* window: columns x0 .. x0 + ww - 1, rows r0 .. r0 + wh - 1 */
+    uint8_t *paint;     /* ww * wh */
+} query;
+
+static int query_window(query *qy) {
+    int x1 = -1, r1 = -1, x0 = qy->width, r0 = qy->height;
+    for (int r = 0; r < qy->height; r++)
+        for (int x = 0; x < qy->width; x++)
+            if (qy->labels[(size_t)r * qy->width + x]) {
+                x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1;
+                r0 = r < r0 ? r : r0, r1 = r;
+            }
+    if (x1 < 0) return -1;
+    /* a candidate placed by its frame overlaps the query's box; the margin catches what sticks
+     * out of it, the rest of the image is background on both sides when the frames agree */
+    int m = 2 + (x1 - x0 > r1 - r0 ? x1 - x0 : r1 - r0) / 8;
+    qy->x0 = x0 - m < 0 ? 0 : x0 - m;
+    qy->r0 = r0 - m < 0 ? 0 : r0 - m;
+    qy->ww = (x1 + m >= qy->width ? qy->width - 1 : x1 + m) - qy->x0 + 1;
+    qy->wh = (r1 + m >= qy->height ? qy->height - 1 : r1 + m) - qy->r0 + 1;
+    qy->paint = malloc((size_t)qy->ww * (size_t)qy->wh);
+    return qy->paint ? 0 : -2;
+}
+
+/* Paints a candidate rendered at roll 0 (frame b) into the query's window, turned by roll_deg
+ * and scaled so that its frame lands on the query's: the pixels a camera at the query's
+ * resolution would see, sampled at the same pixel centres as the query. */
+static int paint_candidate(const query *qy, const hp_result *res, const hp_feature_frame *b,
+                           double roll_deg) {
+    const hp_feature_frame *q = &qy->frame;
+    double a = roll_deg * M_PI / 180, s = q->rg / b->rg;
+    double wx = qy->x0 + qy->ww / 2.0, wy = qy->height - qy->r0 - qy->wh / 2.0;
+    double dx = (wx - q->cx) / s, dy = (wy - q->cy) / s, ca = cos(-a), sa = sin(-a);
+    hp_polyfill_map m = {b->cx + ca * dx - sa * dy, b->cy + sa * dx + ca * dy, -a, s};
+    memset(qy->paint, 0, (size_t)qy->ww * (size_t)qy->wh);
+    return hp_polyfill_result(res, 1 / HP_MODEL_SCALE, &m, qy->paint, qy->ww, qy->wh);
+}
+
+/* Pixels of the window whose labels differ, and those labelled on either side. */
+static void compare_window(const query *qy, uint32_t *differ, uint32_t *either) {
+    uint32_t d = 0, u = 0;
+    for (int r = 0; r < qy->wh; r++) {
+        const uint8_t *a = qy->paint + (size_t)r * qy->ww;
+        const uint8_t *b = qy->labels + (size_t)(qy->r0 + r) * qy->width + qy->x0;
+        for (int x = 0; x < qy->ww; x++) d += a[x] != b[x], u += (a[x] | b[x]) != 0;
+    }
+    *differ = d, *either = u;
+}
+
+/* Pixels differing with the candidate painted at roll_deg; UINT32_MAX when painting fails. */
+static uint32_t differ_at(const query *qy, const hp_result *res, const hp_feature_frame *b,
+                          double roll_deg, uint32_t *either) {
+    uint32_t d;
+    if (paint_candidate(qy, res, b, roll_deg)) return UINT32_MAX;
+    compare_window(qy, &d, either);
+    return d;
+}
+
+/*
+ * The roll from the frames is off by a fraction of a degree (pixel moments against exact
+ * ones), which moves fingertips by a pixel and can rank a near twin above the pose itself:
+ * hill-climb the roll in halving steps to the placement that fits the query best.
+ */
+static uint32_t polish_roll(const query *qy, const hp_result *res, const hp_feature_frame *b,
+                            double *roll_deg, uint32_t *either) {
+    uint32_t best = differ_at(qy, res, b, *roll_deg, either), u;
+    for (double step = 0.4; step > 0.04 && best != UINT32_MAX; step /= 2)
+        for (int dir = -1; dir <= 1; dir += 2) {
+            uint32_t d = differ_at(qy, res, b, *roll_deg + dir * step, &u);
+            if (d < best) {
+                best = d, *either = u, *roll_deg += dir * step;
+                break;
+            }
+        }
+    return best;
+}
+
+/* Renders pose id and measures it against the query: coarse cells, then pixels. */
+static int score_pose(const hp_estimator *e, hp_renderer *r, uint32_t id, const query *qy,
+                      hp_candidate *c, char *err, size_t errlen) {
     hp_result res;
-    hp_pose_of_id(m->id, &c->pose);
+    hp_feature f;
+    hp_pose_of_id(id, &c->pose);
     int rc = hp_complib_render(e->lib, r, &c->pose, (1u << HP_NPARTS) - 1, &res, err, errlen);
     if (rc) return rc;
-    if (hp_feature_sample_result(&res, 1 / HP_MODEL_SCALE, &m->frame, HP_FEATURE_FINE_SIDE, grid))
-        return fail(err, errlen, STORE_ENOMEM, "estimate: out of memory");
-    c->id = m->id;
-    c->coarse = m->distance;
-    c->frame = m->frame;
-    c->fine = hp_feature_grid_distance(grid, qfine, HP_FEATURE_FINE_SIDE);
-    c->distance = (double)c->fine / cells;
-    double roll = hp_feature_roll_deg(qf, &m->frame);
+    if (hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &f, &c->frame))
+        return fail(err, errlen, STORE_ECORRUPT, "estimate: a candidate renders empty");
+    double roll = hp_feature_roll_deg(&qy->frame, &c->frame);
+    uint32_t either = 0;
+    c->id = id;
+    c->coarse = hp_feature_distance(qy->f, &f);
+    c->fine = polish_roll(qy, &res, &c->frame, &roll, &either);
+    if (c->fine == UINT32_MAX) return fail(err, errlen, STORE_ENOMEM, "estimate: out of memory");
+    roll = fmod(roll, 360);
     c->pose.roll_deg = roll < 0 ? roll + 360 : roll;
+    c->distance = either ? (double)c->fine / either : 0;
     return 0;
 }
 
-int hp_estimate_feature(const hp_estimator *e, hp_renderer *r, const hp_feature *q,
-                        const hp_feature_frame *qf, const uint8_t *qfine, const hp_estimate_opts *o,
-                        hp_estimate *out, char *err, size_t errlen) {
-    hp_estimate_opts def;
-    if (!o) hp_estimate_opts_default(&def), o = &def;
-    if (!e || !r || !q || !qf || !qfine || !out || o->k < 1 || o->k > HP_ESTIMATE_RERANK)
-        return fail(err, errlen, STORE_EINVAL, "estimate: bad arguments");
+static int has_id(const hp_candidate *c, int n, uint32_t id) {
+    for (int i = 0; i < n; i++)
+        if (c[i].id == id) return 1;
+    return 0;
+}
+
+/* Keeps c among the HP_ESTIMATE_RERANK best of out (sorted), dropping the worst when full. */
+static void keep_candidate(hp_estimate *out, int *n, const hp_candidate *c) {
+    if (*n == HP_ESTIMATE_RERANK) {
+        if (cand_cmp(c, &out->cand[*n - 1]) >= 0) return;
+        --*n;
+    }
+    out->cand[(*n)++] = *c;
+    qsort(out->cand, (size_t)*n, sizeof *out->cand, cand_cmp);
+}
+
+/*
+ * Coordinate descent in the query's pixels from the best candidate: every other valid setting of
+ * one finger at a time in the same view; the best improvement is taken and the round repeats
+ * until none improves or `budget` renders are spent. The coarse grid ties neighbouring settings
+ * of a finger that the pixels still separate, so this finds what the coarse search cannot.
+ */
+static int refine(const hp_estimator *e, hp_renderer *r, const query *qy, uint32_t budget,
+                  hp_estimate *out, int *n, uint32_t *renders, char *err, size_t errlen) {
+    *renders = 0;
+    for (int improved = 1; improved && *n > 0;) {
+        improved = 0;
+        hp_candidate c;
+        int view = out->cand[0].pose.view, set[HP_NPARTS];
+        hp_pose_of_code(out->cand[0].id % HP_POSE_NCODES, set);
+        for (int f = 1; f < HP_NPARTS; f++) {
+            int was = set[f];
+            for (int s = 0; s < hp_hand_nsettings(f); s++) {
+                set[f] = s;
+                uint32_t code = hp_pose_code(set), id = hp_pose_id(view, code);
+                if (s == was || !e->ps.valid[code] || has_id(out->cand, *n, id)) continue;
+                if (*renders == budget) return 0;
+                ++*renders;
+                int rc = score_pose(e, r, id, qy, &c, err, errlen);
+                if (rc == STORE_ECORRUPT) continue;
+                if (rc) return rc;
+                improved |= cand_cmp(&c, &out->cand[0]) < 0;
+                keep_candidate(out, n, &c);
+            }
+            set[f] = was;
+        }
+    }
+    return 0;
+}
+
+static int search(const hp_estimator *e, hp_renderer *r, const query *qy, const hp_estimate_opts *o,
+                  int pool, hp_estimate *out, int *kept, char *err, size_t errlen) {
     hp_match m[HP_ESTIMATE_RERANK];
     int n = 0, rc;
-    memset(out, 0, sizeof *out);
-    out->query = *qf;
     if (o->strategy == HP_STRATEGY_VPTREE) {
         if (!e->tree)
             return fail(err, errlen, STORE_ENOTFOUND,
                         "the database has no vantage-point tree; use strategy=greedy or rebuild "
                         "it with `handpose build`");
-        rc = hp_vptree_search(e->tree, r, q, HP_ESTIMATE_RERANK, o->budget, m, &n, &out->search,
-                              err, errlen);
+        rc = hp_vptree_search(e->tree, r, qy->f, pool, o->budget, m, &n, &out->search, err, errlen);
     } else if (o->strategy == HP_STRATEGY_GREEDY)
-        rc = hp_greedy_search(e->lib, &e->ps, r, q, HP_ESTIMATE_RERANK, o->budget, m, &n,
-                              &out->search, err, errlen);
+        rc = hp_greedy_search(e->lib, &e->ps, r, qy->f, pool, o->budget, m, &n, &out->search, err,
+                              errlen);
     else
         return fail(err, errlen, STORE_EINVAL, "estimate: unknown strategy");
     if (rc) return rc;
-    int kept = 0;
+    *kept = 0;
     for (int i = 0; i < n; i++) {
-        rc = rerank_one(e, r, &m[i], qf, qfine, &out->cand[kept], err, errlen);
+        rc = score_pose(e, r, m[i].id, qy, &out->cand[*kept], err, errlen);
         if (rc && rc != STORE_ECORRUPT) return rc;
-        kept += !rc;
+        *kept += !rc;
     }
-    if (!kept && n) return rc; /* every candidate damaged */
-    n = kept;
-    qsort(out->cand, (size_t)n, sizeof *out->cand, cand_cmp);
-    out->ncand = n < o->k ? n : o->k;
+    if (!*kept && n) return rc; /* every candidate damaged */
     out->renders = out->search.renders + (uint32_t)n;
+    qsort(out->cand, (size_t)*kept, sizeof *out->cand, cand_cmp);
     return 0;
 }
 
 int hp_estimate_labels(const hp_estimator *e, hp_renderer *r, const uint8_t *labels, int width,
                        int height, const hp_estimate_opts *o, hp_estimate *out, char *err,
                        size_t errlen) {
-    hp_feature q;
-    hp_feature_frame qf;
-    uint8_t fine[HP_FEATURE_FINE_SIDE * HP_FEATURE_FINE_SIDE];
-    if (hp_feature_from_labels(labels, width, height, HP_NPARTS, &q, &qf))
+    hp_estimate_opts def;
+    if (!o) hp_estimate_opts_default(&def), o = &def;
+    int pool = o->pool ? o->pool : HP_ESTIMATE_RERANK, kept = 0, rc;
+    uint32_t refine_budget = o->refine < 0   ? 0
+                             : o->refine > 0 ? (uint32_t)o->refine
+                                             : HP_ESTIMATE_DEFAULT_REFINE;
+    if (!e || !r || !labels || width < 1 || height < 1 || !out || o->k < 1 ||
+        o->k > HP_ESTIMATE_RERANK || pool < o->k || pool > HP_ESTIMATE_RERANK)
+        return fail(err, errlen, STORE_EINVAL, "estimate: bad arguments");
+    memset(out, 0, sizeof *out);
+    hp_feature qf;
+    query qy = {.f = &qf, .labels = labels, .width = width, .height = height};
+    if (hp_feature_from_labels(labels, width, height, HP_NPARTS, &qf, &qy.frame))
         return fail(err, errlen, STORE_EINVAL, "no hand: no glove pixel in the image");
-    hp_feature_sample_labels(labels, width, height, &qf, HP_FEATURE_FINE_SIDE, fine);
-    return hp_estimate_feature(e, r, &q, &qf, fine, o, out, err, errlen);
+    out->query = qy.frame;
+    if (query_window(&qy)) return fail(err, errlen, STORE_ENOMEM, "estimate: out of memory");
+    uint32_t extra = 0;
+    if (!(rc = search(e, r, &qy, o, pool, out, &kept, err, errlen)) &&
+        !(rc = refine(e, r, &qy, refine_budget, out, &kept, &extra, err, errlen))) {
+        out->refine_renders = extra;
+        out->renders += extra;
+        out->ncand = kept < o->k ? kept : o->k;
+    }
+    free(qy.paint);
+    return rc;
 }

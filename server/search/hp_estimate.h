@@ -3,11 +3,14 @@
  * query renders from (valid poses, decoded components, the vantage-point tree when the
  * database has one, the view directions) and answers queries from any number of threads.
  *
- * A query computes the coarse feature of its labels, searches with the chosen strategy for the
- * HP_ESTIMATE_RERANK nearest poses by the coarse metric, renders those again on a fine grid in
- * the same normalised frame, and ranks them by fine distance (ties: coarse distance, then id).
- * The reported distance is the fine grid's share of differing cells, in [0, 1]. Each
- * candidate's roll is the angle turning its canonical frame onto the query's.
+ * A query computes the coarse feature of its labels and searches with the chosen strategy for
+ * the `pool` nearest poses by the coarse metric. Each is rendered again and painted into the
+ * query's own pixels, placed by the two frames (centroid, scale, roll), and candidates rank by
+ * the pixels whose labels differ (ties: coarse distance, then id). A refinement then walks from
+ * the best candidate through single-finger changes in the same view while the pixels improve:
+ * the coarse grid ties neighbouring finger settings that the image still separates. The
+ * reported distance is the share of differing pixels among those either side labels, in [0, 1].
+ * Each candidate's roll is the angle turning its canonical frame onto the query's.
  *
  * Ownership: hp_estimator_open borrows the store only while it runs; the estimator owns the
  * rest (hp_estimator_free, NULL-safe). Queries bring their own renderer.
@@ -24,6 +27,7 @@
 #define HP_ESTIMATE_RERANK 16
 #define HP_ESTIMATE_DEFAULT_BUDGET 300
 #define HP_ESTIMATE_DEFAULT_CACHE 4096
+#define HP_ESTIMATE_DEFAULT_REFINE 120
 
 typedef enum hp_strategy {
     HP_STRATEGY_VPTREE = 0,
@@ -51,6 +55,9 @@ typedef struct hp_estimate_opts {
     int strategy;    /* hp_strategy */
     int k;           /* candidates reported, 1 .. HP_ESTIMATE_RERANK */
     uint32_t budget; /* most renders for the search (0 = unlimited: exact for the tree) */
+    int pool;        /* coarse nearest re-ranked, k .. HP_ESTIMATE_RERANK (0 = the most); a
+                      * smaller pool makes an exact search far cheaper, its radius shrinks sooner */
+    int refine;      /* most renders of the refinement (0 = the default, -1 = none) */
 } hp_estimate_opts;
 
 void hp_estimate_opts_default(hp_estimate_opts *o);
@@ -59,15 +66,16 @@ typedef struct hp_candidate {
     hp_pose pose; /* roll included, in [0, 360) */
     uint32_t id;
     uint32_t coarse;        /* coarse cells differing */
-    uint32_t fine;          /* fine cells differing */
-    double distance;        /* fine / HP_FEATURE_FINE_SIDE^2 */
+    uint32_t fine;          /* query pixels differing (near the hand) */
+    double distance;        /* fine / pixels labelled in the query or the candidate */
     hp_feature_frame frame; /* its render at roll 0, millimetres */
 } hp_candidate;
 
 typedef struct hp_estimate {
     hp_candidate cand[HP_ESTIMATE_RERANK];
     int ncand;
-    uint32_t renders; /* search renders plus the re-ranking's */
+    uint32_t renders;        /* search renders plus the re-ranking's and the refinement's */
+    uint32_t refine_renders; /* of which the refinement's */
     hp_search_stats search;
     hp_feature_frame query;
 } hp_estimate;
@@ -75,10 +83,5 @@ typedef struct hp_estimate {
 int hp_estimate_labels(const hp_estimator *e, hp_renderer *r, const uint8_t *labels, int width,
                        int height, const hp_estimate_opts *o, hp_estimate *out, char *err,
                        size_t errlen);
-
-/* The same from a query feature already computed (with its fine grid), for benchmarks. */
-int hp_estimate_feature(const hp_estimator *e, hp_renderer *r, const hp_feature *q,
-                        const hp_feature_frame *qf, const uint8_t *qfine, const hp_estimate_opts *o,
-                        hp_estimate *out, char *err, size_t errlen);
 
 #endif

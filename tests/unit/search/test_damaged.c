@@ -79,7 +79,7 @@ int main(void) {
         REQUIRE(
             !fixture_query(lib, r, hp_pose_id(1, hp_pose_code(pose.setting)), 10.0 * i, SIDE, lab));
         for (int strategy = 0; strategy < 2; strategy++) {
-            hp_estimate_opts o = {strategy, 5, strategy ? 400 : 0};
+            hp_estimate_opts o = {strategy, 5, strategy ? 400 : 0, 0, 0};
             hp_estimate est;
             REQUIRE(!hp_estimate_labels(e, r, lab, SIDE, SIDE, &o, &est, err, sizeof err));
             CHECK(est.ncand == 5);
