@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds handpose twice (plain with -Werror, and with AddressSanitizer +
-# UBSan) and runs every test in both. This is the README's test command; .ci/run calls it.
+# UBSan) and runs every test in both, then the unit tests of the plain build under valgrind's
+# memcheck. This is the README's test command; .ci/run calls it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash docker/install-deps.sh build test
@@ -21,3 +22,5 @@ for cfg in plain asan; do
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir "$dir" --output-on-failure -j"$jobs"
 done
+echo "== memcheck (unit tests of the plain build)" >&2
+bash tests/memcheck.sh build/ci-plain

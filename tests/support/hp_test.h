@@ -42,6 +42,15 @@ static int hp_test_pass, hp_test_fail;
         hp_test_pass++;                                                                            \
     } while (0)
 
+/* n scaled by HP_TEST_SCALE percent (1 .. 100, default 100), at least 1: the memcheck run
+ * (tests/memcheck.sh) runs the same checks on fewer random cases. */
+static inline int hp_test_scaled(int n) {
+    const char *s = getenv("HP_TEST_SCALE");
+    int pct = s ? atoi(s) : 100;
+    if (pct < 1 || pct > 100) pct = 100;
+    return n * pct / 100 > 0 ? n * pct / 100 : 1;
+}
+
 static inline int hp_test_report(const char *name) {
     printf("%s: %d passed, %d failed\n", name, hp_test_pass, hp_test_fail);
     return hp_test_fail ? 1 : 0;

@@ -97,7 +97,7 @@ int main(void) {
     REQUIRE(hp_views_generate(130, views, &rad) == 0);
     hp_renderer *r = hp_renderer_new();
     char err[512];
-    int entries = 0, failed = 0;
+    int entries = 0, failed = 0, step = 100 / hp_test_scaled(100); /* every view; fewer: memcheck */
     for (int p = 0; p < HP_NPARTS; p++)
         for (int s = 0; s < hp_hand_nsettings(p); s++) {
             hp_part_mesh pm;
@@ -107,7 +107,7 @@ int main(void) {
             uint32_t extra[HP_NPARTS], ne = 0;
             if (p == HP_PART_PALM)
                 for (int f = 1; f < HP_NPARTS; f++) extra[ne++] = pm.hub[f];
-            for (int v = 0; v < 130; v++) {
+            for (int v = 0; v < 130; v += step) {
                 hp_pre_input in = {.mesh = &pm.mesh,
                                    .topo = &topo,
                                    .rot = views[v].rot,
@@ -154,7 +154,7 @@ int main(void) {
         }
     printf("component entries: %d, failed %d, worst z-buffer agreement %.5f at %d px\n", entries,
            failed, worst, npx);
-    CHECK(entries == 130 * 43);
+    CHECK(entries == (130 + step - 1) / step * 43);
     hp_renderer_free(r);
     return hp_test_report("test_preprocess");
 }

@@ -167,6 +167,7 @@ int main(int argc, char **argv) {
 #else
     double part = 1;
 #endif
+    part = part * hp_test_scaled(100) / 100;
     rt_geos *g = rt_geos_new();
     hp_renderer *r = hp_renderer_new();
     REQUIRE(g && r);
