@@ -13,6 +13,7 @@ struct hp_estimator {
     hp_complib *lib;
     hp_vptree *tree;
     double *dirs; /* 3 per view */
+    int *near;    /* HP_ESTIMATE_NEAR_VIEWS per view: the nearest other views, nearest first */
     int nviews;
 };
 
@@ -50,6 +51,28 @@ static int load_tree(hp_estimator *e, store *st, size_t cache, char *err, size_t
     return rc;
 }
 
+/* For each view its HP_ESTIMATE_NEAR_VIEWS nearest other directions (ties: lower index). */
+static int near_views(hp_estimator *e) {
+    int n = e->nviews, k = n - 1 < HP_ESTIMATE_NEAR_VIEWS ? n - 1 : HP_ESTIMATE_NEAR_VIEWS;
+    e->near = malloc((size_t)(n > 0 ? n : 1) * HP_ESTIMATE_NEAR_VIEWS * sizeof *e->near);
+    if (!e->near) return -1;
+    for (int v = 0; v < n; v++) {
+        int *row = e->near + (size_t)v * HP_ESTIMATE_NEAR_VIEWS, m = 0;
+        double dot[HP_ESTIMATE_NEAR_VIEWS];
+        for (int w = 0; w < n; w++) {
+            if (w == v) continue;
+            const double *a = e->dirs + 3 * v, *b = e->dirs + 3 * w;
+            double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            if (m == k && (k == 0 || d <= dot[k - 1])) continue; /* no nearer than the last */
+            int i = m < k ? m++ : k - 1;                         /* append, or drop the last */
+            for (; i > 0 && dot[i - 1] < d; i--) dot[i] = dot[i - 1], row[i] = row[i - 1];
+            dot[i] = d, row[i] = w;
+        }
+        for (int i = m; i < HP_ESTIMATE_NEAR_VIEWS; i++) row[i] = -1;
+    }
+    return 0;
+}
+
 int hp_estimator_open(store *st, size_t cache_entries, hp_estimator **out, char *err,
                       size_t errlen) {
     *out = NULL;
@@ -66,6 +89,7 @@ int hp_estimator_open(store *st, size_t cache_entries, hp_estimator **out, char 
         double up[3];
         rc = store_view(st, v, e->dirs + 3 * v, up, err, errlen);
     }
+    if (!rc && near_views(e)) rc = fail(err, errlen, STORE_ENOMEM, "estimator: out of memory");
     if (rc || (rc = hp_poseset_load(st, &e->ps, err, errlen)) ||
         (rc = hp_complib_load(st, e->nviews, &e->lib, err, errlen)))
         goto done;
@@ -84,6 +108,7 @@ void hp_estimator_free(hp_estimator *e) {
     hp_complib_free(e->lib);
     hp_poseset_free(&e->ps);
     free(e->dirs);
+    free(e->near);
     free(e);
 }
 
@@ -229,38 +254,56 @@ static void keep_candidate(hp_estimate *out, int *n, const hp_candidate *c) {
     qsort(out->cand, (size_t)*n, sizeof *out->cand, cand_cmp);
 }
 
+/* Scores pose id unless it is among the candidates already, keeping it if it ranks; *better
+ * is set when it beats the best. 1 when the budget is spent, else 0 or a negative code. */
+static int try_pose(const hp_estimator *e, hp_renderer *r, const query *qy, uint32_t id,
+                    uint32_t budget, hp_estimate *out, int *n, uint32_t *renders, int *better,
+                    char *err, size_t errlen) {
+    if (has_id(out->cand, *n, id)) return 0;
+    if (*renders == budget) return 1;
+    ++*renders;
+    hp_candidate c;
+    int rc = score_pose(e, r, id, qy, &c, err, errlen);
+    if (rc == STORE_ECORRUPT) return 0;
+    if (rc) return rc;
+    *better |= cand_cmp(&c, &out->cand[0]) < 0;
+    keep_candidate(out, n, &c);
+    return 0;
+}
+
 /*
- * Coordinate descent in the query's pixels from the best candidate: every other valid setting of
- * one finger at a time in the same view; the best improvement is taken and the round repeats
- * until none improves or `budget` renders are spent. The coarse grid ties neighbouring settings
- * of a finger that the pixels still separate, so this finds what the coarse search cannot.
+ * Coordinate descent in the query's pixels from the best candidate: the same fingers seen from
+ * the nearest views, then every other valid setting of one finger at a time in the same view;
+ * the round repeats from the new best until none improves or `budget` renders are spent. The
+ * coarse grid ties neighbouring settings of a finger that the pixels still separate, and the
+ * budgeted search may stop one view short.
  */
 static int refine(const hp_estimator *e, hp_renderer *r, const query *qy, uint32_t budget,
                   hp_estimate *out, int *n, uint32_t *renders, char *err, size_t errlen) {
+    int rc = 0;
     *renders = 0;
-    for (int improved = 1; improved && *n > 0;) {
-        improved = 0;
-        hp_candidate c;
+    for (int better = 1; better && *n > 0 && !rc;) {
+        better = 0;
         int view = out->cand[0].pose.view, set[HP_NPARTS];
-        hp_pose_of_code(out->cand[0].id % HP_POSE_NCODES, set);
-        for (int f = 1; f < HP_NPARTS; f++) {
+        uint32_t code = out->cand[0].id % HP_POSE_NCODES;
+        hp_pose_of_code(code, set);
+        const int *near = e->near + (size_t)view * HP_ESTIMATE_NEAR_VIEWS;
+        for (int i = 0; i < HP_ESTIMATE_NEAR_VIEWS && near[i] >= 0 && !rc; i++)
+            rc = try_pose(e, r, qy, hp_pose_id(near[i], code), budget, out, n, renders, &better,
+                          err, errlen);
+        for (int f = 1; f < HP_NPARTS && !rc; f++) {
             int was = set[f];
-            for (int s = 0; s < hp_hand_nsettings(f); s++) {
+            for (int s = 0; s < hp_hand_nsettings(f) && !rc; s++) {
                 set[f] = s;
-                uint32_t code = hp_pose_code(set), id = hp_pose_id(view, code);
-                if (s == was || !e->ps.valid[code] || has_id(out->cand, *n, id)) continue;
-                if (*renders == budget) return 0;
-                ++*renders;
-                int rc = score_pose(e, r, id, qy, &c, err, errlen);
-                if (rc == STORE_ECORRUPT) continue;
-                if (rc) return rc;
-                improved |= cand_cmp(&c, &out->cand[0]) < 0;
-                keep_candidate(out, n, &c);
+                uint32_t c = hp_pose_code(set);
+                if (s != was && e->ps.valid[c])
+                    rc = try_pose(e, r, qy, hp_pose_id(view, c), budget, out, n, renders, &better,
+                                  err, errlen);
             }
             set[f] = was;
         }
     }
-    return 0;
+    return rc < 0 ? rc : 0;
 }
 
 static int search(const hp_estimator *e, hp_renderer *r, const query *qy, const hp_estimate_opts *o,

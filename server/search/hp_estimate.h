@@ -7,9 +7,10 @@
  * the `pool` nearest poses by the coarse metric. Each is rendered again and painted into the
  * query's own pixels, placed by the two frames (centroid, scale, roll), and candidates rank by
  * the pixels whose labels differ (ties: coarse distance, then id). A refinement then walks from
- * the best candidate through single-finger changes in the same view while the pixels improve:
- * the coarse grid ties neighbouring finger settings that the image still separates. The
- * reported distance is the share of differing pixels among those either side labels, in [0, 1].
+ * the best candidate through the nearest views and single-finger changes while the pixels
+ * improve: the coarse grid ties neighbouring finger settings that the image still separates.
+ * The reported distance is the share of differing pixels among those either side labels, in
+ * [0, 1].
  * Each candidate's roll is the angle turning its canonical frame onto the query's.
  *
  * Ownership: hp_estimator_open borrows the store only while it runs; the estimator owns the
@@ -28,6 +29,7 @@
 #define HP_ESTIMATE_DEFAULT_BUDGET 300
 #define HP_ESTIMATE_DEFAULT_CACHE 4096
 #define HP_ESTIMATE_DEFAULT_REFINE 120
+#define HP_ESTIMATE_NEAR_VIEWS 6 /* views the refinement tries around the best one's */
 
 typedef enum hp_strategy {
     HP_STRATEGY_VPTREE = 0,
