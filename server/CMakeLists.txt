@@ -18,11 +18,15 @@ foreach(sub model search vision)
   endif()
 endforeach()
 
+# Option values shared by the subcommands and the benchmarks (cli.h).
+add_library(hp_cli STATIC cli.c)
+target_include_directories(hp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The handpose binary: main.c dispatches to the subcommands.
 # Libraries of later layers (store/, api/) are defined after this file; CMake resolves the names.
 add_executable(handpose main.c cmd_render.c cmd_mesh.c cmd_serve.c cmd_store.c)
 target_link_libraries(handpose PRIVATE hp_scenefile hp_http hp_store hp_render)
-target_link_libraries(handpose PRIVATE hp_search)
+target_link_libraries(handpose PRIVATE hp_search hp_cli)
 target_sources(handpose PRIVATE cmd_health.c)
 
 # Synthetic glove photographs (hp_synth_image.h): post-processing, encoding and the truth JSON.
@@ -43,6 +47,6 @@ target_link_libraries(handpose PRIVATE hp_estimate_image)
 add_library(hp_bench STATIC bench/bench_common.c bench/bench_estimate.c bench/bench_report.c
   bench/bench_raster.c bench/bench_space.c bench/svgplot.c ${PROJECT_SOURCE_DIR}/tests/bench/scenegen.c)
 target_include_directories(hp_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench)
-target_link_libraries(hp_bench PUBLIC hp_search hp_synth_image hp_model hp_vision hp_store hp_render ${MATH_LIBRARY})
+target_link_libraries(hp_bench PUBLIC hp_search hp_synth_image hp_model hp_vision hp_store hp_render hp_cli ${MATH_LIBRARY})
 target_sources(handpose PRIVATE cmd_bench.c)
 target_link_libraries(handpose PRIVATE hp_bench)

@@ -19,19 +19,6 @@ static const char usage[] =
     "  --strategy  vptree (default) or greedy\n"
     "  --vp-cache  vantage-point features kept in memory (default 4096)\n";
 
-static int parse_ul(const char *name, const char *v, unsigned long lo, unsigned long hi,
-                    unsigned long *out) {
-    char *end;
-    errno = 0;
-    unsigned long x = strtoul(v, &end, 10);
-    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
-        fprintf(stderr, "handpose estimate: %s wants an integer in %lu..%lu\n", name, lo, hi);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
 static unsigned char *slurp(const char *path, size_t *len) {
     FILE *f = fopen(path, "rb");
     if (!f) return NULL;
@@ -54,7 +41,7 @@ static unsigned char *slurp(const char *path, size_t *len) {
 
 int hp_cmd_estimate(int argc, char **argv) {
     const char *db = "hand.db", *image = NULL;
-    unsigned long k = 5, budget = HP_ESTIMATE_DEFAULT_BUDGET, cache = HP_ESTIMATE_DEFAULT_CACHE;
+    uint64_t k = 5, budget = HP_ESTIMATE_DEFAULT_BUDGET, cache = HP_ESTIMATE_DEFAULT_CACHE;
     int strategy = HP_STRATEGY_VPTREE;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -72,11 +59,11 @@ int hp_cmd_estimate(int argc, char **argv) {
         else if (!strcmp(a, "--db"))
             db = v;
         else if (!strcmp(a, "--k"))
-            bad = parse_ul(a, v, 1, HP_ESTIMATE_RERANK, &k);
+            bad = hp_cli_uint("estimate", a, v, 1, HP_ESTIMATE_RERANK, &k);
         else if (!strcmp(a, "--budget"))
-            bad = parse_ul(a, v, 0, 100000000, &budget);
+            bad = hp_cli_uint("estimate", a, v, 0, 100000000, &budget);
         else if (!strcmp(a, "--vp-cache"))
-            bad = parse_ul(a, v, 0, 1u << 24, &cache);
+            bad = hp_cli_uint("estimate", a, v, 0, 1u << 24, &cache);
         else if (!strcmp(a, "--strategy")) {
             if ((strategy = hp_strategy_parse(v)) < 0) {
                 fprintf(stderr, "handpose estimate: --strategy wants vptree or greedy\n");

@@ -8,7 +8,6 @@
  * server starts; a missing or foreign file names `handpose build`.
  * SIGINT/SIGTERM drain in-flight requests and exit 0.
  */
-#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -287,19 +286,6 @@ static int handle_views(const hp_http_request *req, hp_http_response *resp, void
 
 /* An unsigned option value in [lo, hi]; -1 with a message naming the option
  * otherwise. */
-static int option_u64(const char *name, const char *v, uint64_t lo, uint64_t hi, uint64_t *out) {
-    char *end;
-    errno = 0;
-    unsigned long long x = strtoull(v, &end, 10);
-    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
-        fprintf(stderr, "handpose serve: %s wants an integer in %llu..%llu\n", name,
-                (unsigned long long)lo, (unsigned long long)hi);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
 static const char serve_usage[] =
     "usage: handpose serve [--db hand.db] [--listen 127.0.0.1:8080] [--threads "
     "N] [--web DIR]\n"
@@ -338,23 +324,23 @@ int hp_cmd_serve(int argc, char **argv) {
         } else if (!strcmp(a, "--web")) {
             web = v;
         } else if (!strcmp(a, "--threads")) {
-            bad = option_u64(a, v, 1, 256, &threads);
+            bad = hp_cli_uint("serve", a, v, 1, 256, &threads);
         } else if (!strcmp(a, "--max-body")) {
-            bad = option_u64(a, v, 1, (uint64_t)1 << 32, &max_body);
+            bad = hp_cli_uint("serve", a, v, 1, (uint64_t)1 << 32, &max_body);
         } else if (!strcmp(a, "--timeout")) {
-            bad = option_u64(a, v, 1, 3600, &timeout);
+            bad = hp_cli_uint("serve", a, v, 1, 3600, &timeout);
         } else if (!strcmp(a, "--max-connections")) {
-            bad = option_u64(a, v, 1, 65536, &max_conn);
+            bad = hp_cli_uint("serve", a, v, 1, 65536, &max_conn);
         } else if (!strcmp(a, "--budget")) {
-            bad = option_u64(a, v, 1, 200000, &budget);
+            bad = hp_cli_uint("serve", a, v, 1, 200000, &budget);
         } else if (!strcmp(a, "--vp-cache")) {
-            bad = option_u64(a, v, 0, (uint64_t)1 << 24, &vp_cache);
+            bad = hp_cli_uint("serve", a, v, 0, (uint64_t)1 << 24, &vp_cache);
         } else if (!strcmp(a, "--cache")) {
-            bad = option_u64(a, v, 1, (uint64_t)1 << 24, &cache);
+            bad = hp_cli_uint("serve", a, v, 1, (uint64_t)1 << 24, &cache);
         } else {
             bad = 1;
         }
-        if (bad) { /* option_u64 (bad < 0) has named the option already */
+        if (bad) { /* hp_cli_uint (bad < 0) has named the option already */
             if (bad > 0)
                 fprintf(stderr, "handpose serve: unexpected or incomplete argument '%s'\n", a);
             fputs(serve_usage, stderr);

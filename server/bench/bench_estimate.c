@@ -3,13 +3,14 @@
  * photos for each strategy and budget (and the exact search's point), with query times and
  * renders, on one database. Prints markdown tables.
  */
-#include <errno.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
+#include "cli.h"
 #include "hp_bench.h"
 
 static const char usage[] =
@@ -53,23 +54,10 @@ void hpb_print_rows(FILE *f, const hpb_row *rows, int n) {
     }
 }
 
-static int parse_ul(const char *name, const char *v, unsigned long lo, unsigned long hi,
-                    unsigned long *out) {
-    char *end;
-    errno = 0;
-    unsigned long x = strtoul(v, &end, 10);
-    if (errno || end == v || *end || *v == '-' || x < lo || x > hi) {
-        fprintf(stderr, "handpose bench estimate: %s wants an integer in %lu..%lu\n", name, lo, hi);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
 int hp_bench_estimate_main(int argc, char **argv) {
     const char *db = "hand.db";
-    unsigned long nq = 1000, seed = 1, exact_q = 1000, exact_off = 100, pool = 1,
-                  cache = HP_ESTIMATE_DEFAULT_CACHE, limit = 900;
+    uint64_t nq = 1000, seed = 1, exact_q = 1000, exact_off = 100, pool = 1,
+             cache = HP_ESTIMATE_DEFAULT_CACHE, limit = 900;
     uint32_t budgets[16] = {100, 300, 600, 2000};
     int nb = 4, strategies[2] = {HP_STRATEGY_VPTREE, HP_STRATEGY_GREEDY}, ns = 2;
     for (int i = 1; i < argc; i++) {
@@ -84,19 +72,19 @@ int hp_bench_estimate_main(int argc, char **argv) {
         else if (!strcmp(a, "--db"))
             db = v;
         else if (!strcmp(a, "--queries"))
-            bad = parse_ul(a, v, 0, 1000000, &nq);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &nq);
         else if (!strcmp(a, "--seed"))
-            bad = parse_ul(a, v, 0, 1ul << 62, &seed);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 62, &seed);
         else if (!strcmp(a, "--exact-queries"))
-            bad = parse_ul(a, v, 0, 1000000, &exact_q);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &exact_q);
         else if (!strcmp(a, "--exact-pool"))
-            bad = parse_ul(a, v, 1, HP_ESTIMATE_RERANK, &pool);
+            bad = hp_cli_uint("bench estimate", a, v, 1, HP_ESTIMATE_RERANK, &pool);
         else if (!strcmp(a, "--exact-offgrid"))
-            bad = parse_ul(a, v, 0, 1000000, &exact_off);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &exact_off);
         else if (!strcmp(a, "--vp-cache"))
-            bad = parse_ul(a, v, 0, 1ul << 24, &cache);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 24, &cache);
         else if (!strcmp(a, "--time-limit"))
-            bad = parse_ul(a, v, 0, 1ul << 30, &limit);
+            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 30, &limit);
         else if (!strcmp(a, "--budgets")) {
             if ((nb = hpb_parse_list(v, budgets, 16)) < 0) {
                 fprintf(stderr, "handpose bench estimate: --budgets wants numbers like 100,600\n");
@@ -156,8 +144,8 @@ int hp_bench_estimate_main(int argc, char **argv) {
         if (hpb_run_ongrid(e, (int)exact_q, (int)pool, seed * 7919 + 17, (double)limit, &g, err,
                            sizeof err))
             goto fail;
-        printf("## On-grid queries, exact search (budget 0, %lu coarse nearest re-ranked)\n\n",
-               pool);
+        printf("## On-grid queries, exact search (budget 0, %d coarse nearest, refined)\n\n",
+               (int)pool);
         hpb_print_ongrid(stdout, &g, (int)exact_q);
         printf("\n");
         fflush(stdout);
@@ -186,7 +174,8 @@ int hp_bench_estimate_main(int argc, char **argv) {
             goto fail;
         nrows++;
     }
-    printf("## Off-grid synthetic photos (seeds %lu..%lu; 320 px, clutter, blur 0.7, noise 3)\n\n",
+    printf("## Off-grid synthetic photos (seeds %" PRIu64 "..%" PRIu64
+           "; 320 px, clutter, blur 0.7, noise 3)\n\n",
            seed, seed + (nq > exact_off ? nq : exact_off) - 1);
     hpb_print_rows(stdout, rows, nrows);
     int nv = hp_complib_nviews(hp_estimator_lib(e));
