@@ -1,10 +1,8 @@
 -- wrk_estimate.lua IMAGES_FILE - POST /estimate with PNG photos drawn at random from a list of
--- file names (one per line); prints one RESULT line in wrk_render.lua's format.
-local counter = 0
-function setup(thread)
-  counter = counter + 1
-  thread:set("seed", counter)
-end
+-- file names (one per line); prints one RESULT line (wrk_common.lua).
+local here = debug.getinfo(1, "S").source:match("^@(.*/)") or "./"
+local common = dofile(here .. "wrk_common.lua")
+setup, done = common.setup, common.done
 
 local bodies = {}
 function init(args)
@@ -19,15 +17,4 @@ end
 local headers = { ["Content-Type"] = "image/png" }
 function request()
   return wrk.format("POST", "/estimate", headers, bodies[math.random(#bodies)])
-end
-
-function done(summary, latency, requests)
-  local e = summary.errors
-  io.write(string.format(
-    "RESULT requests=%d rps=%.1f p50_ms=%.3f p99_ms=%.3f max_ms=%.3f errors=%d " ..
-    "(connect %d, read %d, write %d, timeout %d, status %d)\n",
-    summary.requests, summary.requests / (summary.duration / 1e6),
-    latency:percentile(50) / 1000, latency:percentile(99) / 1000, latency.max / 1000,
-    e.connect + e.read + e.write + e.timeout + e.status,
-    e.connect, e.read, e.write, e.timeout, e.status))
 end
