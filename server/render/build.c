@@ -292,12 +292,28 @@ static int proper_cross(const hp_vertex *a, const hp_vertex *b, const hp_vertex 
     return o1 * o2 < 0 && o3 * o4 < 0;
 }
 
-/* Whether the component's boundary curves cross only at shared points (then the sweep may skip
- * tests between them; auxiliary curves are always tested). Sorted by xmin, each segment is tested
- * against the ones overlapping it in x. */
-static int is_presplit(const hp_component *k) {
+/* Sorted by xmin, each segment is tested against the ones overlapping it in x. */
+/* Curves on the grid and x-monotone (lexicographically increasing): what the crossing test
+ * below may assume, and what the validator demands anyway. */
+static int monotone_on_grid(const hp_component *k) {
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        const hp_curve *c = &k->curves[i];
+        if (c->first > k->nverts || c->count > k->nverts - c->first) return 0;
+        for (uint32_t j = 0; j < c->count; j++) {
+            const hp_vertex *v = &k->verts[c->first + j];
+            if (v->x < -HP_GRID_MAX || v->x > HP_GRID_MAX || v->y < -HP_GRID_MAX ||
+                v->y > HP_GRID_MAX || v->z < -HP_GRID_MAX || v->z > HP_GRID_MAX ||
+                (j && hp_vert_cmp(v - 1, v) >= 0))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+int hp_component_presplit(const hp_component *k) {
+    if (!monotone_on_grid(k)) return 0;
     size_t ns = 0;
-    for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count - 1;
+    for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count ? k->curves[i].count - 1 : 0;
     segref *s = malloc((ns + 1) * sizeof *s);
     if (!s) return 0;
     size_t m = 0;
@@ -370,7 +386,7 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     k->nverts = (uint32_t)nv;
     k->nfolds = (uint32_t)nf;
     hp_component_bbox(k);
-    k->flags = is_presplit(k) ? HP_COMP_PRESPLIT : 0;
+    k->flags = hp_component_presplit(k) ? HP_COMP_PRESPLIT : 0;
     *out = k;
     return 0;
 }

@@ -58,6 +58,12 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
 
 void hp_component_free(hp_component *c);
 
+/* 1 when the component's boundary curves cross only at shared points (then it may carry
+ * HP_COMP_PRESPLIT and the sweep skips tests between them; auxiliary curves are always tested),
+ * 0 otherwise: also when a curve leaves the grid or is not x-monotone, or out of memory. Any
+ * component may be asked; decoders must not take the flag on trust. */
+int hp_component_presplit(const hp_component *k);
+
 /* Number of boundary (non-aux) curves and of vertices of the builder so far, for statistics. */
 size_t hp_builder_ncurves(const hp_builder *b);
 

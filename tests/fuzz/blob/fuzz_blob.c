@@ -56,11 +56,8 @@ static void check_component(const hp_component *c) {
     if (hp_validate(&sc, err, sizeof err) != 0) return;
     hp_result res;
     rc = hp_render(renderer, &sc, 0, &res, err, sizeof err);
-    /* Open finding (tests/unit/stress/pending/README.md): a false HP_COMP_PRESPLIT passes the
-     * validator and ends in HP_EINTERNAL; HP_FUZZ_KNOWN=presplit tolerates exactly that. */
-    const char *known = getenv("HP_FUZZ_KNOWN");
-    if (rc == HP_EINTERNAL && (c->flags & HP_COMP_PRESPLIT) && known && strstr(known, "presplit"))
-        return;
+    /* corpus/presplit-flag-false-curves-cross.fuzzblob: a false HP_COMP_PRESPLIT used to pass
+     * to the sweep and end in HP_EINTERNAL; the decoder now refuses it */
     EXPECT(rc == 0 || (rc < 0 && rc != HP_EINTERNAL && err[0]));
 }
 

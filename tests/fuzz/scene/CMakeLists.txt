@@ -21,6 +21,5 @@ file(GLOB HP_LIBFUZZER /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-
 if(NOT HP_FUZZ AND NOT HP_SANITIZE AND HP_CLANG AND HP_LIBFUZZER)
   add_test(NAME fuzz.bounded COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz.sh --seconds 60
                                      --build ${CMAKE_BINARY_DIR}/fuzz-clang)
-  set_tests_properties(fuzz.bounded PROPERTIES TIMEOUT 1800 ENVIRONMENT "HP_FUZZ_KNOWN=presplit"
-                                               RUN_SERIAL TRUE)
+  set_tests_properties(fuzz.bounded PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)
 endif()

@@ -100,7 +100,7 @@ static hp_component *random_component(void) {
     k->ncurves = nc;
     k->nverts = nv;
     k->nfolds = nf;
-    k->flags = rnd() % 2;
+    k->flags = 0; /* a random component claiming HP_COMP_PRESPLIT is refused: test_presplit */
     hp_component_bbox(k);
     return k;
 }
@@ -241,8 +241,36 @@ static void test_real(void) {
     hp_hand_meshes_free(&hm);
 }
 
+/* Two boundary curves, crossing at (5, 5) or (with `apart`) one above the other. */
+static int decode_pair(int apart, uint32_t flags, char *err, size_t errlen) {
+    hp_vertex vs[4] = {{0, 0, 0}, {10, 10, 0}, {0, 10 + 20 * apart, 0}, {10, 20 * apart, 0}};
+    hp_curve cv[2] = {{0, 2, 0, HP_NONE, 0, 0, 0}, {2, 2, HP_NONE, 0, 0, 0, 0}};
+    hp_component k = {"pair", cv, vs, NULL, 2, 4, 0, flags, {0}};
+    hp_component_bbox(&k);
+    uint8_t *b = NULL;
+    size_t n = 0;
+    hp_component *d = NULL;
+    REQUIRE(store_blob_encode(&k, &b, &n) == 0);
+    int rc = store_blob_decode(b, n, "pair", &d, err, errlen);
+    CHECK(rc ? !d : d && d->flags == flags);
+    hp_component_free(d);
+    free(b);
+    return rc;
+}
+
+/* The sweep skips a HP_COMP_PRESPLIT component's own pairs, so a blob claiming the flag falsely
+ * (found by fuzz_blob: the render then ended in HP_EINTERNAL) is refused at decode. */
+static void test_presplit(void) {
+    char err[256] = "";
+    CHECK(decode_pair(1, HP_COMP_PRESPLIT, err, sizeof err) == 0);
+    CHECK(decode_pair(0, 0, err, sizeof err) == 0);
+    CHECK(decode_pair(0, HP_COMP_PRESPLIT, err, sizeof err) == STORE_ECORRUPT);
+    CHECK(strstr(err, "cross") != NULL);
+}
+
 int main(void) {
     test_crc();
+    test_presplit();
     test_random();
     test_noncanonical();
     test_random_bytes();
