@@ -282,14 +282,22 @@ static int segref_cmp(const void *pa, const void *pb) {
     return (a->seg > b->seg) - (a->seg < b->seg);
 }
 
-/* Do two segments cross at a point interior to both? (Touching and overlaps are fine.) */
-static int proper_cross(const hp_vertex *a, const hp_vertex *b, const hp_vertex *c,
-                        const hp_vertex *d) {
+/* Is p (on the line of segment a-b: orientation o == 0) strictly between its ends? */
+static int inside(const hp_vertex *a, const hp_vertex *b, const hp_vertex *p, int o) {
+    return o == 0 && hp_vert_cmp(a, p) < 0 && hp_vert_cmp(p, b) < 0;
+}
+
+/* Do two segments meet anywhere but at shared ends: crossing inside both, or an end of one
+ * inside the other (a T-junction, or a collinear overlap that is not the same segment)? The
+ * sweep would have to split a curve there, which it skips for a presplit component. */
+static int meet_inside(const hp_vertex *a, const hp_vertex *b, const hp_vertex *c,
+                       const hp_vertex *d) {
     hp_pt pc = hp_pt_of(c->x, c->y), pd = hp_pt_of(d->x, d->y);
     hp_pt pa = hp_pt_of(a->x, a->y), pb = hp_pt_of(b->x, b->y);
     int o1 = hp_orient(a, b, &pc), o2 = hp_orient(a, b, &pd);
     int o3 = hp_orient(c, d, &pa), o4 = hp_orient(c, d, &pb);
-    return o1 * o2 < 0 && o3 * o4 < 0;
+    return (o1 * o2 < 0 && o3 * o4 < 0) || inside(a, b, c, o1) || inside(a, b, d, o2) ||
+           inside(c, d, a, o3) || inside(c, d, b, o4);
 }
 
 /* Sorted by xmin, each segment is tested against the ones overlapping it in x. */
@@ -330,7 +338,7 @@ int hp_component_presplit(const hp_component *k) {
         for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && ok; j++) {
             if (s[j].curve == s[i].curve) continue; /* x-monotone: only adjacent segments meet */
             const hp_vertex *c = &k->verts[k->curves[s[j].curve].first + s[j].seg];
-            if (proper_cross(a, a + 1, c, c + 1)) ok = 0;
+            if (meet_inside(a, a + 1, c, c + 1)) ok = 0;
         }
     }
     free(s);
