@@ -24,6 +24,8 @@ typedef struct plan {
     int views, index_views;
     uint32_t index_stride;
     int ongrid, queries, exact_off, raster_poses, raster_reps, stored_views, tree_queries, families;
+    int stored_queries; /* photos for the stored-feature baseline (its exact search by rendering
+                         * over every pose of the stored views takes seconds per photo) */
     uint32_t budgets[8];
     int nbudgets;
     size_t caches[6];
@@ -42,6 +44,7 @@ static const plan full_plan = {.views = 130,
                                .raster_poses = 40,
                                .raster_reps = 7,
                                .stored_views = 8,
+                               .stored_queries = 100,
                                .tree_queries = 100,
                                .families = 10,
                                .budgets = {100, 300, 600, 2000},
@@ -60,6 +63,7 @@ static const plan quick_plan = {.views = 16,
                                 .raster_poses = 6,
                                 .raster_reps = 3,
                                 .stored_views = 2,
+                                .stored_queries = 40,
                                 .tree_queries = 30,
                                 .families = 8,
                                 .budgets = {100, 300, 600},
@@ -78,6 +82,7 @@ static const plan tiny_plan = {.views = 8,
                                .raster_poses = 2,
                                .raster_reps = 2,
                                .stored_views = 1,
+                               .stored_queries = 12,
                                .tree_queries = 10,
                                .families = 6,
                                .budgets = {100, 600},
@@ -411,7 +416,7 @@ int hp_bench_report_main(int argc, char **argv) {
         snprintf(l, sizeof l, "cache %zu", cached);
         hp_svgplot_point(p, s_this, rmb > 0 ? (double)rmb : 0.5, r.ms_med, l);
     }
-    if (hpb_queries_make(pl->queries, 100001, views, nviews, pl->stored_views, &qsub, err,
+    if (hpb_queries_make(pl->stored_queries, 100001, views, nviews, pl->stored_views, &qsub, err,
                          sizeof err))
         goto fail;
     hpb_stored sb;
@@ -436,9 +441,11 @@ int hp_bench_report_main(int argc, char **argv) {
     for (int k = 0; k < 4; k++) {
         double mb = k < 2 ? (double)(sb.feature_bytes + (k ? sb.tree_bytes : 0)) / 1048576
                           : (double)sb.tree_bytes / 1048576;
-        out(&md, "| %s%s | %.1f MB%s | %.2f | %.2f | %d/%d | %.0f |\n", mname[k],
-            k == 3 ? " 600" : "", mb, k < 2 ? "" : " (tree) + the database", mt[k]->ms_med,
-            mt[k]->view_med, mt[k]->agree, sb.nq, k >= 2 ? mt[k]->renders_med : 0.0);
+        char bl[24] = "";
+        if (k == 3) snprintf(bl, sizeof bl, " %u", sb.budget);
+        out(&md, "| %s%s | %.1f MB%s | %.2f | %.2f | %d/%d | %.0f |\n", mname[k], bl, mb,
+            k < 2 ? "" : " (tree) + the database", mt[k]->ms_med, mt[k]->view_med, mt[k]->agree,
+            sb.nq, k >= 2 ? mt[k]->renders_med : 0.0);
         if (k < 2)
             hp_svgplot_point(p, s_stored, mb, mt[k]->ms_med, k ? "stored, tree" : "stored, brute");
     }
@@ -480,7 +487,9 @@ int hp_bench_report_main(int argc, char **argv) {
                                     "seconds (build) / milliseconds (query)", 1, 1);
     int sbld = hp_svgplot_series(pb, "build, s", 1),
         sqx = hp_svgplot_series(pb, "exact query, ms", 1);
-    int sqb = hp_svgplot_series(pb, "budget 600 query, ms", 1);
+    char sqname[48];
+    snprintf(sqname, sizeof sqname, "budget %u query, ms", HP_ESTIMATE_DEFAULT_BUDGET);
+    int sqb = hp_svgplot_series(pb, sqname, 1);
     for (int i = 0; i <= pl->nscale; i++) {
         hpb_scale sc;
         if (i < pl->nscale) {
