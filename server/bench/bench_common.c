@@ -213,12 +213,7 @@ double hpb_iou(const hp_complib *lib, hp_renderer *r, const hp_candidate *c,
     char err[256];
     if (hp_complib_render(lib, r, &c->pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err))
         return NAN;
-    /* P = s R(a) (p - b) + q maps the answer (mm, roll 0) onto the query (pixels, y up) */
-    const hp_feature_frame *b = &c->frame;
-    double a = c->pose.roll_deg * M_PI / 180, s = qf->rg / b->rg;
-    double dx = (w / 2.0 - qf->cx) / s, dy = (h / 2.0 - qf->cy) / s;
-    double ca = cos(-a), sa = sin(-a);
-    hp_polyfill_map m = {b->cx + ca * dx - sa * dy, b->cy + sa * dx + ca * dy, -a, s};
+    hp_polyfill_map m = hp_polyfill_place(qf, &c->frame, c->pose.roll_deg, w / 2.0, h / 2.0);
     memset(scratch, 0, (size_t)w * (size_t)h);
     if (hp_polyfill_result(&res, 1 / HP_MODEL_SCALE, &m, scratch, w, h)) return NAN;
     uint64_t inter = 0, uni = 0;

@@ -168,11 +168,8 @@ static int query_window(query *qy) {
  * resolution would see, sampled at the same pixel centres as the query. */
 static int paint_candidate(const query *qy, const hp_result *res, const hp_feature_frame *b,
                            double roll_deg) {
-    const hp_feature_frame *q = &qy->frame;
-    double a = roll_deg * M_PI / 180, s = q->rg / b->rg;
     double wx = qy->x0 + qy->ww / 2.0, wy = qy->height - qy->r0 - qy->wh / 2.0;
-    double dx = (wx - q->cx) / s, dy = (wy - q->cy) / s, ca = cos(-a), sa = sin(-a);
-    hp_polyfill_map m = {b->cx + ca * dx - sa * dy, b->cy + sa * dx + ca * dy, -a, s};
+    hp_polyfill_map m = hp_polyfill_place(&qy->frame, b, roll_deg, wx, wy);
     memset(qy->paint, 0, (size_t)qy->ww * (size_t)qy->wh);
     return hp_polyfill_result(res, 1 / HP_MODEL_SCALE, &m, qy->paint, qy->ww, qy->wh);
 }

@@ -16,11 +16,18 @@
 
 #include <stdint.h>
 
+#include "hp_feature.h"
 #include "hp_render.h"
 
 typedef struct hp_polyfill_map {
     double cx, cy, angle, k;
 } hp_polyfill_map;
+
+/* The map that paints a render whose frame is b (source units, roll 0), turned counter-clockwise
+ * by roll_deg and scaled, so that b lands on the query frame q, into an image whose centre sits at
+ * (wx, wy) of q's source (y up): how a candidate is placed on its query. */
+hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_frame *b,
+                                  double roll_deg, double wx, double wy);
 
 int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
                        uint8_t *labels, int width, int height);

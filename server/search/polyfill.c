@@ -97,3 +97,11 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
     if (buf != stack) free(buf);
     return rc;
 }
+
+hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_frame *b,
+                                  double roll_deg, double wx, double wy) {
+    /* P = s R(a) (p - b) + q maps the render onto the query; the image centre pulled back */
+    double a = roll_deg * M_PI / 180, s = q->rg / b->rg;
+    double dx = (wx - q->cx) / s, dy = (wy - q->cy) / s, ca = cos(-a), sa = sin(-a);
+    return (hp_polyfill_map){b->cx + ca * dx - sa * dy, b->cy + sa * dx + ca * dy, -a, s};
+}
