@@ -37,7 +37,10 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
     }
     out->stats = res.stats;
     char msg[400] = "";
-    int ck = rt_check_flat(g, s, &res, o->tol, msg, sizeof msg);
+    /* The invariants of rt_check_flat that the oracle below does not imply: it compares every
+     * surface with its expected visible region (those regions tile the footprint), and checks
+     * that the polygons of one surface are disjoint and each connected. */
+    int ck = rt_check_valid(g, &res, msg, sizeof msg);
     if (ck != 1) {
         out->stage = ck < 0 ? RT_GEOS : RT_CHECK;
         snprintf(out->msg, sizeof out->msg, "%s", msg);

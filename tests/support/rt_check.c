@@ -62,6 +62,32 @@ static double ring_area2(const pt *p, size_t n) {
     return a;
 }
 
+/*
+ * Sign of the ring's area, exact: a product of two doubles is exact in quad precision, and the
+ * products are summed into a nonoverlapping expansion of quads (Knuth's two-sum), whose largest
+ * term has the sign of the sum. A plain floating sum says 0 for slivers of 1e-10 at 1e6.
+ */
+static int ring_area_sign(const pt *p, size_t n) {
+    /* the renderer's doubles are multiples of 2^-96 below 2^20 (hp_render.h's grid), so the
+     * products span fewer than 300 bits and so does the expansion, term by term */
+    enum { EXP_MAX = 300 };
+    __float128 h[EXP_MAX + 1];
+    int m = 0;
+    for (size_t i = 0; i < 2 * n; i++) {
+        size_t a = i / 2, b = (a + 1) % n;
+        __float128 q = i % 2 ? -(__float128)p[b].x * p[a].y : (__float128)p[a].x * p[b].y;
+        int k = 0;
+        for (int t = 0; t < m; t++) {
+            __float128 s = q + h[t], bv = s - q, av = s - bv, err = (q - av) + (h[t] - bv);
+            q = s;
+            if (err != 0) h[k++] = err;
+        }
+        if (q != 0) h[k++] = q;
+        m = k < EXP_MAX ? k : EXP_MAX;
+    }
+    return m ? (h[m - 1] > 0 ? 1 : -1) : 0;
+}
+
 /* 1 if the ring is simple: no repeated vertex, no two edges meeting except neighbours. */
 static int ring_simple(const pt *p, size_t n, char *why, size_t whylen) {
     pt *s = malloc(n * sizeof *s);
@@ -141,7 +167,8 @@ int rt_check_rings(const hp_result *res, char *msg, size_t msglen) {
                 return 0;
             }
             double a = ring_area2(q, n);
-            if (r == 0 ? !(a > 0) : !(a < 0)) {
+            int sign = ring_area_sign(q, n);
+            if (r == 0 ? sign <= 0 : sign >= 0) {
                 snprintf(msg, msglen, "polygon %u ring %u: %s ring has signed area %.6g", p, r,
                          r == 0 ? "outer" : "hole", a / 2);
                 return 0;
@@ -192,6 +219,34 @@ static GEOSGeometry *shell_holes(rt_geos *g, const hp_result *res, uint32_t p) {
     return poly;
 }
 
+/* Polygon p as a GEOS polygon in *out (NULL if GEOS failed), checked valid by GEOS. */
+static int polygon_valid(rt_geos *g, const hp_result *res, uint32_t p, GEOSGeometry **out,
+                         char *msg, size_t msglen) {
+    GEOSContextHandle_t ctx = rt_geos_ctx(g);
+    GEOSGeometry *sh = *out = shell_holes(g, res, p);
+    if (!sh) {
+        snprintf(msg, msglen, "polygon %u: GEOS could not build it: %s", p, rt_geos_error(g));
+        return -1;
+    }
+    if (GEOSisValid_r(ctx, sh) == 1) return 1;
+    char *reason = GEOSisValidReason_r(ctx, sh);
+    snprintf(msg, msglen,
+             "polygon %u: not a valid polygon (holes outside or crossing the outer ring?): %s", p,
+             reason ? reason : "?");
+    GEOSFree_r(ctx, reason);
+    return 0;
+}
+
+int rt_check_valid(rt_geos *g, const hp_result *res, char *msg, size_t msglen) {
+    int rc = rt_check_rings(res, msg, msglen);
+    for (uint32_t p = 0; p < res->npolygons && rc == 1; p++) {
+        GEOSGeometry *sh = NULL;
+        rc = polygon_valid(g, res, p, &sh, msg, msglen);
+        rt_geos_destroy(g, sh);
+    }
+    return rc;
+}
+
 int rt_check_result(rt_geos *g, const hp_result *res, const GEOSGeometry *footprint,
                     double bbox_area, double tol, char *msg, size_t msglen) {
     int rc = rt_check_rings(res, msg, msglen);
@@ -203,21 +258,9 @@ int rt_check_result(rt_geos *g, const hp_result *res, const GEOSGeometry *footpr
     double(*env)[4] = calloc(n ? n : 1, sizeof *env);
     rc = 1;
     for (uint32_t p = 0; p < n && rc == 1; p++) {
-        GEOSGeometry *sh = shell_holes(g, res, p);
-        if (!sh) {
-            snprintf(msg, msglen, "polygon %u: GEOS could not build it: %s", p, rt_geos_error(g));
-            rc = -1;
-            break;
-        }
-        char *reason = GEOSisValidReason_r(ctx, sh);
-        if (GEOSisValid_r(ctx, sh) != 1) {
-            snprintf(msg, msglen,
-                     "polygon %u: not a valid polygon (holes outside or crossing "
-                     "the outer ring?): %s",
-                     p, reason ? reason : "?");
-            rc = 0;
-        }
-        GEOSFree_r(ctx, reason);
+        GEOSGeometry *sh = NULL;
+        rc = polygon_valid(g, res, p, &sh, msg, msglen);
+        if (!sh) break;
         geo[p] = sh;
         const hp_polygon *pg = &res->polygons[p];
         const hp_ring *outer = &res->rings[pg->ring_first];
@@ -298,7 +341,7 @@ int rt_check_flat(rt_geos *g, const rt_flat *s, const hp_result *res, double tol
     GEOSGeometry *fp = rt_geos_empty(g);
     for (size_t i = 0; i < s->npolys && fp; i++) {
         GEOSGeometry *p = rt_geos_poly(g, &s->polys[i]);
-        GEOSGeometry *u = p ? GEOSUnion_r(rt_geos_ctx(g), fp, p) : NULL;
+        GEOSGeometry *u = p ? rt_geos_polygonal(g, GEOSUnion_r(rt_geos_ctx(g), fp, p)) : NULL;
         rt_geos_destroy(g, p);
         rt_geos_destroy(g, fp);
         fp = u;

@@ -22,6 +22,12 @@
 int rt_check_rings(const hp_result *res, char *msg, size_t msglen);
 
 /*
+ * rt_check_rings, then each polygon valid for GEOS (holes inside their outer ring, rings meeting
+ * at most in points). What rt_geos_oracle does not check itself.
+ */
+int rt_check_valid(rt_geos *g, const hp_result *res, char *msg, size_t msglen);
+
+/*
  * Everything: rt_check_rings, then the area invariants with tolerance tol * bbox_area (grid
  * units squared). footprint is the union of all surfaces over the image (NULL: not checked).
  */

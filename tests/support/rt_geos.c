@@ -100,8 +100,7 @@ double rt_geos_symdiff_area(rt_geos *g, const GEOSGeometry *a, const GEOSGeometr
     return v;
 }
 
-/* Keeps the polygonal parts of a geometry (MakeValid may add collapsed lines and points). */
-static GEOSGeometry *polygonal(rt_geos *g, GEOSGeometry *in) {
+GEOSGeometry *rt_geos_polygonal(rt_geos *g, GEOSGeometry *in) {
     if (!in) return NULL;
     int t = GEOSGeomTypeId_r(g->ctx, in);
     if (t == GEOS_POLYGON || t == GEOS_MULTIPOLYGON) return in;
@@ -139,7 +138,7 @@ static GEOSGeometry *ring_polygon(rt_geos *g, const double *xy, size_t n, double
     if (GEOSisValid_r(g->ctx, poly) == 1) return poly;
     GEOSGeometry *v = GEOSMakeValid_r(g->ctx, poly);
     GEOSGeom_destroy_r(g->ctx, poly);
-    return polygonal(g, v);
+    return rt_geos_polygonal(g, v);
 }
 
 GEOSGeometry *rt_geos_evenodd(rt_geos *g, const double *const *rings, const size_t *counts,
@@ -151,7 +150,7 @@ GEOSGeometry *rt_geos_evenodd(rt_geos *g, const double *const *rings, const size
             GEOSGeom_destroy_r(g->ctx, acc);
             return NULL;
         }
-        GEOSGeometry *x = GEOSSymDifference_r(g->ctx, acc, p);
+        GEOSGeometry *x = rt_geos_polygonal(g, GEOSSymDifference_r(g->ctx, acc, p));
         GEOSGeom_destroy_r(g->ctx, acc);
         GEOSGeom_destroy_r(g->ctx, p);
         acc = x;
@@ -198,7 +197,7 @@ GEOSGeometry *rt_geos_result(rt_geos *g, const hp_result *res, int32_t surface) 
             GEOSGeom_destroy_r(g->ctx, acc);
             return NULL;
         }
-        GEOSGeometry *u = GEOSUnion_r(g->ctx, acc, pg);
+        GEOSGeometry *u = rt_geos_polygonal(g, GEOSUnion_r(g->ctx, acc, pg));
         GEOSGeom_destroy_r(g->ctx, acc);
         GEOSGeom_destroy_r(g->ctx, pg);
         acc = u;
@@ -229,7 +228,8 @@ GEOSGeometry **rt_geos_visible(rt_geos *g, const rt_flat *s) {
         while (b < n && s->polys[order[b]].z == s->polys[order[a]].z) b++;
         for (size_t k = a; k < b && ok; k++) {
             size_t i = order[k];
-            vis[i] = own[i] ? GEOSDifference_r(g->ctx, own[i], nearer) : NULL;
+            /* GEOS's floating overlay can leave collapsed slivers as lines beside the area */
+            vis[i] = own[i] ? rt_geos_polygonal(g, GEOSDifference_r(g->ctx, own[i], nearer)) : NULL;
             ok = vis[i] != NULL;
         }
         for (size_t k = a; k < b && ok; k++) {
@@ -264,6 +264,49 @@ double rt_flat_bbox_area(const rt_flat *s) {
     return a >= 1 ? a : 1;
 }
 
+/*
+ * The polygons of one surface are disjoint in area (their areas add up to their union's) and
+ * each is one connected region (as many parts in the union as polygons). With every surface
+ * equal to its expected region, and those disjoint, polygons of different surfaces cannot
+ * overlap either: that pairwise check of rt_check_result is implied.
+ */
+static int same_surface_checks(rt_geos *g, const hp_result *res, int32_t sf,
+                               const GEOSGeometry *got, double limit, char *msg, size_t msglen) {
+    double sum = 0;
+    uint32_t n = 0;
+    for (uint32_t p = 0; p < res->npolygons; p++) {
+        const hp_polygon *pg = &res->polygons[p];
+        if (pg->surface != sf) continue;
+        for (uint32_t r = 0; r < pg->ring_count; r++) { /* signed: holes are clockwise */
+            const hp_ring *ring = &res->rings[pg->ring_first + r];
+            const double *q = &res->xy[2 * (size_t)ring->first];
+            for (uint32_t k = 0; k < ring->count; k++) {
+                uint32_t j = (k + 1) % ring->count;
+                sum += 0.5 * (q[2 * k] * q[2 * j + 1] - q[2 * j] * q[2 * k + 1]);
+            }
+        }
+        n++;
+    }
+    double u = rt_geos_area(g, got);
+    int parts = GEOSisEmpty_r(g->ctx, got) == 1 ? 0 : GEOSGetNumGeometries_r(g->ctx, got);
+    if (u < 0 || parts < 0) {
+        snprintf(msg, msglen, "surface %d: GEOS failed: %s", (int)sf, g->err);
+        return -1;
+    }
+    if (sum - u > limit) {
+        snprintf(msg, msglen, "surface %d: its polygons overlap in area %.6g", (int)sf, sum - u);
+        return 0;
+    }
+    if ((uint32_t)parts != n) {
+        snprintf(msg, msglen,
+                 "surface %d: %u polygons form %d connected regions (polygons sharing an edge "
+                 "should be one)",
+                 (int)sf, n, parts);
+        return 0;
+    }
+    return 1;
+}
+
 int rt_geos_oracle(rt_geos *g, const rt_flat *s, const hp_result *res, rt_oracle *o, char *msg,
                    size_t msglen) {
     GEOSGeometry **vis = rt_geos_visible(g, s);
@@ -283,11 +326,13 @@ int rt_geos_oracle(rt_geos *g, const rt_flat *s, const hp_result *res, rt_oracle
         GEOSGeometry *want = rt_geos_empty(g);
         for (size_t i = 0; i < s->npolys && want; i++) {
             if (s->polys[i].surface != sf) continue;
-            GEOSGeometry *u = GEOSUnion_r(g->ctx, want, vis[i]);
+            GEOSGeometry *u = rt_geos_polygonal(g, GEOSUnion_r(g->ctx, want, vis[i]));
             GEOSGeom_destroy_r(g->ctx, want);
             want = u;
         }
         GEOSGeometry *got = rt_geos_result(g, res, sf);
+        if (want && got && rc == 1)
+            rc = same_surface_checks(g, res, sf, got, o->tol * bbox, msg, msglen);
         double d = want && got ? rt_geos_symdiff_area(g, want, got) : -1;
         if (d < 0) {
             snprintf(msg, msglen, "GEOS failed comparing surface %d: %s", (int)sf, g->err);

@@ -36,6 +36,9 @@ GEOSGeometry *rt_geos_poly(rt_geos *g, const rt_poly *p);
 GEOSGeometry *rt_geos_result(rt_geos *g, const hp_result *res, int32_t surface);
 /* One result polygon: the even-odd fill of its rings. */
 GEOSGeometry *rt_geos_result_polygon(rt_geos *g, const hp_result *res, uint32_t polygon);
+/* Keeps the polygonal parts of a geometry, taking ownership (MakeValid and GEOS's floating
+ * overlay may leave collapsed slivers as lines and points beside the area); NULL stays NULL. */
+GEOSGeometry *rt_geos_polygonal(rt_geos *g, GEOSGeometry *in);
 GEOSGeometry *rt_geos_empty(rt_geos *g);
 double rt_geos_area(rt_geos *g, const GEOSGeometry *a);
 /* Area of the symmetric difference, or -1 when GEOS fails. */

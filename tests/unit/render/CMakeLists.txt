@@ -24,7 +24,7 @@ if((NOT DEFINED HP_GEOS_TESTS OR HP_GEOS_TESTS) AND TARGET hp_scenefile)
   # Failing random cases are written here (shrunk) for a developer to move into fixtures/render.
   set(rt_defs RT_FAIL_DIR="${CMAKE_CURRENT_BINARY_DIR}/failures" RT_SCENES="${rt_scenes}"
               HP_FIXTURES="${HP_FIXTURES}")
-  foreach(t render_random render_degenerate render_fixtures render_replay)
+  foreach(t render_random render_degenerate render_fixtures render_replay render_oracle)
     add_executable(test_${t} test_${t}.c)
     target_link_libraries(test_${t} rt_support_geos)
     target_compile_definitions(test_${t} PRIVATE ${rt_defs})
