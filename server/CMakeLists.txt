@@ -4,6 +4,7 @@ add_library(hp_render STATIC
   render/sweep.c
   render/qi.c
   render/polygons.c
+  render/round.c
   render/validate.c
   render/render.c
 )

@@ -70,6 +70,7 @@ typedef struct poly_ws {
     uint32_t nrings;
     uint32_t *order;
     size_t order_cap;
+    int resort; /* emit: a repaired outer ring lost its smallest point */
     struct poly_key *keys;
     size_t keys_cap;
 } poly_ws;
@@ -494,7 +495,11 @@ static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
     return 0;
 }
 
-static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
+/*
+ * Emits one ring, rounded to doubles. A ring with a crossing among its points is repaired after
+ * the rounding (round.c); *kept is 0 when it collapsed, and then nothing of it is emitted.
+ */
+static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int outer, int *kept) {
     const uint32_t *he = w->ring_he + rr->first;
     uint32_t n = rr->count, start = 0;
     for (uint32_t i = 0; i < n; i++)
@@ -505,6 +510,7 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
     hp_ring *ring = &r->out_rings[r->nout_rings++];
     ring->first = r->nout_xy / 2;
     ring->count = 0;
+    int rounded = 0;
     for (uint32_t k = 0; k < n; k++) {
         uint32_t i = (start + k) % n;
         int64_t ix, iy, ox, oy;
@@ -516,14 +522,27 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
             if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
                 return HP_ENOMEM;
             const hp_pt *p = &r->nodes[v].p;
+            rounded |= p->w != 1;
             r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->x, p->w);
             r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->y, p->w);
             ring->count++;
         }
         if (emit_bends(r, he[i], ring)) return HP_ENOMEM;
     }
-    /* start at the smallest point, which may be a bend */
     double *xy = r->out_xy + 2 * (size_t)ring->first;
+    *kept = 1;
+    if (rounded) {
+        uint32_t before = ring->count;
+        *kept = hp_round_ring(xy, &ring->count, outer);
+        r->nout_xy = 2 * (size_t)(ring->first + ring->count);
+        if (!*kept) {
+            r->nout_xy = 2 * (size_t)ring->first;
+            r->nout_rings--;
+            return 0;
+        }
+        if (ring->count != before && outer) w->resort = 1;
+    }
+    /* start at the smallest point, which may be a bend */
     uint32_t m = ring->count, lo = 0;
     for (uint32_t i = 1; i < m; i++)
         if (xy[2 * i] < xy[2 * lo] || (xy[2 * i] == xy[2 * lo] && xy[2 * i + 1] < xy[2 * lo + 1]))
@@ -532,8 +551,30 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr) {
     return 0;
 }
 
+static int first_point_order(const void *pa, const void *pb, void *ctx) {
+    const hp_renderer_int *r = ctx;
+    const hp_polygon *a = pa, *b = pb;
+    if (a->surface != b->surface) return a->surface < b->surface ? -1 : 1;
+    const double *p = r->out_xy + 2 * (size_t)r->out_rings[a->ring_first].first,
+                 *q = r->out_xy + 2 * (size_t)r->out_rings[b->ring_first].first;
+    if (p[0] != q[0]) return p[0] < q[0] ? -1 : 1;
+    return (p[1] > q[1]) - (p[1] < q[1]);
+}
+
+/* A repair removed the smallest point of an outer ring: its polygon may have to move. */
+static void resort_polygons(hp_renderer_int *r) {
+    hp_polygon *pg = r->out_polys;
+    for (uint32_t i = 1; i < r->nout_polys; i++) {
+        hp_polygon t = pg[i];
+        uint32_t j = i;
+        for (; j > 0 && first_point_order(&pg[j - 1], &t, r) > 0; j--) pg[j] = pg[j - 1];
+        pg[j] = t;
+    }
+}
+
 static int emit(hp_renderer_int *r, poly_ws *w) {
     r->nout_polys = r->nout_rings = r->nout_xy = 0;
+    w->resort = 0;
     uint32_t nr = w->nrings;
     if (hp_grow(&w->order, &w->order_cap, nr + 1, sizeof *w->order)) return HP_ENOMEM;
     for (uint32_t i = 0; i < nr; i++) w->order[i] = i;
@@ -566,10 +607,19 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
         hp_polygon *pg = &r->out_polys[r->nout_polys++];
         pg->surface = keys[k].surface;
         pg->ring_first = r->nout_rings;
-        pg->ring_count = keys[k].nrings;
-        for (uint32_t i = 0; i < keys[k].nrings && !rc; i++)
-            rc = emit_ring(r, w, &w->rings[w->order[keys[k].ring_first + i]]);
+        pg->ring_count = 0;
+        for (uint32_t i = 0; i < keys[k].nrings && !rc; i++) {
+            int kept = 1;
+            rc = emit_ring(r, w, &w->rings[w->order[keys[k].ring_first + i]], i == 0, &kept);
+            if (kept) {
+                pg->ring_count++;
+            } else if (i == 0) { /* the region collapsed: its holes go with it */
+                r->nout_polys--;
+                break;
+            }
+        }
     }
+    if (!rc && w->resort) resort_polygons(r);
     return rc;
 }
 

@@ -5,6 +5,11 @@ set(rt_scenes ${CMAKE_CURRENT_SOURCE_DIR}/../../fixtures/render)
 add_library(rt_support_base STATIC ${rt_support}/rt_flat.c ${rt_support}/rt_zbuf.c)
 target_link_libraries(rt_support_base PUBLIC hp_render hp_testsupport ${MATH_LIBRARY})
 
+# The repair of output rings after their rounding (an internal of render/).
+add_executable(test_round test_round.c)
+target_link_libraries(test_round hp_render hp_testsupport)
+add_test(NAME render_round COMMAND test_round)
+
 add_executable(test_zbuf test_zbuf.c)
 target_link_libraries(test_zbuf rt_support_base)
 add_test(NAME render_zbuf COMMAND test_zbuf)

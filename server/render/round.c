@@ -1,0 +1,156 @@
+/*
+ * round.c - output rings after their rounding to doubles (internal to render/).
+ *
+ * The arrangement is exact and its crossings are rationals; the output carries them rounded to
+ * the nearest double (exact.h). A region narrower than that resolution can come out with its
+ * points collinear, reversed, or folding back on themselves. hp_round_ring decides such cases
+ * exactly on the doubles themselves, with a floating-point filter and exact expansion
+ * arithmetic behind it (Shewchuk's adaptive predicates), and repairs the ring in place.
+ *
+ * Every output double is a multiple of 2^-96 below 2^20 in magnitude (grid bound 2^20, crossing
+ * denominators below 2^43), so the exact products below lie between 2^-192 and 2^72 and a
+ * nonoverlapping expansion of their sum has fewer than 270 components.
+ */
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "render_int.h"
+
+#define ROUND_EXP_MAX 320
+
+typedef struct expansion {
+    double h[ROUND_EXP_MAX]; /* nonoverlapping, increasing magnitude, no zeros */
+    int n;
+} expansion;
+
+/* Adds q exactly (Shewchuk's grow-expansion with zero elimination; Knuth's two-sum). */
+static void exp_add(expansion *e, double q) {
+    int k = 0;
+    for (int i = 0; i < e->n; i++) {
+        double hi = e->h[i], s = q + hi, bv = s - q, av = s - bv;
+        double err = (q - av) + (hi - bv);
+        q = s;
+        if (err != 0) e->h[k++] = err;
+    }
+    if (q != 0 && k < ROUND_EXP_MAX) e->h[k++] = q;
+    e->n = k;
+}
+
+/* Adds x * y exactly: the rounded product and its error, which fma gives exactly. */
+static void exp_add_product(expansion *e, double x, double y) {
+    double p = x * y;
+    exp_add(e, fma(x, y, -p));
+    exp_add(e, p);
+}
+
+static int exp_sign(const expansion *e) {
+    return e->n ? (e->h[e->n - 1] > 0 ? 1 : -1) : 0;
+}
+
+/* Sign of the sum of x_i * y_(i+1) - x_(i+1) * y_i over the m points of pts, cyclically. */
+static int shoelace_exact(const double *pts[], uint32_t m) {
+    expansion e = {.n = 0};
+    for (uint32_t i = 0; i < m; i++) {
+        const double *a = pts[i], *b = pts[(i + 1) % m];
+        exp_add_product(&e, a[0], b[1]);
+        exp_add_product(&e, -a[1], b[0]);
+    }
+    return exp_sign(&e);
+}
+
+/* Side of c relative to a->b: +1 left, -1 right, 0 collinear; exact. */
+static int orient(const double *a, const double *b, const double *c) {
+    double l = (b[0] - a[0]) * (c[1] - a[1]), r = (b[1] - a[1]) * (c[0] - a[0]);
+    double d = l - r,
+           bound = (3.0 + 16.0 * DBL_EPSILON / 2) * (DBL_EPSILON / 2) * (fabs(l) + fabs(r));
+    if (d > bound || -d > bound) return d > 0 ? 1 : -1;
+    const double *pts[3] = {a, b, c};
+    return shoelace_exact(pts, 3);
+}
+
+/* Sign of the ring's area; exact. */
+static int area_sign(const double *xy, uint32_t m) {
+    double s = 0, mag = 0;
+    for (uint32_t i = 0; i < m; i++) {
+        const double *a = xy + 2 * (size_t)i, *b = i + 1 < m ? a + 2 : xy;
+        double p = a[0] * b[1], q = a[1] * b[0];
+        s += p - q;
+        mag += fabs(p) + fabs(q);
+    }
+    /* a generous bound on the rounding of 2m products and their sum */
+    double bound = (2.0 * m + 4) * DBL_EPSILON * mag;
+    if (s > bound || -s > bound) return s > 0 ? 1 : -1;
+    expansion e = {.n = 0};
+    for (uint32_t i = 0; i < m; i++) {
+        const double *a = xy + 2 * (size_t)i, *b = i + 1 < m ? a + 2 : xy;
+        exp_add_product(&e, a[0], b[1]);
+        exp_add_product(&e, -a[1], b[0]);
+    }
+    return exp_sign(&e);
+}
+
+static int same(const double *a, const double *b) {
+    return a[0] == b[0] && a[1] == b[1];
+}
+
+static int lex_cmp(const double *a, const double *b) {
+    if (a[0] != b[0]) return a[0] < b[0] ? -1 : 1;
+    return (a[1] > b[1]) - (a[1] < b[1]);
+}
+
+static void remove_point(double *xy, uint32_t *m, uint32_t i) {
+    memmove(xy + 2 * (size_t)i, xy + 2 * (size_t)(i + 1), 2 * (size_t)(*m - i - 1) * sizeof *xy);
+    (*m)--;
+}
+
+static int has_repeat(const double *xy, uint32_t m) {
+    for (uint32_t i = 0; i + 1 < m; i++)
+        if (same(xy + 2 * (size_t)i, xy + 2 * (size_t)i + 2)) return 1;
+    return m > 1 && same(xy, xy + 2 * (size_t)(m - 1));
+}
+
+/* Drops points equal to their predecessor, the last against the first too. */
+static void drop_repeats(double *xy, uint32_t *m) {
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < *m; i++)
+        if (k == 0 || !same(xy + 2 * (size_t)i, xy + 2 * (size_t)(k - 1))) {
+            xy[2 * (size_t)k] = xy[2 * (size_t)i];
+            xy[2 * (size_t)k + 1] = xy[2 * (size_t)i + 1];
+            k++;
+        }
+    while (k > 1 && same(xy, xy + 2 * (size_t)(k - 1))) k--;
+    *m = k;
+}
+
+/*
+ * The first point where the ring folds back: both neighbours on one side of it on one line.
+ * Only a lexicographic extreme (both neighbours greater, or both smaller) can be one, so the
+ * orientation is asked there alone. m if there is none.
+ */
+static uint32_t find_spike(const double *xy, uint32_t m) {
+    const double *prev = xy + 2 * (size_t)(m - 1);
+    int d_in = lex_cmp(prev, xy); /* direction of the edge into point i */
+    for (uint32_t i = 0; i < m; i++) {
+        const double *b = xy + 2 * (size_t)i, *c = i + 1 < m ? b + 2 : xy;
+        int d_out = lex_cmp(b, c);
+        if (d_in == -d_out && orient(prev, b, c) == 0) return i;
+        d_in = d_out;
+        prev = b;
+    }
+    return m;
+}
+
+int hp_round_ring(double *xy, uint32_t *count, int outer) {
+    uint32_t m = *count;
+    if (has_repeat(xy, m)) drop_repeats(xy, &m);
+    while (m >= 3) {
+        uint32_t i = find_spike(xy, m);
+        if (i == m) break;
+        remove_point(xy, &m, i);
+        drop_repeats(xy, &m); /* a, b, a leaves a repeated a */
+    }
+    *count = m;
+    if (m < 3) return 0;
+    return area_sign(xy, m) == (outer ? 1 : -1);
+}
