@@ -166,11 +166,10 @@ int rt_check_rings(const hp_result *res, char *msg, size_t msglen) {
                 snprintf(msg, msglen, "polygon %u ring %u: not simple: %s", p, r, why);
                 return 0;
             }
-            double a = ring_area2(q, n);
             int sign = ring_area_sign(q, n);
-            if (r == 0 ? sign <= 0 : sign >= 0) {
+            if (r == 0 ? sign <= 0 : sign >= 0) { /* the floating area, for the message only */
                 snprintf(msg, msglen, "polygon %u ring %u: %s ring has signed area %.6g", p, r,
-                         r == 0 ? "outer" : "hole", a / 2);
+                         r == 0 ? "outer" : "hole", ring_area2(q, n) / 2);
                 return 0;
             }
             for (size_t k = 1; k < n; k++)
