@@ -43,6 +43,22 @@ static void sift_down(const hp_renderer_int *r, cursor *h, uint32_t n, uint32_t 
     }
 }
 
+/* A render reads every curve and vertex of its components, which a stream of renders over many
+ * poses finds in no cache; asking for all of them up front overlaps the misses that the sweep
+ * would otherwise take one after another (a third of a cold hand pose's time). */
+static void prefetch_components(const hp_component *const *comps, uint32_t n) {
+    for (uint32_t i = 0; i < n; i++) {
+        const hp_component *k = comps[i];
+        const char *spans[3] = {(const char *)k->curves, (const char *)k->verts,
+                                (const char *)k->folds};
+        size_t sizes[3] = {k->ncurves * sizeof *k->curves, k->nverts * sizeof *k->verts,
+                           k->nfolds * sizeof *k->folds};
+        for (int s = 0; s < 3; s++)
+            for (size_t o = 0; o < sizes[s]; o += 64) __builtin_prefetch(spans[s] + o);
+        __builtin_prefetch(k->name);
+    }
+}
+
 /* A planar component (every boundary vertex at one depth) can never cover a point twice. */
 static uint8_t is_flat(const hp_component *k) {
     int have = 0;
@@ -134,6 +150,7 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         r->comps[i] = scene->components[i];
         total += r->comps[i]->ncurves;
     }
+    prefetch_components(r->comps, n);
     if (n > 16) {
         qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);
     } else {
