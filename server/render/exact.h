@@ -25,8 +25,15 @@ typedef struct hp_pt {
  * an ulp, monotone in x / w and odd in x (a mirrored scene mirrors exactly), where
  * (double)x / (double)w rounds x first once |x| > 2^53. */
 static inline double hp_ratio_to_double(hp_i128 x, int64_t w) {
-    hp_i128 a = x < 0 ? -x : x, q = a / w, r = a % w;
-    double v = (double)q + (double)(int64_t)r / (double)w;
+    hp_i128 a = x < 0 ? -x : x;
+    double v;
+    if (a <= INT64_MAX) { /* the usual case: a 64-bit division, far cheaper than a 128-bit one */
+        int64_t a64 = (int64_t)a;
+        v = (double)(a64 / w) + (double)(a64 % w) / (double)w;
+    } else {
+        hp_i128 q = a / w, r = a % w;
+        v = (double)q + (double)(int64_t)r / (double)w;
+    }
     return x < 0 ? -v : v;
 }
 

@@ -152,10 +152,69 @@ static int prepare_pair(qi_ws *w, uint32_t n, hp_node *nd) {
     return 0;
 }
 
+/* The node of two curves crossing with one piece on each of its four slots (slots 0 and 2 on
+ * one curve, 1 and 3 on the other, no folds): what prepare_node computes for it, without the
+ * general gathering and sorting. A curve's two ends at the node are at one depth (one segment,
+ * or a vertex whose z both segments give), so there are two classes: the nearer one's ends have
+ * offset 0, the farther one's count the nearer surface's layers it lies under. 1 if the node is
+ * not of this kind. */
+static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *nd) {
+    const hp_piece *pc[4];
+    for (uint32_t s = 0; s < 4; s++) {
+        const hp_edge *e = &r->edges[hp_rot_edge(r, nd, s)];
+        if (e->npieces != 1) return 1;
+        pc[s] = &r->pieces[e->piece_first];
+    }
+    if (pc[0]->curve != pc[2]->curve || pc[1]->curve != pc[3]->curve ||
+        pc[0]->curve == pc[1]->curve)
+        return 1;
+    const hp_gcurve *g[2] = {&r->curves[pc[0]->curve], &r->curves[pc[1]->curve]};
+    if (g[0]->c->fold_count || g[1]->c->fold_count) return 1;
+    hp_depth d[2];
+    uint32_t rank[2];
+    for (int i = 0; i < 2; i++) {
+        const hp_vertex *a = g[i]->v + pc[i]->seg; /* slots 0 and 1 leave the node */
+        d[i] = hp_depth_at(a, a + 1, &nd->p);
+        rank[i] = g[i]->aux ? UINT32_MAX : g[i]->comp;
+    }
+    int c = hp_depth_cmp(&d[0], &d[1]);
+    if (c == 0 && rank[0] == rank[1]) return 1;                  /* one class: the general path */
+    uint32_t f = c > 0 || (c == 0 && rank[0] < rank[1]) ? 0 : 1; /* the nearer curve's slot */
+    if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 2, sizeof *w->lv) ||
+        hp_grow(&w->members, &w->members_cap, w->nmembers + 4, sizeof *w->members))
+        return HP_ENOMEM;
+    int32_t t = (g[f]->above != HP_NONE) - (g[f]->below != HP_NONE); /* its tail's contribution */
+    int32_t acc[4] = {0, 0, 0, 0};
+    acc[f] = t;
+    acc[f + 2] = -t;
+    int32_t tsum = c != 0 ? 0 : (t < 0 ? -t : 0); /* the nearer layers at gap 0, same depth */
+    nd->qi_first = w->nlv;
+    w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
+    for (uint32_t k = 0; k < 4; k++) { /* the nearer curve's ends, then the farther one's */
+        uint32_t s = k < 2 ? f + 2 * k : (1 - f) + 2 * (k - 2), is_tail = s < 2;
+        if (k == 2 && c != 0) w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
+        uint32_t id = 2 * (uint32_t)(pc[s] - r->pieces) + !is_tail;
+        int32_t ca = 0, cb = 0;
+        if (k >= 2) {
+            uint32_t ga = is_tail ? s + 1 : s, gb = is_tail ? s : (s + 1) % 4;
+            ca = tsum + prefix(acc, ga);
+            cb = tsum + prefix(acc, gb);
+        }
+        w->pe[id] = (pend){w->nlv - 1, ca, cb};
+        w->members[w->nmembers++] = id;
+        w->lv[w->nlv - 1].count++;
+    }
+    return 0;
+}
+
 /* Prepares node n: levels, and every piece end's offset from its level's base. */
 static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     hp_node *nd = &r->nodes[n];
     if (nd->qi_first != UINT32_MAX) return 0;
+    if (nd->deg == 4 && nd->nfwd == 2) {
+        int rc = prepare_crossing(r, w, n, nd);
+        if (rc <= 0) return rc;
+    }
     uint32_t k;
     int rc = gather(r, w, n, &k);
     if (rc) return rc;

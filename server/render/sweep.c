@@ -76,7 +76,8 @@ typedef struct sweep_ws {
 /* ---- heaps ---- */
 
 static int vpush(sweep_ws *w, const hp_vertex *v, uint32_t curve) {
-    if (hp_grow(&w->vh, &w->vh_cap, w->nvh + 1, sizeof *w->vh)) return HP_ENOMEM;
+    /* one slot beyond the last event for vreplace_top's sentinel */
+    if (hp_grow(&w->vh, &w->vh_cap, w->nvh + 2, sizeof *w->vh)) return HP_ENOMEM;
     uint32_t i = w->nvh++;
     vevent e = {vkey(v->x, v->y), curve};
     while (i > 0) {
@@ -89,13 +90,16 @@ static int vpush(sweep_ws *w, const hp_vertex *v, uint32_t curve) {
     return 0;
 }
 
-/* Replaces the smallest event by e and restores the heap (a pop and a push in one pass). */
+/* Replaces the smallest event by e and restores the heap (a pop and a push in one pass). The
+ * smaller child is chosen without a branch, which a random sweep would mispredict every other
+ * level: a sentinel after the last event stands in for a missing right child. */
 static void vreplace_top(sweep_ws *w, vevent e) {
     uint32_t n = w->nvh, i = 0;
+    w->vh[n].key = INT64_MAX;
     for (;;) {
         uint32_t l = 2 * i + 1;
         if (l >= n) break;
-        if (l + 1 < n && w->vh[l + 1].key < w->vh[l].key) l++;
+        l += w->vh[l + 1].key < w->vh[l].key;
         if (w->vh[l].key >= e.key) break;
         w->vh[i] = w->vh[l];
         i = l;
@@ -169,12 +173,13 @@ static __attribute__((noinline)) int schedule_crossing(sweep_ws *w, uint32_t a, 
  * pairs are rejected by the filters or the segments' bounding boxes. */
 static inline int test_pair(sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
     const cstate *ca = &w->cs[a], *cb = &w->cs[b];
-    if ((ca->self == cb->self && ca->self != NO_SELF) || ca->cluster != cb->cluster) return 0;
     const hp_vertex *sa = ca->a, *sb = cb->a;
-    if (sa[1].x < sb[0].x || sb[1].x < sa[0].x) return 0;
     int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
     int32_t bylo = sb[0].y < sb[1].y ? sb[0].y : sb[1].y, byhi = sb[0].y ^ sb[1].y ^ bylo;
-    if (ayhi < bylo || byhi < aylo) return 0;
+    /* one unpredictable decision instead of six: the bitwise operators evaluate every test */
+    int skip = ((ca->self == cb->self) & (ca->self != NO_SELF)) | (ca->cluster != cb->cluster) |
+               (sa[1].x < sb[0].x) | (sb[1].x < sa[0].x) | (ayhi < bylo) | (byhi < aylo);
+    if (skip) return 0;
     return schedule_crossing(w, a, b, sa, sb, p);
 }
 
@@ -261,11 +266,14 @@ static int add_incoming(hp_renderer_int *r, sweep_ws *w, uint32_t lo, uint32_t h
                         uint32_t nfwd) {
     const uint32_t *oldseg = w->block; /* segments the pieces lie on, before advancing */
     uint32_t slot = nfwd;
+    /* at most one edge and one piece per arriving curve */
+    if (hp_grow(&r->edges, &r->edges_cap, r->nedges + (hi - lo), sizeof *r->edges) ||
+        hp_grow(&r->pieces, &r->pieces_cap, r->npieces + (hi - lo), sizeof *r->pieces))
+        return HP_ENOMEM;
     for (uint32_t i = hi; i > lo;) {
         uint32_t c = w->y[i - 1];
         uint32_t tail = w->cs[c].last_node, tslot = w->cs[c].last_slot;
         const hp_vertex *t = r->curves[c].v + w->cs[c].piece_seg;
-        if (hp_grow(&r->edges, &r->edges_cap, r->nedges + 1, sizeof *r->edges)) return HP_ENOMEM;
         hp_edge *e = &r->edges[r->nedges];
         e->tail = tail;
         e->head = node;
@@ -281,8 +289,6 @@ static int add_incoming(hp_renderer_int *r, sweep_ws *w, uint32_t lo, uint32_t h
         while (i > lo && w->cs[w->y[i - 1]].last_node == tail &&
                w->cs[w->y[i - 1]].last_slot == tslot) {
             uint32_t cc = w->y[--i];
-            if (hp_grow(&r->pieces, &r->pieces_cap, r->npieces + 1, sizeof *r->pieces))
-                return HP_ENOMEM;
             r->pieces[r->npieces++] =
                 (hp_piece){cc, w->cs[cc].piece_seg, oldseg[i - lo], INT32_MIN, INT32_MIN};
             e->npieces++;
@@ -316,6 +322,38 @@ static uint32_t count_groups(const hp_renderer_int *r, const sweep_ws *w, const 
     return g;
 }
 
+/* Two curves cross inside a segment of each and nothing else happens at p: the general group
+ * below reduced to what it computes for them (the most common node of a hand pose). They swap in
+ * the Y-structure; the lower one, a, leaves above b. 1 if handled, 0 to take the general path. */
+static int cross_two(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t lo, int *rc) {
+    uint32_t a = w->y[lo], b = w->y[lo + 1];
+    cstate *ca = &w->cs[a], *cb = &w->cs[b];
+    int64_t ax, ay, bx, by;
+    seg_dir(r, w, a, &ax, &ay);
+    seg_dir(r, w, b, &bx, &by);
+    if (hp_cross(bx, by, ax, ay) <= 0) return 0; /* not a crossing from a below to a above */
+    if (hp_grow(&w->block, &w->block_cap, 2, sizeof *w->block)) return *rc = HP_ENOMEM, 1;
+    w->block[0] = ca->seg;
+    w->block[1] = cb->seg;
+    uint32_t node;
+    if (add_node(r, p, 4, 2, &node) || add_incoming(r, w, lo, lo + 2, node, 2))
+        return *rc = HP_ENOMEM, 1;
+    w->y[lo] = b;
+    w->y[lo + 1] = a;
+    cb->pos = lo;
+    ca->pos = lo + 1;
+    cb->last_node = ca->last_node = node;
+    cb->last_slot = 0;
+    ca->last_slot = 1;
+    cb->piece_seg = cb->seg;
+    ca->piece_seg = ca->seg;
+    r->ncrossings++;
+    *rc = lo > 0 ? test_pair(w, w->y[lo - 1], b, p) : 0;
+    if (!*rc && lo + 2 < w->ny) *rc = test_pair(w, a, w->y[lo + 2], p);
+    return 1;
+}
+
+/* crossing: 0 none at p, 1 crossings with vertices or starts at p, 2 crossings alone. */
 static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t known,
                         uint32_t *next_start, int crossing) {
     uint32_t lo, hi;
@@ -324,6 +362,8 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         hi = lo + 1;
         while (lo > 0 && through(r, w, w->y[lo - 1], p)) lo--;
         while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+        int rc = 0;
+        if (crossing == 2 && hi - lo == 2 && cross_two(r, w, p, lo, &rc)) return rc;
         if (hi - lo == 1 && !crossing && pure_bend(r, w, known, p, *next_start)) {
             /* one curve changes direction and nothing else happens here: no node */
             cstate *cs = &w->cs[known];
@@ -491,7 +531,7 @@ int hp_sweep(hp_renderer_int *r) {
         }
 
         uint32_t known = UINT32_MAX;
-        int crossing = 0;
+        int crossing = 0, alone = kv == INT64_MAX || xc < 0; /* no vertex, no start at p */
         while (w->nvh && xc >= 0 && w->vh[0].key == kv) {
             known = w->vh[0].curve;
             vpop(w);
@@ -501,7 +541,7 @@ int hp_sweep(hp_renderer_int *r) {
             crossing = 1;
             xpop(w);
         }
-        int rc = handle_group(r, w, &p, known, &next_start, crossing);
+        int rc = handle_group(r, w, &p, known, &next_start, crossing ? 1 + alone : 0);
         if (rc) return hp_fail(r, rc, "out of memory in the sweep");
     }
     for (uint32_t i = 0; i < r->nrot; i++)
