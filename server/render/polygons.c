@@ -54,6 +54,8 @@ typedef struct poly_ws {
     size_t tmp_cap;
     uint32_t *queue;
     size_t queue_cap;
+    uint8_t *face_done; /* per face: all its half-edges crossed */
+    size_t face_done_cap;
     int32_t *top;
     size_t top_cap;
     uint32_t *uf;
@@ -254,9 +256,11 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
     uint32_t nf = w->nfaces;
     if (hp_grow(&w->list_off, &w->list_off_cap, nf + 1, sizeof *w->list_off) ||
         hp_grow(&w->list_len, &w->list_len_cap, nf + 1, sizeof *w->list_len) ||
-        hp_grow(&w->queue, &w->queue_cap, nf + 1, sizeof *w->queue))
+        hp_grow(&w->queue, &w->queue_cap, nf + 1, sizeof *w->queue) ||
+        hp_grow(&w->face_done, &w->face_done_cap, nf + 1, 1))
         return HP_ENOMEM;
     for (uint32_t f = 0; f < nf; f++) w->list_len[f] = UINT32_MAX;
+    memset(w->face_done, 0, nf);
     w->npool = 0;
     uint32_t qh = 0, qt = 0;
     for (uint32_t s = 0; s < r->nseeds; s++) {
@@ -273,10 +277,15 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
         uint32_t f = w->queue[qh++];
         uint32_t h = w->face_he[f];
         do {
-            uint32_t n = 0;
+            uint32_t g = w->face[h ^ 1], n = 0;
+            /* Crossing back over an edge undoes crossing it (the same surfaces at the same
+             * depths), so an edge already crossed from its other face has nothing to check. */
+            if (w->face_done[g]) {
+                h = w->next[h];
+                continue;
+            }
             int rc = cross_edge(r, w, h, w->pool + w->list_off[f], w->list_len[f], &n);
             if (rc) return rc;
-            uint32_t g = w->face[h ^ 1];
             if (w->list_len[g] == UINT32_MAX) {
                 if (set_list(w, g, w->tmp, n)) return HP_ENOMEM;
                 w->queue[qt++] = g;
@@ -285,6 +294,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
             }
             h = w->next[h];
         } while (h != w->face_he[f]);
+        w->face_done[f] = 1;
     }
     for (uint32_t f = 0; f < nf; f++)
         if (w->list_len[f] == UINT32_MAX)
@@ -650,6 +660,7 @@ void hp_polygons_free(hp_renderer_int *r) {
     free(w->pool);
     free(w->tmp);
     free(w->queue);
+    free(w->face_done);
     free(w->top);
     free(w->uf);
     free(w->used);
