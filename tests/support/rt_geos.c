@@ -221,6 +221,17 @@ GEOSGeometry **rt_geos_visible(rt_geos *g, const rt_flat *s) {
             order[j] = order[j - 1];
             order[j - 1] = t;
         }
+    /* Snap-rounded overlays, as in rt_geos_symdiff_area: the floating overlay of many thin
+     * slivers can lose a face outright (seed 500214062 of the campaign: a visible region 0.92
+     * too large, where exact rational areas agree with the renderer). */
+    double m = 0, grid = 0;
+    for (size_t i = 0; i < n; i++)
+        if (own[i]) m = fmax(m, max_abs(g, own[i]));
+    if (m > 0) {
+        int e;
+        frexp(m, &e);
+        grid = ldexp(1.0, e - RT_SNAP_BITS);
+    }
     GEOSGeometry *nearer = rt_geos_empty(g);
     int ok = 1;
     for (size_t a = 0; a < n && ok;) {
@@ -229,11 +240,13 @@ GEOSGeometry **rt_geos_visible(rt_geos *g, const rt_flat *s) {
         for (size_t k = a; k < b && ok; k++) {
             size_t i = order[k];
             /* GEOS's floating overlay can leave collapsed slivers as lines beside the area */
-            vis[i] = own[i] ? rt_geos_polygonal(g, GEOSDifference_r(g->ctx, own[i], nearer)) : NULL;
+            vis[i] = own[i]
+                         ? rt_geos_polygonal(g, GEOSDifferencePrec_r(g->ctx, own[i], nearer, grid))
+                         : NULL;
             ok = vis[i] != NULL;
         }
         for (size_t k = a; k < b && ok; k++) {
-            GEOSGeometry *u = GEOSUnion_r(g->ctx, nearer, own[order[k]]);
+            GEOSGeometry *u = GEOSUnionPrec_r(g->ctx, nearer, own[order[k]], grid);
             GEOSGeom_destroy_r(g->ctx, nearer);
             nearer = u;
             ok = u != NULL;
