@@ -45,7 +45,7 @@ static void sift_down(const hp_renderer_int *r, cursor *h, uint32_t n, uint32_t 
 
 /* A render reads every curve and vertex of its components, which a stream of renders over many
  * poses finds in no cache; asking for all of them up front overlaps the misses that the sweep
- * would otherwise take one after another (a third of a cold hand pose's time). */
+ * would otherwise take one after another (about 4% of a cold hand pose's time in bench_pose). */
 static void prefetch_components(const hp_component *const *comps, uint32_t n) {
     for (uint32_t i = 0; i < n; i++) {
         const hp_component *k = comps[i];

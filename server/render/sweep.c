@@ -324,20 +324,20 @@ static uint32_t count_groups(const hp_renderer_int *r, const sweep_ws *w, const 
 
 /* Two curves cross inside a segment of each and nothing else happens at p: the general group
  * below reduced to what it computes for them (the most common node of a hand pose). They swap in
- * the Y-structure; the lower one, a, leaves above b. 1 if handled, 0 to take the general path. */
-static int cross_two(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t lo, int *rc) {
+ * the Y-structure; the lower one, a, leaves above b. 1 if handled, 0 if the general path must
+ * take it, or a negative error. */
+static int cross_two(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t lo) {
     uint32_t a = w->y[lo], b = w->y[lo + 1];
     cstate *ca = &w->cs[a], *cb = &w->cs[b];
     int64_t ax, ay, bx, by;
     seg_dir(r, w, a, &ax, &ay);
     seg_dir(r, w, b, &bx, &by);
     if (hp_cross(bx, by, ax, ay) <= 0) return 0; /* not a crossing from a below to a above */
-    if (hp_grow(&w->block, &w->block_cap, 2, sizeof *w->block)) return *rc = HP_ENOMEM, 1;
+    if (hp_grow(&w->block, &w->block_cap, 2, sizeof *w->block)) return HP_ENOMEM;
     w->block[0] = ca->seg;
     w->block[1] = cb->seg;
     uint32_t node;
-    if (add_node(r, p, 4, 2, &node) || add_incoming(r, w, lo, lo + 2, node, 2))
-        return *rc = HP_ENOMEM, 1;
+    if (add_node(r, p, 4, 2, &node) || add_incoming(r, w, lo, lo + 2, node, 2)) return HP_ENOMEM;
     w->y[lo] = b;
     w->y[lo + 1] = a;
     cb->pos = lo;
@@ -348,9 +348,9 @@ static int cross_two(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t l
     cb->piece_seg = cb->seg;
     ca->piece_seg = ca->seg;
     r->ncrossings++;
-    *rc = lo > 0 ? test_pair(w, w->y[lo - 1], b, p) : 0;
-    if (!*rc && lo + 2 < w->ny) *rc = test_pair(w, a, w->y[lo + 2], p);
-    return 1;
+    int rc = lo > 0 ? test_pair(w, w->y[lo - 1], b, p) : 0;
+    if (!rc && lo + 2 < w->ny) rc = test_pair(w, a, w->y[lo + 2], p);
+    return rc ? rc : 1;
 }
 
 /* crossing: 0 none at p, 1 crossings with vertices or starts at p, 2 crossings alone. */
@@ -362,8 +362,10 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         hi = lo + 1;
         while (lo > 0 && through(r, w, w->y[lo - 1], p)) lo--;
         while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
-        int rc = 0;
-        if (crossing == 2 && hi - lo == 2 && cross_two(r, w, p, lo, &rc)) return rc;
+        if (crossing == 2 && hi - lo == 2) {
+            int rc = cross_two(r, w, p, lo);
+            if (rc) return rc < 0 ? rc : 0;
+        }
         if (hi - lo == 1 && !crossing && pure_bend(r, w, known, p, *next_start)) {
             /* one curve changes direction and nothing else happens here: no node */
             cstate *cs = &w->cs[known];
