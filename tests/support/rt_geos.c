@@ -246,7 +246,9 @@ GEOSGeometry **rt_geos_visible(rt_geos *g, const rt_flat *s) {
             ok = vis[i] != NULL;
         }
         for (size_t k = a; k < b && ok; k++) {
-            GEOSGeometry *u = GEOSUnionPrec_r(g->ctx, nearer, own[order[k]], grid);
+            /* snapping can collapse a sliver of the union into a line */
+            GEOSGeometry *u =
+                rt_geos_polygonal(g, GEOSUnionPrec_r(g->ctx, nearer, own[order[k]], grid));
             GEOSGeom_destroy_r(g->ctx, nearer);
             nearer = u;
             ok = u != NULL;
