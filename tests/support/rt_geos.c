@@ -58,42 +58,50 @@ double rt_geos_area(rt_geos *g, const GEOSGeometry *a) {
     return v;
 }
 
-/* Largest |coordinate| of a geometry's envelope (0 for an empty one). */
+/* Largest |coordinate| of a geometry's envelope (0 for an empty one or NULL). */
 static double max_abs(rt_geos *g, const GEOSGeometry *a) {
     double b[4] = {0, 0, 0, 0};
-    if (GEOSisEmpty_r(g->ctx, a) != 0) return 0;
+    if (!a || GEOSisEmpty_r(g->ctx, a) != 0) return 0;
     if (!GEOSGeom_getXMin_r(g->ctx, a, &b[0]) || !GEOSGeom_getYMin_r(g->ctx, a, &b[1]) ||
         !GEOSGeom_getXMax_r(g->ctx, a, &b[2]) || !GEOSGeom_getYMax_r(g->ctx, a, &b[3]))
         return 0;
     double m = 0;
-    for (int i = 0; i < 4; i++)
-        if (fabs(b[i]) > m) m = fabs(b[i]);
+    for (int i = 0; i < 4; i++) m = fmax(m, fabs(b[i]));
     return m;
 }
 
 /*
- * The symmetric difference is taken with snap-rounding on a power-of-two grid 2^-RT_SNAP_BITS
- * of the largest coordinate, not with GEOS's floating overlay. The two sides are computed
- * independently (the oracle's GEOS intersection points against the renderer's), so they agree
- * only to the last bits; edges that coincide up to an ulp are exactly where the floating
- * overlay silently mislabels faces (GEOS 3.11 returned a whole output triangle twice as the
- * "difference" of two copies of it). Snap-rounding is robust, and moving every vertex by at
- * most a grid cell changes the area by at most about perimeter * grid, some 1e-12 of the
- * squared scene size: far below the checks' tolerances.
+ * Overlays are snap-rounded on a power-of-two grid, not computed with GEOS's floating overlay.
+ * The two sides of a comparison are computed independently (the oracle's GEOS intersection
+ * points against the renderer's), so they agree only to the last bits; edges that coincide up
+ * to an ulp are exactly where the floating overlay silently mislabels faces (GEOS 3.11
+ * returned a whole output triangle twice as the "difference" of two copies of it, and lost a
+ * face of five slivers in the campaign's seed 500214062).
+ *
+ * Snapping moves each vertex by less than a cell, so it changes an area by up to about
+ * perimeter * grid: the grid must be fine against the thinnest scene's area, not only its
+ * size. A grid of 2^-40 of the largest coordinate was too coarse for long thin triangles near
+ * x = -2^20 (seed 800328057: perimeter * grid = 1 against a bounding box of 8e6, and 1.7e-9 of
+ * it by chance). 2^-46 of the largest coordinate is the finest grid that keeps the snapped
+ * coordinates, as integers of the grid, 7 bits inside a double's precision, where the
+ * intersections GEOS computes are accurate to a fraction of a cell (snap-rounding is robust
+ * only there).
  */
-#define RT_SNAP_BITS 40
+#define RT_SNAP_BITS 46
+
+/* The snap grid for coordinates up to m in magnitude; 0 (floating overlay) when m is 0. */
+static double snap_grid(double m) {
+    if (m <= 0) return 0;
+    int e;
+    frexp(m, &e); /* m < 2^e */
+    return ldexp(1.0, e - RT_SNAP_BITS);
+}
 
 double rt_geos_symdiff_area(rt_geos *g, const GEOSGeometry *a, const GEOSGeometry *b) {
     if (!a || !b) return -1;
-    double m = fmax(max_abs(g, a), max_abs(g, b));
-    GEOSGeometry *d;
-    if (m > 0) {
-        int e;
-        frexp(m, &e); /* m < 2^e */
-        d = GEOSSymDifferencePrec_r(g->ctx, a, b, ldexp(1.0, e - RT_SNAP_BITS));
-    } else {
-        d = GEOSSymDifference_r(g->ctx, a, b);
-    }
+    double grid = snap_grid(fmax(max_abs(g, a), max_abs(g, b)));
+    GEOSGeometry *d =
+        grid > 0 ? GEOSSymDifferencePrec_r(g->ctx, a, b, grid) : GEOSSymDifference_r(g->ctx, a, b);
     if (!d) return -1;
     double v = rt_geos_area(g, d);
     GEOSGeom_destroy_r(g->ctx, d);
@@ -224,14 +232,9 @@ GEOSGeometry **rt_geos_visible(rt_geos *g, const rt_flat *s) {
     /* Snap-rounded overlays, as in rt_geos_symdiff_area: the floating overlay of many thin
      * slivers can lose a face outright (seed 500214062 of the campaign: a visible region 0.92
      * too large, where exact rational areas agree with the renderer). */
-    double m = 0, grid = 0;
-    for (size_t i = 0; i < n; i++)
-        if (own[i]) m = fmax(m, max_abs(g, own[i]));
-    if (m > 0) {
-        int e;
-        frexp(m, &e);
-        grid = ldexp(1.0, e - RT_SNAP_BITS);
-    }
+    double m = 0;
+    for (size_t i = 0; i < n; i++) m = fmax(m, max_abs(g, own[i]));
+    double grid = snap_grid(m);
     GEOSGeometry *nearer = rt_geos_empty(g);
     int ok = 1;
     for (size_t a = 0; a < n && ok;) {
