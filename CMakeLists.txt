@@ -17,6 +17,10 @@ option(HP_TESTS "Build the tests" ON)
 option(HP_GEOS_TESTS "Build the GEOS oracle tests (needs libgeos-dev)" ON)
 
 add_compile_options(-Wall -Wextra)
+# No fused multiply-add contraction: it rounds differently, and the quantised views, the
+# database and the rendered doubles must not depend on the target (GCC contracts by default
+# wherever FMA exists, e.g. aarch64 or -march=native on x86-64).
+add_compile_options(-ffp-contract=off)
 if(HP_WERROR)
   add_compile_options(-Werror)
 endif()
