@@ -330,6 +330,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     if ((rc = meta_int(db, meta, "format", STORE_FORMAT_VERSION, err, errlen)) ||
         (rc = meta_int(db, meta, "blob_version", STORE_BLOB_VERSION, err, errlen)) ||
         (rc = meta_int(db, meta, "grid_units_per_mm_bits", 12, err, errlen)) ||
+        (rc = meta_int(db, meta, "simplify_tolerance_units", HP_PRE_SIMPLIFY_TOL, err, errlen)) ||
         (rc = meta_int(db, meta, "nviews", nviews, err, errlen)) ||
         (rc = meta_int(db, meta, "entries", st.nentries, err, errlen)) ||
         (rc = meta_int(db, meta, "missing", st.nmissing, err, errlen)) ||

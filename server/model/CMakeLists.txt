@@ -10,6 +10,7 @@ add_library(hp_model STATIC
   hull.c
   views.c
   collide.c
+  simplify.c
   preprocess.c
   entry.c
   pose.c

@@ -39,6 +39,7 @@ static hp_pre_input part_input(const hp_hand_meshes *hm, const double *rot, int 
     in.ncore = pm->ncore;
     in.core_parent = pm->core_parent;
     in.vertex_core = pm->vertex_core;
+    in.simplify_tol = HP_PRE_SIMPLIFY_TOL;
     return in;
 }
 

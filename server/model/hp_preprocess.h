@@ -2,8 +2,9 @@
  * hp_preprocess.h - preprocessing of one closed part mesh in one view into a renderer component
  * (paper, section III.A): rotate, cull back faces, drop internal edges, chain the boundary into
  * loops, mark folds (QI steps at vertices where the front-facing fan sweeps more than a full
- * turn), quantise, decompose into sorted x-monotone curves, and add auxiliary curves through the
- * solid's core so that every loop's QI is known.
+ * turn), quantise, leave out loop points within a grid unit of the line through their
+ * neighbours (hp_simplify.h), decompose into sorted x-monotone curves, and add auxiliary curves
+ * through the solid's core so that every loop's QI is known.
  *
  * Grid: view-space millimetres times HP_MODEL_SCALE (2^12 grid units per mm, so the grid's
  * +-2^20 units span +-256 mm); x, y and z alike.
@@ -65,10 +66,20 @@ typedef struct hp_pre_input {
      * with (mesh frame) */
     const hp_mesh *const *obstacles;
     uint32_t nobstacles;
+    /* loop points within this many grid units of the chord of their neighbours are left out
+     * (hp_simplify.h); 0 keeps every point. A component that would lose HP_COMP_PRESPLIT by it
+     * (a near-touch of two of its loops turned into a crossing) is built with every point. */
+    int32_t simplify_tol;
 } hp_pre_input;
+
+/* The tolerance the hand's database is built with: one grid unit (1/4096 mm), the size of the
+ * quantisation's own rounding. */
+#define HP_PRE_SIMPLIFY_TOL 1
 
 typedef struct hp_pre_stats {
     uint32_t front, loops, folds, folds_skipped;
+    uint32_t dropped;      /* loop points left out by the simplification */
+    uint32_t unsimplified; /* 1 when the simplified loops lost HP_COMP_PRESPLIT */
 } hp_pre_stats;
 
 /* Quantises a mesh-frame point into view-space grid units. */

@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "hp_preprocess.h"
+#include "hp_simplify.h"
 
 #define TAU 6.283185307179586
 
@@ -458,8 +459,33 @@ static int add_core_path(hp_builder *b, const hp_pre_input *in, const hp_vertex 
     return hp_builder_aux(b, path, n, err, errlen);
 }
 
-int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **anchors_out,
-                  uint32_t *nanchors_out, hp_pre_stats *stats, char *err, size_t errlen) {
+/* Leaves out the loop's points that the simplification drops, from every per-point array. */
+static int simplify_loop(ctx *c, hp_vertex *pts, size_t *n, int32_t tol, hp_pre_stats *st) {
+    if (tol <= 0) return 0;
+    uint8_t *fold = malloc(*n + 1);
+    uint32_t *keep = malloc((*n + 1) * sizeof *keep);
+    size_t m = 0;
+    int rc = fold && keep ? 0 : HP_ENOMEM;
+    for (size_t i = 0; !rc && i < *n; i++) fold[i] = c->loop_cin[i] || c->loop_cout[i];
+    if (!rc) rc = hp_simplify_loop(pts, *n, fold, tol, keep, &m);
+    for (size_t k = 0; !rc && k < m; k++) { /* keep[] increases: compaction in place */
+        pts[k] = pts[keep[k]];
+        c->loop_v[k] = c->loop_v[keep[k]];
+        c->loop_cin[k] = c->loop_cin[keep[k]];
+        c->loop_cout[k] = c->loop_cout[keep[k]];
+    }
+    if (!rc) {
+        st->dropped += (uint32_t)(*n - m);
+        *n = m;
+    }
+    free(fold);
+    free(keep);
+    return rc;
+}
+
+static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **out,
+                           hp_pre_anchor **anchors_out, uint32_t *nanchors_out, hp_pre_stats *stats,
+                           char *err, size_t errlen) {
     const hp_mesh *m = in->mesh;
     hp_pre_stats st = {0};
     ctx c = {in, m, NULL, NULL, NULL, NULL, NULL, NULL, 0};
@@ -532,9 +558,14 @@ int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **an
         hp_vertex *pts = malloc(n * sizeof *pts);
         if (!pts) {
             rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
-            goto done;
+            goto loops_done;
         }
         for (size_t i = 0; i < n; i++) pts[i] = c.q[c.loop_v[i]];
+        if (simplify_loop(&c, pts, &n, tol, &st)) {
+            free(pts);
+            rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+            goto loops_done;
+        }
         rc = hp_builder_boundary_covers(b, pts, n, 1, in->surface, HP_NONE, c.loop_cin, c.loop_cout,
                                         err, errlen);
         /* anchors: loop vertices distinct from both neighbours, with no fold */
@@ -650,5 +681,67 @@ done:
     free(c.loop_v);
     free(c.loop_cin);
     free(c.loop_cout);
+    return rc;
+}
+
+/* Whether component k renders alone: its loops, folds and auxiliary curves agree. */
+static int renders_alone(const hp_component *k, int32_t surface) {
+    hp_renderer *r = hp_renderer_new();
+    if (!r) return -1;
+    const hp_component *cs[1] = {k};
+    hp_scene sc = {cs, 1, (uint32_t)surface + 1};
+    hp_result res;
+    int rc = hp_render(r, &sc, 0, &res, NULL, 0);
+    hp_renderer_free(r);
+    return rc == HP_ENOMEM ? -1 : rc == 0;
+}
+
+/*
+ * The simplified component is used when it renders alone and it is presplit or the component
+ * built from every point is not either (the part overlaps itself in this view anyway). Else the
+ * simplification changed how its curves meet (2 of the hand's 5,590 entries do not render
+ * alone: most likely a curve passing within the tolerance of a dropped point now lies on its
+ * other side, against the folds and covers taken from the mesh), or a near-touch of two loops
+ * became a crossing; then the full component is used.
+ */
+int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **anchors_out,
+                  uint32_t *nanchors_out, hp_pre_stats *stats, char *err, size_t errlen) {
+    int rc =
+        preprocess_once(in, in->simplify_tol, out, anchors_out, nanchors_out, stats, err, errlen);
+    if (rc || in->simplify_tol <= 0) return rc;
+    int alone = renders_alone(*out, in->surface);
+    if (alone < 0) rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+    if (rc || (alone && ((*out)->flags & HP_COMP_PRESPLIT))) goto done;
+    hp_component *full = NULL;
+    hp_pre_anchor *full_anchors = NULL;
+    uint32_t nfull = 0;
+    hp_pre_stats full_stats;
+    rc = preprocess_once(in, 0, &full, anchors_out ? &full_anchors : NULL, &nfull, &full_stats, err,
+                         errlen);
+    if (!rc && alone && !(full->flags & HP_COMP_PRESPLIT)) { /* the simplified one stands */
+        hp_component_free(full);
+        free(full_anchors);
+        return 0;
+    }
+    hp_component_free(*out);
+    *out = full;
+    if (anchors_out) {
+        free(*anchors_out);
+        *anchors_out = full_anchors;
+        *nanchors_out = nfull;
+    }
+    if (stats) {
+        *stats = full_stats;
+        stats->unsimplified = 1;
+    }
+done:
+    if (rc) {
+        hp_component_free(*out);
+        *out = NULL;
+        if (anchors_out) {
+            free(*anchors_out);
+            *anchors_out = NULL;
+        }
+    }
     return rc;
 }

@@ -4,7 +4,10 @@
  * boundary loop, auxiliary curves joining every loop (no QI-unknowable loop), consistent depth
  * orders, and labels that agree with a z-buffer rasterisation of the part's full mesh on
  * >= 99.5% of covered pixels, every disagreement on a boundary pixel (HP_PIXELS, default 512;
- * the README reports the 1024 px run). Whole poses: tests/bench/pose_check.
+ * the README reports the 1024 px run). Entries are built as the database builds them, with the
+ * simplification's tolerance (hp_simplify.h), and compared with the same entry built from every
+ * loop point: the visible areas differ by at most the tolerance times the perimeter. Whole
+ * poses: tests/bench/pose_check.
  */
 #include <math.h>
 #include <stdio.h>
@@ -15,6 +18,19 @@
 #include "hp_test.h"
 #include "hp_views.h"
 #include "rt_zbuf.h"
+
+static double result_perimeter(const hp_result *res) {
+    double l = 0;
+    for (uint32_t k = 0; k < res->nrings; k++) {
+        const hp_ring *g = &res->rings[k];
+        for (uint32_t i = 0; i < g->count; i++) {
+            const double *p = &res->xy[2 * (g->first + i)];
+            const double *q = &res->xy[2 * (g->first + (i + 1) % g->count)];
+            l += hypot(q[0] - p[0], q[1] - p[1]);
+        }
+    }
+    return l;
+}
 
 static double result_area(const hp_result *res) {
     double a = 0;
@@ -91,11 +107,14 @@ static rt_zcmp compare_zbuf(const hp_mesh *m, const double *rot, const hp_result
 
 int main(void) {
     int npx = getenv("HP_PIXELS") ? atoi(getenv("HP_PIXELS")) : 512;
-    double worst = 1;
+    double worst = 1, worst_area = 0;
+    size_t dropped = 0, full_verts = 0;
+    int unsimplified = 0;
     hp_view views[130];
     double rad;
     REQUIRE(hp_views_generate(130, views, &rad) == 0);
-    hp_renderer *r = hp_renderer_new();
+    hp_renderer *r = hp_renderer_new(), *r0 = hp_renderer_new(); /* r0: the full entries */
+    REQUIRE(r && r0);
     char err[512];
     int entries = 0, failed = 0, step = 100 / hp_test_scaled(100); /* every view; fewer: memcheck */
     for (int p = 0; p < HP_NPARTS; p++)
@@ -119,10 +138,15 @@ int main(void) {
                                    .vertex_core = pm.vertex_core,
                                    .extra_core = extra,
                                    .nextra = ne};
-                hp_component *c = NULL;
+                hp_component *c = NULL, *c0 = NULL;
                 hp_pre_stats st;
                 entries++;
+                REQUIRE(hp_preprocess(&in, &c0, NULL, NULL, NULL, err, sizeof err) == 0);
+                in.simplify_tol = HP_PRE_SIMPLIFY_TOL;
                 int rc = hp_preprocess(&in, &c, NULL, NULL, &st, err, sizeof err);
+                dropped += st.dropped;
+                unsimplified += st.unsimplified;
+                full_verts += c0->nverts;
                 CHECKF(rc == 0 && st.loops >= 1, "%s setting %d view %d: %s", hp_hand_part_name(p),
                        s, v, err);
                 if (rc) {
@@ -135,10 +159,23 @@ int main(void) {
                 rc = hp_render(r, &sc, 0, &res, err, sizeof err);
                 CHECKF(rc == 0, "%s setting %d view %d: render: %s", hp_hand_part_name(p), s, v,
                        err);
+                hp_result res0;
+                const hp_component *cs0[1] = {c0};
+                hp_scene sc0 = {cs0, 1, HP_NPARTS};
                 if (!rc) {
                     double a = result_area(&res), fp = footprint(&pm.mesh, views[v].rot);
-                    CHECKF(a > 0 && a <= fp * (1 + 1e-9), "%s setting %d view %d: area %g of %g",
-                           hp_hand_part_name(p), s, v, a, fp);
+                    double per = result_perimeter(&res);
+                    /* dropped points of a concave stretch move it out by up to the tolerance */
+                    CHECKF(a > 0 && a <= fp * (1 + 1e-9) + HP_PRE_SIMPLIFY_TOL * per,
+                           "%s setting %d view %d: area %g of %g", hp_hand_part_name(p), s, v, a,
+                           fp);
+                    REQUIRE(hp_render(r0, &sc0, 0, &res0, err, sizeof err) == 0);
+                    double a0 = result_area(&res0);
+                    CHECKF(fabs(a - a0) <= HP_PRE_SIMPLIFY_TOL * per,
+                           "%s setting %d view %d: area %.17g simplified, %.17g in full (perimeter "
+                           "%g)",
+                           hp_hand_part_name(p), s, v, a, a0, per);
+                    if (fabs(a - a0) > worst_area * per) worst_area = fabs(a - a0) / per;
                     rt_zcmp cmp = compare_zbuf(&pm.mesh, views[v].rot, &res, p, npx);
                     if (cmp.fraction < worst) worst = cmp.fraction;
                     CHECKF(cmp.fraction >= 0.995 && cmp.interior == 0,
@@ -148,13 +185,19 @@ int main(void) {
                     failed++;
                 }
                 hp_component_free(c);
+                hp_component_free(c0);
             }
             hp_part_mesh_free(&pm);
             hp_pre_topo_free(&topo);
         }
     printf("component entries: %d, failed %d, worst z-buffer agreement %.5f at %d px\n", entries,
            failed, worst, npx);
+    printf("simplification (tolerance %d unit): %zu of %zu loop vertices dropped, %d entries built "
+           "in full; largest area change %.3g units per unit of perimeter\n",
+           HP_PRE_SIMPLIFY_TOL, dropped, full_verts, unsimplified, worst_area);
+    CHECK(dropped > 0);
     CHECK(entries == (130 + step - 1) / step * 43);
     hp_renderer_free(r);
+    hp_renderer_free(r0);
     return hp_test_report("test_preprocess");
 }
