@@ -162,7 +162,10 @@ void hp_renderer_free(hp_renderer *r);
  * Renders the visible polygons of `scene`. One polygon per connected visible region of a surface:
  * outer ring counter-clockwise, holes clockwise, rings closed (last point != first) and simple,
  * polygons sorted by (surface, lexicographically smallest vertex), each ring starting at its
- * smallest vertex. Returns 0 and fills *out, or a negative HP_E* code with a message.
+ * smallest vertex. A ring has a vertex where it turns, and where it runs straight through a point
+ * at which another ring turns (rings that touch share the point); nowhere else, so auxiliary
+ * curves never show in the output. Returns 0 and fills *out, or a negative HP_E* code with a
+ * message.
  */
 int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result *out, char *err,
               size_t errlen);

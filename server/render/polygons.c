@@ -527,8 +527,8 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
         he_dir_in(r, he[(i + n - 1) % n], &ix, &iy);
         he_dir_out(r, he[i], &ox, &oy);
         uint32_t v = he_origin(r, he[i]);
-        /* straight through is not a vertex, unless another ring touches there */
-        if (hp_cross(ix, iy, ox, oy) != 0 || w->node_pos[v] > 1) {
+        /* straight through is not a vertex, unless another ring turns there */
+        if (hp_cross(ix, iy, ox, oy) != 0 || w->node_pos[v] > 0) {
             if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
                 return HP_ENOMEM;
             const hp_pt *p = &r->nodes[v].p;
@@ -588,9 +588,21 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
     uint32_t nr = w->nrings;
     if (hp_grow(&w->order, &w->order_cap, nr + 1, sizeof *w->order)) return HP_ENOMEM;
     for (uint32_t i = 0; i < nr; i++) w->order[i] = i;
-    /* how often rings pass each node: a point where rings touch stays a vertex of both */
+    /* How many rings turn at each node. Where one does, rings touch, and the point stays a vertex
+     * of every ring through it. Where all go straight through (a node inside an edge two rings
+     * share, made by a curve crossing under it, often an auxiliary one), it is no vertex of any:
+     * the output then does not depend on curves that are not drawn. */
     memset(w->node_pos, 0, r->nnodes * sizeof *w->node_pos);
-    for (uint32_t i = 0; i < w->nring_he; i++) w->node_pos[he_origin(r, w->ring_he[i])]++;
+    for (uint32_t q = 0; q < nr; q++) {
+        const uint32_t *he = w->ring_he + w->rings[q].first;
+        uint32_t n = w->rings[q].count;
+        for (uint32_t k = 0; k < n; k++) {
+            int64_t ix, iy, ox, oy;
+            he_dir_in(r, he[(k + n - 1) % n], &ix, &iy);
+            he_dir_out(r, he[k], &ox, &oy);
+            if (hp_cross(ix, iy, ox, oy) != 0) w->node_pos[he_origin(r, he[k])]++;
+        }
+    }
     sort_small(w->order, nr, sizeof *w->order, ring_order, w);
     if (hp_grow(&w->keys, &w->keys_cap, nr + 1, sizeof *w->keys)) return HP_ENOMEM;
     poly_key *keys = w->keys;

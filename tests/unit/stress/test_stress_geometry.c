@@ -2,14 +2,14 @@
  * test_stress_geometry.c - stiff flat scenes, each against the GEOS oracle, the output
  * invariants and (for small scenes) an exact oracle of the output vertices: every output vertex
  * is an input vertex or the exact rational crossing of two input edges rounded to double, and
- * every proper crossing of the front polygon's boundary with another's is an output vertex.
- * An output ring may also have a collinear vertex where an auxiliary curve crosses its edge
- * (the renderer keeps every node of the arrangement on a region's boundary); those crossings
- * are allowed, not required. Cases: nearly parallel crossings down to the grid's angular resolution
- * (2^-20), crossings far from every grid point, a vertex exactly on another curve's vertex or edge
- * and one grid unit away, 10,000 curves through one point (exact expected output), collinear
- * overlaps of several components at different depths along slanted, horizontal and vertical lines,
- * and coordinates at the extremes of the grid.
+ * every proper crossing of the front polygon's boundary with another's is an output vertex
+ * unless no output ring turns there: then it must lie inside a straight edge of the output (the
+ * renderer leaves out points where every ring goes straight through, such as a crossing under
+ * an edge two regions share). Cases: nearly parallel crossings down to the grid's angular
+ * resolution (2^-20), crossings far from every grid point, a vertex exactly on another curve's
+ * vertex or edge and one grid unit away, 10,000 curves through one point (exact expected output),
+ * collinear overlaps of several components at different depths along slanted, horizontal and
+ * vertical lines, and coordinates at the extremes of the grid.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -87,6 +87,23 @@ static edge *edges_of(const rt_flat *s, size_t *n) {
     return e;
 }
 
+/* Whether (x, y) lies strictly inside a straight edge of an output ring (within rounding). */
+static int inside_output_edge(const hp_result *res, double x, double y) {
+    for (uint32_t g = 0; g < res->nrings; g++) {
+        const hp_ring *r = &res->rings[g];
+        for (uint32_t i = 0; i < r->count; i++) {
+            const double *a = &res->xy[2 * (r->first + i)];
+            const double *b = &res->xy[2 * (r->first + (i + 1) % r->count)];
+            double dx = b[0] - a[0], dy = b[1] - a[1], px = x - a[0], py = y - a[1];
+            double len2 = dx * dx + dy * dy, t = px * dx + py * dy;
+            double scale = fabs(a[0]) + fabs(a[1]) + fabs(b[0]) + fabs(b[1]) + 1;
+            if (len2 == 0 || t <= 0 || t >= len2) continue;
+            if (fabs(px * dy - py * dx) <= 1e-12 * scale * sqrt(len2)) return 1;
+        }
+    }
+    return 0;
+}
+
 static int found_vertex(const hp_result *res, const cand *c) {
     for (uint32_t k = 0; k < res->npoints; k++)
         if (st_is_rational(res->xy[2 * k], c->X, c->W) &&
@@ -115,7 +132,7 @@ static void exact_vertices(const rt_flat *s, const hp_result *res, const char *n
             k.x = (double)k.X / (double)k.W, k.y = (double)k.Y / (double)k.W;
             crossings_found++;
             if (!e[i].aux && !e[j].aux && (e[i].poly == front || e[j].poly == front))
-                CHECKF(found_vertex(res, &k),
+                CHECKF(found_vertex(res, &k) || inside_output_edge(res, k.x, k.y),
                        "%s: crossing (%.17g, %.17g) of the front polygon "
                        "missing from the output",
                        name, k.x, k.y);
