@@ -13,7 +13,9 @@
  * its root or to a core point an earlier loop already reached; extra core points (the palm's
  * hubs) are joined to the root. A finger is joined to the palm by one segment through free space
  * between a finger loop vertex and a palm loop vertex that leaves both outside their sheets in
- * projection and meets neither mesh.
+ * projection and meets neither mesh. A finger with a single loop and such a link needs no core
+ * path (the link alone joins the loop to the rest), so it gets none: a core path crosses the
+ * other parts' boundaries in many poses, and every crossing is work for every render.
  */
 #include <math.h>
 #include <stdio.h>
@@ -444,6 +446,11 @@ static int cand_cmp(const void *a, const void *b) {
 
 /* ---- driver ---- */
 
+typedef struct core_start {
+    hp_vertex v;   /* the loop vertex the path leaves from */
+    uint32_t core; /* its core point */
+} core_start;
+
 static int add_core_path(hp_builder *b, const hp_pre_input *in, const hp_vertex *start,
                          uint32_t core, uint8_t *used, char *err, size_t errlen) {
     hp_vertex path[512];
@@ -492,7 +499,8 @@ static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **o
     hp_builder *b = hp_builder_new(in->name);
     hp_pre_anchor *anc = NULL;
     uint8_t *used = NULL;
-    size_t nanc = 0, anc_cap = 0;
+    core_start *pend = NULL; /* each loop's start of its core path */
+    size_t nanc = 0, anc_cap = 0, npend = 0, pend_cap = 0;
     int rc = 0;
     *out = NULL;
     if (anchors_out) *anchors_out = NULL;
@@ -596,7 +604,16 @@ static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **o
                 uint32_t core = in->vertex_core[c.loop_v[i]];
                 hp_pre_quantise(in->rot, &in->core[3 * core], &cq);
                 if (cq.x == v->x && cq.y == v->y) continue;
-                rc = add_core_path(b, in, v, core, used, err, errlen);
+                if (npend == pend_cap) {
+                    pend_cap = pend_cap ? 2 * pend_cap : 8;
+                    core_start *np = realloc(pend, pend_cap * sizeof *pend);
+                    if (!np) {
+                        rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+                        break;
+                    }
+                    pend = np;
+                }
+                pend[npend++] = (core_start){*v, core};
                 break;
             }
         }
@@ -611,6 +628,11 @@ loops_done:
     free(fn.count);
     free(fn.next);
     if (rc) goto done;
+    /* A lone loop linked to the other component through free space needs no core path: the link
+     * joins it to the rest, and the path would only add crossings to every pose. */
+    int lone = in->anchors && in->nanchors && st.loops == 1;
+    for (size_t i = 0; !rc && !lone && i < npend; i++)
+        rc = add_core_path(b, in, &pend[i].v, pend[i].core, used, err, errlen);
     for (uint32_t i = 0; !rc && in->core && i < in->nextra; i++)
         rc = add_core_path(b, in, NULL, in->extra_core[i], used, err, errlen);
     if (rc) goto done;
@@ -650,6 +672,9 @@ loops_done:
             found = 1;
         }
         free(cs);
+        /* the link through both solids starts on the core path */
+        for (size_t i = 0; !rc && !found && lone && i < npend; i++)
+            rc = add_core_path(b, in, &pend[i].v, pend[i].core, used, err, errlen);
         if (rc) goto done;
         if (!found && in->nanchor_hubs && in->core) {
             rc = add_through_link(b, in, err, errlen);
@@ -673,6 +698,7 @@ loops_done:
 done:
     if (stats) *stats = st;
     hp_builder_free(b);
+    free(pend);
     free(anc);
     free(used);
     free(c.q);
