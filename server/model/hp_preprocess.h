@@ -67,8 +67,8 @@ typedef struct hp_pre_input {
     const hp_mesh *const *obstacles;
     uint32_t nobstacles;
     /* loop points within this many grid units of the chord of their neighbours are left out
-     * (hp_simplify.h); 0 keeps every point. A component that would lose HP_COMP_PRESPLIT by it
-     * (a near-touch of two of its loops turned into a crossing) is built with every point. */
+     * (hp_simplify.h); 0 keeps every point. A component that then does not render alone, or
+     * loses the HP_COMP_PRESPLIT its full form has, is built with every point (hp_preprocess). */
     int32_t simplify_tol;
 } hp_pre_input;
 

@@ -19,30 +19,20 @@
 #include "hp_views.h"
 #include "rt_zbuf.h"
 
-static double result_perimeter(const hp_result *res) {
-    double l = 0;
-    for (uint32_t k = 0; k < res->nrings; k++) {
-        const hp_ring *g = &res->rings[k];
-        for (uint32_t i = 0; i < g->count; i++) {
-            const double *p = &res->xy[2 * (g->first + i)];
-            const double *q = &res->xy[2 * (g->first + (i + 1) % g->count)];
-            l += hypot(q[0] - p[0], q[1] - p[1]);
-        }
-    }
-    return l;
-}
-
-static double result_area(const hp_result *res) {
-    double a = 0;
+/* The result's area (its rings' signed areas summed) and the length of all its rings. */
+static void result_measures(const hp_result *res, double *area, double *perimeter) {
+    double a = 0, l = 0;
     for (uint32_t k = 0; k < res->nrings; k++) {
         const hp_ring *g = &res->rings[k];
         for (uint32_t i = 0; i < g->count; i++) {
             const double *p = &res->xy[2 * (g->first + i)];
             const double *q = &res->xy[2 * (g->first + (i + 1) % g->count)];
             a += p[0] * q[1] - q[0] * p[1];
+            l += hypot(q[0] - p[0], q[1] - p[1]);
         }
     }
-    return a / 2;
+    *area = a / 2;
+    *perimeter = l;
 }
 
 /* Summed projected area of the front-facing triangles: an upper bound on the visible area. */
@@ -163,14 +153,14 @@ int main(void) {
                 const hp_component *cs0[1] = {c0};
                 hp_scene sc0 = {cs0, 1, HP_NPARTS};
                 if (!rc) {
-                    double a = result_area(&res), fp = footprint(&pm.mesh, views[v].rot);
-                    double per = result_perimeter(&res);
+                    double a, per, a0, per0, fp = footprint(&pm.mesh, views[v].rot);
+                    result_measures(&res, &a, &per);
                     /* dropped points of a concave stretch move it out by up to the tolerance */
                     CHECKF(a > 0 && a <= fp * (1 + 1e-9) + HP_PRE_SIMPLIFY_TOL * per,
                            "%s setting %d view %d: area %g of %g", hp_hand_part_name(p), s, v, a,
                            fp);
                     REQUIRE(hp_render(r0, &sc0, 0, &res0, err, sizeof err) == 0);
-                    double a0 = result_area(&res0);
+                    result_measures(&res0, &a0, &per0);
                     CHECKF(fabs(a - a0) <= HP_PRE_SIMPLIFY_TOL * per,
                            "%s setting %d view %d: area %.17g simplified, %.17g in full (perimeter "
                            "%g)",
