@@ -93,7 +93,7 @@ static int render_pose(const char *db, const char *pose_text, const char *parts,
                        const char *out) {
     char err[1024];
     int code = 2;
-    hp_component *comps[HP_NPARTS] = {0};
+    hp_component *comps[HP_NPARTS] = {0}, *palm = NULL;
     hp_renderer *r = NULL;
     double *xy = NULL;
     store *st = store_open(db, err, sizeof err);
@@ -124,10 +124,16 @@ static int render_pose(const char *db, const char *pose_text, const char *parts,
             goto done;
         }
     }
+    /* fingers without the palm may need its ghost to be joined (hp_pose_render) */
+    if (!(mask & 1) && n >= 2 &&
+        store_component(st, pose.view, HP_PART_PALM, 0, &palm, err, sizeof err)) {
+        fprintf(stderr, "handpose render: %s\n", err);
+        goto done;
+    }
     r = hp_renderer_new();
-    hp_scene sc = {(const hp_component *const *)comps, n, HP_NPARTS};
     hp_result res;
-    if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
+    if (!r ||
+        hp_pose_render(r, (const hp_component *const *)comps, n, palm, &res, err, sizeof err)) {
         fprintf(stderr, "handpose render: %s\n", r ? err : "out of memory");
         goto done;
     }
@@ -151,6 +157,7 @@ done:
     free(xy);
     hp_renderer_free(r);
     for (int p = 0; p < HP_NPARTS; p++) hp_component_free(comps[p]);
+    hp_component_free(palm);
     store_close(st);
     return code;
 }

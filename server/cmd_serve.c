@@ -129,19 +129,26 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
         held[n][0] = p;
         held[n++][1] = pose.setting[p];
     }
+    /* fingers without the palm may need its ghost to be joined (hp_pose_render) */
+    const hp_component *palm = NULL;
+    if (possible == 1 && !(mask & 1) && n >= 2 &&
+        store_cache_get(sv->cache, sv->st, pose.view, HP_PART_PALM, 0, &palm, err, sizeof err)) {
+        palm = NULL;
+        possible = -1;
+    }
     pthread_mutex_unlock(&sv->lock);
     int status = 0;
     if (possible != 1) {
         status = impossible_or_internal(resp, possible, err);
     } else {
         hp_renderer *r = hp_renderer_new();
-        hp_scene sc = {(const hp_component *const *)comps, (uint32_t)n, HP_NPARTS};
         hp_result res;
         char *buf = NULL;
         size_t blen = 0;
         FILE *mem = NULL;
         double *xy = NULL;
-        if (!r || hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
+        if (!r || hp_pose_render(r, (const hp_component *const *)comps, (uint32_t)n, palm, &res,
+                                 err, sizeof err)) {
             fprintf(stderr, "handpose serve: render: %s\n", r ? err : "out of memory");
             status = hp_http_error(resp, 500, "internal", "the pose could not be rendered");
         } else if (!(xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy)) ||
@@ -175,6 +182,7 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
         hp_renderer_free(r);
     }
     for (int i = 0; i < n; i++) store_cache_release(sv->cache, pose.view, held[i][0], held[i][1]);
+    if (palm) store_cache_release(sv->cache, pose.view, HP_PART_PALM, 0);
     return status;
 }
 

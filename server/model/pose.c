@@ -1,5 +1,6 @@
-/* pose.c - parsing poses and part lists (see hp_pose.h). */
+/* pose.c - parsing poses and part lists, and drawing some of a pose's parts (see hp_pose.h). */
 #include "hp_pose.h"
+#include "hp_build.h"
 
 #include <errno.h>
 #include <math.h>
@@ -107,4 +108,25 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
         return -1;
     }
     return 0;
+}
+
+int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
+                   const hp_component *palm, hp_result *res, char *err, size_t errlen) {
+    hp_scene sc = {comps, n, HP_NPARTS};
+    int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    if (rc != HP_ECONNECT || !palm || n < 2 || n >= HP_NPARTS) return rc;
+    for (uint32_t i = 0; i < n; i++)
+        if (comps[i] == palm || !strcmp(comps[i]->name, palm->name)) return rc;
+    const hp_component *with[HP_NPARTS + 1];
+    hp_component *ghost = NULL;
+    if (hp_component_ghost(palm, &ghost)) {
+        if (err && errlen) snprintf(err, errlen, "out of memory");
+        return HP_ENOMEM;
+    }
+    memcpy(with, comps, n * sizeof *comps);
+    with[n] = ghost;
+    hp_scene sg = {with, n + 1, HP_NPARTS};
+    rc = hp_render(r, &sg, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    hp_component_free(ghost);
+    return rc;
 }

@@ -8,6 +8,10 @@
  * include, one bit per part, default 63), HP_MAX_FAIL_PCT (the share of poses allowed to miss,
  * default 0: the goal). Until every pose meets the oracle, CI allows a stated share so that the
  * test still guards against regressions (README: status of issue 3).
+ * With all parts, each pose also draws three random sets of two or more fingers without the
+ * palm through hp_pose_render, as `render --parts` and GET /render do (the fingers are linked to
+ * the palm only; its ghost joins them): every drawing must meet the same oracle, and at most
+ * HP_MAX_PARTS_FAIL_PCT (default 3) of them may fail to render.
  */
 #include <math.h>
 #include <stdio.h>
@@ -18,6 +22,7 @@
 #include "hp_collide.h"
 #include "hp_hand.h"
 #include "hp_entry.h"
+#include "hp_pose.h"
 #include "hp_test.h"
 #include "hp_views.h"
 #include "rt_zbuf.h"
@@ -42,6 +47,65 @@ static void add_tris(rt_tri **t, size_t *n, size_t *cap, const hp_part_mesh *pm,
             x->z[k] = q.z;
         }
         x->label = label;
+    }
+}
+
+/* The z-buffer of the parts in mask against the result, over their extent. */
+static rt_zcmp compare(rt_tri **tris, size_t *ntris, size_t *tcap, const int *set, int mask,
+                       const double *rot, const hp_result *res, int npx) {
+    *ntris = 0;
+    for (int p = 0; p < HP_NPARTS; p++)
+        if (mask >> p & 1) add_tris(tris, ntris, tcap, &hm.pm[p][set[p]], rot, p);
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < *ntris; i++)
+        for (int j = 0; j < 3; j++) {
+            lo[0] = fmin(lo[0], (*tris)[i].x[j]);
+            hi[0] = fmax(hi[0], (*tris)[i].x[j]);
+            lo[1] = fmin(lo[1], (*tris)[i].y[j]);
+            hi[1] = fmax(hi[1], (*tris)[i].y[j]);
+        }
+    double side = fmax(hi[0] - lo[0], hi[1] - lo[1]) * 1.02;
+    double cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
+    rt_image za, zb;
+    rt_image_init(&za, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+    rt_image_init(&zb, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
+    rt_zbuf_triangles(&za, *tris, *ntris);
+    rt_zbuf_result(&zb, res);
+    rt_zcmp cmp = rt_zbuf_compare(&za, &zb);
+    rt_image_free(&za);
+    rt_image_free(&zb);
+    return cmp;
+}
+
+static int parts_tried, parts_failed, parts_missed;
+
+/* Three random sets of two or more fingers without the palm, drawn as the service draws them. */
+static void parts_check(hp_renderer *r, hp_component *const *comps, const int *set,
+                        const hp_view *v, int k, int view, rt_tri **tris, size_t *ntris,
+                        size_t *tcap, int npx) {
+    (void)v;
+    char err[512];
+    for (int t = 0; t < 3; t++) {
+        int mask;
+        do mask = (int)(rnd(31) + 1) << 1; /* fingers only */
+        while (__builtin_popcount((unsigned)mask) < 2);
+        const hp_component *sub[HP_NPARTS];
+        uint32_t n = 0;
+        for (int p = 1; p < HP_NPARTS; p++)
+            if (mask >> p & 1) sub[n++] = comps[p];
+        hp_result res;
+        parts_tried++;
+        if (hp_pose_render(r, sub, n, comps[0], &res, err, sizeof err)) {
+            parts_failed++;
+            printf("pose %d view %d parts %#x: %s\n", k, view, (unsigned)mask, err);
+            continue;
+        }
+        rt_zcmp cmp = compare(tris, ntris, tcap, set, mask, v->rot, &res, npx);
+        if (cmp.fraction < 0.995 || cmp.interior) {
+            parts_missed++;
+            printf("pose %d view %d parts %#x: agreement %.5f, %zu interior disagreements\n", k,
+                   view, (unsigned)mask, cmp.fraction, cmp.interior);
+        }
     }
 }
 
@@ -91,25 +155,7 @@ int main(void) {
             CHECKF(rc == 0, "pose %d view %d settings %d %d %d %d %d: render: %s", k,
                    (int)(v - views), set[1], set[2], set[3], set[4], set[5], err);
             if (!rc) {
-                ntris = 0;
-                for (int p = 0; p < HP_NPARTS; p++)
-                    if (mask >> p & 1) add_tris(&tris, &ntris, &tcap, &hm.pm[p][set[p]], v->rot, p);
-                double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-                for (size_t i = 0; i < ntris; i++)
-                    for (int j = 0; j < 3; j++) {
-                        lo[0] = fmin(lo[0], tris[i].x[j]);
-                        hi[0] = fmax(hi[0], tris[i].x[j]);
-                        lo[1] = fmin(lo[1], tris[i].y[j]);
-                        hi[1] = fmax(hi[1], tris[i].y[j]);
-                    }
-                double side = fmax(hi[0] - lo[0], hi[1] - lo[1]) * 1.02;
-                double cx = (lo[0] + hi[0]) / 2, cy = (lo[1] + hi[1]) / 2;
-                rt_image za, zb;
-                rt_image_init(&za, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
-                rt_image_init(&zb, npx, cx - side / 2, cy - side / 2, cx + side / 2, cy + side / 2);
-                rt_zbuf_triangles(&za, tris, ntris);
-                rt_zbuf_result(&zb, &res);
-                rt_zcmp cmp = rt_zbuf_compare(&za, &zb);
+                rt_zcmp cmp = compare(&tris, &ntris, &tcap, set, mask, v->rot, &res, npx);
                 if (cmp.fraction < worst) worst = cmp.fraction;
                 CHECKF(cmp.fraction >= 0.995 && cmp.interior == 0,
                        "pose %d view %d settings %d %d %d %d %d: agreement %.5f, %zu interior "
@@ -117,8 +163,8 @@ int main(void) {
                        k, (int)(v - views), set[1], set[2], set[3], set[4], set[5], cmp.fraction,
                        cmp.interior, cmp.first_i, cmp.first_j);
                 if (cmp.fraction < 0.995 || cmp.interior) failures++;
-                rt_image_free(&za);
-                rt_image_free(&zb);
+                if (mask == 63)
+                    parts_check(r, comps, set, v, k, (int)(v - views), &tris, &ntris, &tcap, npx);
             } else {
                 failures++;
             }
@@ -137,6 +183,16 @@ int main(void) {
         CHECKF(failures <= allowed / 100 * tried, "%d of %d poses missed the oracle (allowed %g%%)",
                failures, tried, allowed);
     }
+    /* after the regression guard, which resets the count of failed checks */
+    printf("fingers without the palm: %d drawn, %d failed to render, %d missed the oracle\n",
+           parts_tried, parts_failed, parts_missed);
+    double allowed_parts =
+        getenv("HP_MAX_PARTS_FAIL_PCT") ? atof(getenv("HP_MAX_PARTS_FAIL_PCT")) : 3;
+    CHECKF(parts_failed <= allowed_parts / 100 * parts_tried,
+           "%d of %d drawings of fingers without the palm failed (allowed %g%%)", parts_failed,
+           parts_tried, allowed_parts);
+    CHECKF(parts_missed == 0, "%d drawings of fingers without the palm missed the oracle",
+           parts_missed);
     free(tris);
     hp_renderer_free(r);
     hp_collide_result_free(&col);

@@ -29,6 +29,7 @@ sed 's/"time_us": [0-9]*/T/' "$dir/body" >"$dir/a"
 "$hp" render --db "$dir/h.db" --pose "view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0" | sed 's/"time_us": [0-9]*/T/' >"$dir/b"
 cmp -s "$dir/a" "$dir/b" && ok || bad "json differs from the CLI"
 [[ $(get "/render?$pose&parts=palm,index&format=json") == 200* ]] && ! grep -q '"thumb"' "$dir/body" && ok || bad parts
+[[ $(get "/render?$pose&parts=thumb,index,middle,ring,pinky&format=json") == 200* ]] && ! grep -q '"palm"' "$dir/body" && ok || bad "fingers without the palm"
 [[ $(get "/render?view=9&thumb=0&index=0&middle=0&ring=0&pinky=0") == 400* ]] && grep -q 'view must be an integer in \[0, 3\]' "$dir/body" && ok || bad range
 [[ $(get "/render?$pose&thumb=1") == 400* ]] && grep -q "given 2 times" "$dir/body" && ok || bad duplicate
 [[ $(get "/render?view=0") == 400* ]] && grep -q 'is required' "$dir/body" && ok || bad missing
