@@ -83,7 +83,6 @@ static int parts_tried, parts_failed, parts_missed;
 static void parts_check(hp_renderer *r, hp_component *const *comps, const int *set,
                         const hp_view *v, int k, int view, rt_tri **tris, size_t *ntris,
                         size_t *tcap, int npx) {
-    (void)v;
     char err[512];
     for (int t = 0; t < 3; t++) {
         int mask;
