@@ -37,13 +37,11 @@ static void slot_clear(slot *s) {
     s->n = 0;
 }
 
-/* One view: the palm (its boundary anchors the fingers' links), then every finger setting. */
+/* One view's entries (hp_entry_view_build), encoded. */
 static void build_view(const pool *pl, int v, slot *out) {
-    hp_pre_anchor *anchors = NULL;
-    uint32_t nanch = 0;
-    char emsg[512];
+    hp_entry_view ev;
     out->e = calloc((size_t)pl->nentries, sizeof *out->e);
-    if (!out->e) {
+    if (!out->e || hp_entry_view_build(pl->hm, pl->views[v].rot, &ev, out->err, sizeof out->err)) {
         out->rc = store_fail(out->err, sizeof out->err, STORE_ENOMEM, "build: out of memory");
         return;
     }
@@ -52,19 +50,13 @@ static void build_view(const pool *pl, int v, slot *out) {
             store_pool_entry *en = &out->e[out->n++];
             en->part = p;
             en->setting = s;
-            hp_component *c = NULL;
-            int e = p == HP_PART_PALM ? hp_entry_palm(pl->hm, pl->views[v].rot, &c, &anchors,
-                                                      &nanch, emsg, sizeof emsg)
-                                      : hp_entry_finger(pl->hm, pl->views[v].rot, p, s, anchors,
-                                                        nanch, &c, emsg, sizeof emsg);
-            if (e) {
-                hp_component_free(c);
-                if (!(en->missing = strdup(emsg)))
-                    out->rc =
-                        store_fail(out->err, sizeof out->err, STORE_ENOMEM, "build: out of memory");
+            const hp_component *c = ev.entry[p][s];
+            if (!c) {
+                en->missing = ev.missing[p][s];
+                ev.missing[p][s] = NULL;
                 continue;
             }
-            e = store_blob_encode(c, &en->blob, &en->len);
+            int e = store_blob_encode(c, &en->blob, &en->len);
             if (e)
                 out->rc = store_fail(
                     out->err, sizeof out->err, e,
@@ -75,9 +67,8 @@ static void build_view(const pool *pl, int v, slot *out) {
                 en->nverts = c->nverts;
                 en->nfolds = c->nfolds;
             }
-            hp_component_free(c);
         }
-    free(anchors);
+    hp_entry_view_free(&ev);
 }
 
 static void *worker(void *arg) {

@@ -418,12 +418,14 @@ static int through_link_from(hp_builder *b, const hp_pre_input *in, uint32_t fro
 /* Tries the link from the core's root, then from the next core points towards the tip (every
  * one of them is on the core path that the loops' auxiliary curves reach), to each target in
  * turn: seen along the finger, root, hub and palm centre line up and project to a point. */
-static int add_through_link(hp_builder *b, const hp_pre_input *in, char *err, size_t errlen) {
+static int add_through_link(hp_builder *b, const hp_pre_input *in, int32_t *hub, char *err,
+                            size_t errlen) {
     uint32_t k = 0;
     while (k < in->ncore && in->core_parent[k] >= 0) k++;
     for (int tries = 0; k < in->ncore && tries < 8; tries++) {
         for (uint32_t h = 0; h < in->nanchor_hubs; h++) {
             int rc = through_link_from(b, in, k, &in->anchor_hubs[3 * h], err, errlen);
+            *hub = (int32_t)h;
             if (rc != HP_ECONNECT) return rc;
         }
         uint32_t child = 0; /* the core point whose parent is k */
@@ -495,6 +497,7 @@ static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **o
                            char *err, size_t errlen) {
     const hp_mesh *m = in->mesh;
     hp_pre_stats st = {0};
+    st.through_hub = -1;
     ctx c = {in, m, NULL, NULL, NULL, NULL, NULL, NULL, 0};
     hp_builder *b = hp_builder_new(in->name);
     hp_pre_anchor *anc = NULL;
@@ -628,9 +631,10 @@ loops_done:
     free(fn.count);
     free(fn.next);
     if (rc) goto done;
-    /* A lone loop linked to the other component through free space needs no core path: the link
-     * joins it to the rest, and the path would only add crossings to every pose. */
-    int lone = in->anchors && in->nanchors && st.loops == 1;
+    /* A lone loop needs no core path unless hubs are to be joined to it: nothing else reaches
+     * its core (a finger's link through free space joins the loop itself; one through both solids
+     * adds the path below), and the path would only add crossings to every pose. */
+    int lone = st.loops == 1 && !(in->core && in->nextra);
     for (size_t i = 0; !rc && !lone && i < npend; i++)
         rc = add_core_path(b, in, &pend[i].v, pend[i].core, used, err, errlen);
     for (uint32_t i = 0; !rc && in->core && i < in->nextra; i++)
@@ -677,11 +681,13 @@ loops_done:
             rc = add_core_path(b, in, &pend[i].v, pend[i].core, used, err, errlen);
         if (rc) goto done;
         if (!found && in->nanchor_hubs && in->core) {
-            rc = add_through_link(b, in, err, errlen);
+            rc = add_through_link(b, in, &st.through_hub, err, errlen);
             if (rc == HP_OK)
                 found = 1;
             else if (rc != HP_ECONNECT)
                 goto done;
+            else
+                st.through_hub = -1;
             rc = 0;
         }
         if (!found) {

@@ -62,42 +62,41 @@ int main(int argc, char **argv) {
     double radius;
     if (hp_views_generate(130, views, &radius)) return 1;
     static hp_hand_meshes hm;
-    static hp_component *entry[130][HP_NPARTS][HP_HAND_MAX_SETTINGS];
+    static hp_entry_view ev[130];
     if (hp_hand_meshes_build(&hm, NULL, err, sizeof err)) {
         fprintf(stderr, "bench_pose: %s\n", err);
         return 1;
     }
     double t0 = bench_now_us();
-    size_t nverts = 0, ncurves = 0, nentries = 0, missing = 0;
+    size_t nverts = 0, ncurves = 0, nentries = 0, missing = 0, hub_views = 0;
     for (int v = 0; v < nviews; v++) {
-        hp_pre_anchor *anchors = NULL;
-        uint32_t nanch = 0;
+        if (hp_entry_view_build(&hm, views[v].rot, &ev[v], err, sizeof err)) {
+            fprintf(stderr, "bench_pose: %s\n", err);
+            return 1;
+        }
+        hub_views += ev[v].palm_hubs != 0;
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                int rc = p == HP_PART_PALM
-                             ? hp_entry_palm(&hm, views[v].rot, &entry[v][p][s], &anchors, &nanch,
-                                             err, sizeof err)
-                             : hp_entry_finger(&hm, views[v].rot, p, s, anchors, nanch,
-                                               &entry[v][p][s], err, sizeof err);
-                if (rc) {
+                const hp_component *c = ev[v].entry[p][s];
+                if (!c) {
                     if (getenv("HP_VERBOSE"))
                         fprintf(stderr, "view %d %s setting %d: %s\n", v, hp_hand_part_name(p), s,
-                                err);
+                                ev[v].missing[p][s]);
                     missing++;
-                    entry[v][p][s] = NULL;
                     continue;
                 }
                 nentries++;
-                nverts += entry[v][p][s]->nverts;
-                ncurves += entry[v][p][s]->ncurves;
+                nverts += c->nverts;
+                ncurves += c->ncurves;
             }
-        free(anchors);
     }
     double build = bench_now_us() - t0;
     printf("# bench_pose: the hand's component entries and pose renders\n");
     printf("preprocessing: %zu entries (%zu without a link to the palm) in %.2f s on one core; "
            "%zu curves, %zu vertices (%.2f per curve)\n",
            nentries, missing, build / 1e6, ncurves, nverts, (double)nverts / ncurves);
+    printf("palm hub paths (for links through the palm's inside) in %zu of %d views\n", hub_views,
+           nviews);
 
     hp_collide_result col;
     if (hp_collide_table(NULL, &col, err, sizeof err)) return 1;
@@ -117,7 +116,7 @@ int main(int argc, char **argv) {
         int v = (int)rnd((uint32_t)nviews);
         const hp_component *cs[HP_NPARTS];
         int ok = 1;
-        for (int p = 0; p < HP_NPARTS; p++) ok &= (cs[p] = entry[v][p][set[p]]) != NULL;
+        for (int p = 0; p < HP_NPARTS; p++) ok &= (cs[p] = ev[v].entry[p][set[p]]) != NULL;
         if (!ok) {
             failed++;
             continue;

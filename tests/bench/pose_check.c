@@ -138,10 +138,12 @@ int main(void) {
         int np = 0;
         for (int p = 0; p < HP_NPARTS && ok; p++) {
             if (!(mask >> p & 1)) continue;
-            int rc = p == HP_PART_PALM
-                         ? hp_entry_palm(&hm, v->rot, &comps[np], &anchors, &nanch, err, sizeof err)
-                         : hp_entry_finger(&hm, v->rot, p, set[p], (mask & 1) ? anchors : NULL,
-                                           (mask & 1) ? nanch : 0, &comps[np], err, sizeof err);
+            int rc =
+                p == HP_PART_PALM
+                    ? hp_entry_palm(&hm, v->rot, HP_ENTRY_ALL_HUBS, &comps[np], &anchors, &nanch,
+                                    err, sizeof err)
+                    : hp_entry_finger(&hm, v->rot, p, set[p], (mask & 1) ? anchors : NULL,
+                                      (mask & 1) ? nanch : 0, &comps[np], NULL, err, sizeof err);
             np++;
             CHECKF(rc == 0, "pose %d view %d: preprocess %s: %s", k, (int)(v - views),
                    hp_hand_part_name(p), err);

@@ -58,9 +58,10 @@ int main(void) {
         hp_component *palm = NULL, *fingers[HP_NPARTS] = {0}, *ghost = NULL;
         hp_pre_anchor *anchors = NULL;
         uint32_t nanch = 0;
-        REQUIRE(hp_entry_palm(&hm, views[v].rot, &palm, &anchors, &nanch, err, sizeof err) == 0);
+        REQUIRE(hp_entry_palm(&hm, views[v].rot, HP_ENTRY_ALL_HUBS, &palm, &anchors, &nanch, err,
+                              sizeof err) == 0);
         for (int p = 1; p < HP_NPARTS; p++)
-            REQUIRE(hp_entry_finger(&hm, views[v].rot, p, 0, anchors, nanch, &fingers[p], err,
+            REQUIRE(hp_entry_finger(&hm, views[v].rot, p, 0, anchors, nanch, &fingers[p], NULL, err,
                                     sizeof err) == 0);
         REQUIRE(hp_component_ghost(palm, &ghost) == 0);
         check_ghost(palm, ghost);

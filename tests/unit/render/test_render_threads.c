@@ -137,20 +137,11 @@ int main(void) {
     hp_collide_result col;
     REQUIRE(hp_collide_table(NULL, &col, err, sizeof err) == 0);
 
-    static hp_component *entry[NVIEWS][HP_NPARTS][HP_HAND_MAX_SETTINGS];
+    static hp_entry_view ev[NVIEWS];
     for (int v = 0; v < NVIEWS; v++) {
-        hp_pre_anchor *anchors = NULL;
-        uint32_t nanch = 0;
+        REQUIRE(hp_entry_view_build(&hm, views[v].rot, &ev[v], err, sizeof err) == 0);
         for (int p = 0; p < HP_NPARTS; p++)
-            for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                int rc = p == HP_PART_PALM
-                             ? hp_entry_palm(&hm, views[v].rot, &entry[v][p][s], &anchors, &nanch,
-                                             err, sizeof err)
-                             : hp_entry_finger(&hm, views[v].rot, p, s, anchors, nanch,
-                                               &entry[v][p][s], err, sizeof err);
-                REQUIRE(rc == 0);
-            }
-        free(anchors);
+            for (int s = 0; s < hp_hand_nsettings(p); s++) REQUIRE(ev[v].entry[p][s]);
     }
 
     /* hand poses: valid ones, then some whose fingers collide */
@@ -162,7 +153,7 @@ int main(void) {
         } while (hp_collide_combination_ok(&col, set, NULL, 0) != want);
         int v = (int)rnd(NVIEWS);
         scene_case *c = &cases[ncases++];
-        for (int p = 0; p < HP_NPARTS; p++) c->comps[p] = entry[v][p][set[p]];
+        for (int p = 0; p < HP_NPARTS; p++) c->comps[p] = ev[v].entry[p][set[p]];
         c->scene = (hp_scene){c->comps, HP_NPARTS, HP_NPARTS};
         c->options = k % 2 ? HP_RENDER_NO_VALIDATE : 0;
     }
@@ -228,9 +219,7 @@ int main(void) {
 
     for (size_t i = 0; i < ncases; i++) free(cases[i].ref);
     for (int k = 0; k < NFLAT; k++) rt_built_free(&built[k]);
-    for (int v = 0; v < NVIEWS; v++)
-        for (int p = 0; p < HP_NPARTS; p++)
-            for (int s = 0; s < hp_hand_nsettings(p); s++) hp_component_free(entry[v][p][s]);
+    for (int v = 0; v < NVIEWS; v++) hp_entry_view_free(&ev[v]);
     hp_collide_result_free(&col);
     hp_hand_meshes_free(&hm);
     return hp_test_report("render_threads");

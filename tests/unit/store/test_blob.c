@@ -211,15 +211,12 @@ static void test_real(void) {
     int pick[] = {0, 37, 101}; /* a few views keep the test short under ASan */
     for (int k = 0; k < 3; k++) {
         const double *rot = views[pick[k]].rot;
-        hp_pre_anchor *anchors = NULL;
-        uint32_t nanch = 0;
+        hp_entry_view ev;
+        REQUIRE(hp_entry_view_build(&hm, rot, &ev, err, sizeof err) == 0);
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                hp_component *c = NULL;
-                int rc = p == HP_PART_PALM
-                             ? hp_entry_palm(&hm, rot, &c, &anchors, &nanch, err, sizeof err)
-                             : hp_entry_finger(&hm, rot, p, s, anchors, nanch, &c, err, sizeof err);
-                if (rc) continue;
+                const hp_component *c = ev.entry[p][s];
+                if (!c) continue;
                 roundtrip(c, &bytes);
                 nverts += c->nverts;
                 ncomp++;
@@ -231,9 +228,8 @@ static void test_real(void) {
                     free(b);
                     corrupt_done = 1;
                 }
-                hp_component_free(c);
             }
-        free(anchors);
+        hp_entry_view_free(&ev);
     }
     CHECK(ncomp > 100);
     printf("real entries: %zu components, %zu vertices, %zu bytes, %.2f bytes per vertex\n", ncomp,

@@ -85,19 +85,15 @@ static void test_entries(void) {
         double d[3], u[3];
         CHECK(store_view(st, v, d, u, err, sizeof err) == 0);
         CHECK(!memcmp(d, views[v].dir, sizeof d) && !memcmp(u, views[v].up, sizeof u));
-        hp_pre_anchor *anchors = NULL;
-        uint32_t nanch = 0;
+        hp_entry_view ev;
+        REQUIRE(hp_entry_view_build(&hm, views[v].rot, &ev, err, sizeof err) == 0);
         for (int p = 0; p < HP_NPARTS; p++)
             for (int s = 0; s < hp_hand_nsettings(p); s++) {
-                hp_component *c = NULL, *d2 = NULL;
-                int rc = p == HP_PART_PALM ? hp_entry_palm(&hm, views[v].rot, &c, &anchors, &nanch,
-                                                           err, sizeof err)
-                                           : hp_entry_finger(&hm, views[v].rot, p, s, anchors,
-                                                             nanch, &c, err, sizeof err);
+                hp_component *c = ev.entry[p][s], *d2 = NULL;
                 char e2[512] = "";
                 int rc2 = store_component(st, v, p, s, &d2, e2, sizeof e2);
                 total++;
-                if (rc) {
+                if (!c) {
                     missing++;
                     CHECKF(rc2 == STORE_ENOTFOUND && strstr(e2, "not preprocessed"),
                            "view %d part %d setting %d: %s", v, p, s, e2);
@@ -109,10 +105,9 @@ static void test_entries(void) {
                         same += eq;
                     }
                 }
-                hp_component_free(c);
                 hp_component_free(d2);
             }
-        free(anchors);
+        hp_entry_view_free(&ev);
     }
     printf("entries: %d of %d identical, %d missing\n", same, total, missing);
     hp_component *x = NULL;

@@ -66,10 +66,10 @@ static int check_pose(const int set[HP_NPARTS], const double *rot, const char *w
     uint32_t nanch = 0;
     int ok = 1;
     for (int p = 0; p < HP_NPARTS && ok; p++) {
-        int rc =
-            p == HP_PART_PALM
-                ? hp_entry_palm(&hm, rot, &comps[p], &anchors, &nanch, err, sizeof err)
-                : hp_entry_finger(&hm, rot, p, set[p], anchors, nanch, &comps[p], err, sizeof err);
+        int rc = p == HP_PART_PALM ? hp_entry_palm(&hm, rot, HP_ENTRY_ALL_HUBS, &comps[p], &anchors,
+                                                   &nanch, err, sizeof err)
+                                   : hp_entry_finger(&hm, rot, p, set[p], anchors, nanch, &comps[p],
+                                                     NULL, err, sizeof err);
         CHECKF(rc == 0, "%s: preprocess %s: %s", what, hp_hand_part_name(p), err);
         ok = rc == 0;
     }

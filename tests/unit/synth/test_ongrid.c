@@ -42,9 +42,9 @@ static int components(store *st, const hp_hand_meshes *hm, const hp_pose *pose,
     const hp_view *v = &hp_synth_views()[pose->view];
     hp_pre_anchor *anchors = NULL;
     uint32_t nanch = 0;
-    int rc = hp_entry_palm(hm, v->rot, &comps[0], &anchors, &nanch, err, errlen);
+    int rc = hp_entry_palm(hm, v->rot, HP_ENTRY_ALL_HUBS, &comps[0], &anchors, &nanch, err, errlen);
     for (int p = 1; p < HP_NPARTS && !rc; p++)
-        rc = hp_entry_finger(hm, v->rot, p, pose->setting[p], anchors, nanch, &comps[p], err,
+        rc = hp_entry_finger(hm, v->rot, p, pose->setting[p], anchors, nanch, &comps[p], NULL, err,
                              errlen);
     free(anchors);
     return rc;
