@@ -131,6 +131,7 @@ int hp_entry_view_build(const hp_hand_meshes *hm, const double *rot, hp_entry_vi
             rc = hp_entry_finger(hm, rot, p, s, anchors, nanch, &v->entry[p][s], &hub, msg,
                                  sizeof msg);
             if (rc && rc != HP_ENOMEM) rc = note_missing(v, p, s, msg);
+            v->hub[p][s] = (int8_t)hub;
             if (!rc && hub >= 0) used |= 1u << hub;
         }
     if (!rc && v->entry[HP_PART_PALM][0] && used != HP_ENTRY_ALL_HUBS)

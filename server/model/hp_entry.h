@@ -45,6 +45,7 @@ int hp_entry_finger(const hp_hand_meshes *hm, const double *rot, int part, int s
 typedef struct hp_entry_view {
     hp_component *entry[HP_NPARTS][HP_HAND_MAX_SETTINGS];
     char *missing[HP_NPARTS][HP_HAND_MAX_SETTINGS];
+    int8_t hub[HP_NPARTS][HP_HAND_MAX_SETTINGS]; /* each finger entry's hub (hp_entry_finger) */
     unsigned palm_hubs; /* the hubs the palm entry joins (a mask as for hp_entry_palm) */
 } hp_entry_view;
 
