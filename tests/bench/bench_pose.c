@@ -8,6 +8,9 @@
  * with a z-buffer at 256 x 256 pixels. --views K preprocesses and draws poses from the first K
  * views only and --no-zbuf skips the baseline: a short run for `valgrind --tool=callgrind
  * --toggle-collect=hp_render`, whose instruction count per pose does not depend on the load.
+ * --hub-baseline then renders the same poses with each view's palm joining every finger's hub
+ * (as before the palm was built for its view's links), in alternating blocks of 250 poses
+ * with the database's palms, and reports both medians and their ratio.
  */
 #include <math.h>
 #include <stdio.h>
@@ -39,8 +42,77 @@ static uint32_t rnd(uint32_t n) {
     return bench_rand(&rng, n);
 }
 
+typedef struct pose_ref {
+    int view, set[HP_NPARTS];
+} pose_ref;
+
+/* Renders poses [from, to) with the given palms (NULL: the database's) and appends the times. */
+static int time_block(hp_renderer *r, const hp_entry_view *ev, hp_component *const *palms,
+                      const pose_ref *pr, int from, int to, double *t, int *n) {
+    char err[512];
+    for (int k = from; k < to; k++) {
+        const hp_component *cs[HP_NPARTS];
+        for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
+        if (palms) cs[HP_PART_PALM] = palms[pr[k].view];
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
+        hp_result res;
+        double a = bench_now_us();
+        int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+        double b = bench_now_us();
+        if (rc) {
+            fprintf(stderr, "bench_pose: view %d: %s\n", pr[k].view, err);
+            return 1;
+        }
+        t[(*n)++] = b - a;
+    }
+    return 0;
+}
+
+/* The same poses (drawn again from the start of the sequence) with the database's palms and with
+ * palms joining every hub, alternating blocks so both meet the same machine. */
+static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nviews,
+                       const hp_entry_view *ev, const hp_collide_result *col, int poses) {
+    static hp_component *all[130];
+    pose_ref *pr = malloc(poses * sizeof *pr);
+    double *ta = malloc(poses * sizeof *ta), *tb = malloc(poses * sizeof *tb);
+    hp_renderer *r = hp_renderer_new();
+    char err[512];
+    int rc = !pr || !ta || !tb || !r, na = 0, nb = 0;
+    for (int v = 0; !rc && v < nviews; v++)
+        rc = hp_entry_palm(hm, views[v].rot, HP_ENTRY_ALL_HUBS, &all[v], NULL, NULL, err,
+                           sizeof err) != 0;
+    rng = 0x9e3779b97f4a7c15ull; /* the main run's poses */
+    for (int k = 0; !rc && k < poses; k++) {
+        do {
+            for (int p = 1; p < HP_NPARTS; p++)
+                pr[k].set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
+        } while (hp_collide_combination_ok(col, pr[k].set, NULL, 0) != 1);
+        pr[k].set[HP_PART_PALM] = 0;
+        pr[k].view = (int)rnd((uint32_t)nviews);
+    }
+    for (int from = 0; !rc && from < poses; from += 250) {
+        int to = from + 250 < poses ? from + 250 : poses, first = (from / 250) % 2;
+        for (int pass = 0; !rc && pass < 2; pass++)
+            rc = (pass == first) ? time_block(r, ev, NULL, pr, from, to, ta, &na)
+                                 : time_block(r, ev, all, pr, from, to, tb, &nb);
+    }
+    if (!rc) {
+        qsort(ta, na, sizeof *ta, bench_cmp_double);
+        qsort(tb, nb, sizeof *tb, bench_cmp_double);
+        printf("same poses, alternating blocks of 250: the database's palms median %.1f us, "
+               "palms with every hub %.1f us; ratio %.3f\n",
+               ta[na / 2], tb[nb / 2], ta[na / 2] / tb[nb / 2]);
+    }
+    for (int v = 0; v < nviews; v++) hp_component_free(all[v]);
+    hp_renderer_free(r);
+    free(pr);
+    free(ta);
+    free(tb);
+    return rc;
+}
+
 int main(int argc, char **argv) {
-    int poses = 10000, nviews = 130, zbuf = 1;
+    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--poses") && i + 1 < argc)
             poses = atoi(argv[++i]);
@@ -48,8 +120,11 @@ int main(int argc, char **argv) {
             nviews = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--no-zbuf"))
             zbuf = 0;
+        else if (!strcmp(argv[i], "--hub-baseline"))
+            hub_baseline = 1;
         else {
-            fprintf(stderr, "usage: bench_pose [--poses N] [--views K] [--no-zbuf]\n");
+            fprintf(stderr,
+                    "usage: bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline]\n");
             return 2;
         }
     }
@@ -161,6 +236,7 @@ int main(int argc, char **argv) {
         rt_zbuf_triangles(&im, tris, nt);
         tz[done++] = bench_now_us() - a;
     }
+    if (hub_baseline && done && hub_compare(&hm, views, nviews, ev, &col, poses)) return 1;
     qsort(t, done, sizeof *t, bench_cmp_double);
     qsort(tz, done, sizeof *tz, bench_cmp_double);
     if (done) {
