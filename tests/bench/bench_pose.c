@@ -42,6 +42,16 @@ static uint32_t rnd(uint32_t n) {
     return bench_rand(&rng, n);
 }
 
+/* One render of a hand pose's six components, its time in *us. */
+static int timed_render(hp_renderer *r, const hp_component **cs, hp_result *res, char *err,
+                        size_t errlen, double *us) {
+    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
+    double a = bench_now_us();
+    int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    *us = bench_now_us() - a;
+    return rc;
+}
+
 typedef struct pose_ref {
     int view, set[HP_NPARTS];
 } pose_ref;
@@ -54,16 +64,12 @@ static int time_block(hp_renderer *r, const hp_entry_view *ev, hp_component *con
         const hp_component *cs[HP_NPARTS];
         for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
         if (palms) cs[HP_PART_PALM] = palms[pr[k].view];
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
         hp_result res;
-        double a = bench_now_us();
-        int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
-        double b = bench_now_us();
-        if (rc) {
+        if (timed_render(r, cs, &res, err, sizeof err, &t[*n])) {
             fprintf(stderr, "bench_pose: view %d: %s\n", pr[k].view, err);
             return 1;
         }
-        t[(*n)++] = b - a;
+        ++*n;
     }
     return 0;
 }
@@ -196,16 +202,11 @@ int main(int argc, char **argv) {
             failed++;
             continue;
         }
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
         hp_result res;
-        double a = bench_now_us();
-        int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
-        double b = bench_now_us();
-        if (rc) {
+        if (timed_render(r, cs, &res, err, sizeof err, &t[done])) {
             failed++;
             continue;
         }
-        t[done] = b - a;
         digest = digest_result(digest, &res);
         segs += res.stats.segments;
         cross += res.stats.crossings;
@@ -231,7 +232,7 @@ int main(int argc, char **argv) {
         }
         im.x0 = im.y0 = -900000;
         im.x1 = im.y1 = 900000;
-        a = bench_now_us();
+        double a = bench_now_us();
         for (size_t i = 0; i < 256 * 256; i++) im.label[i] = RT_EMPTY, im.depth[i] = -INFINITY;
         rt_zbuf_triangles(&im, tris, nt);
         tz[done++] = bench_now_us() - a;

@@ -18,15 +18,8 @@
 #include "hp_entry.h"
 #include "hp_hand.h"
 #include "hp_test.h"
+#include "hp_test_render.h"
 #include "hp_views.h"
-
-static int same_result(const hp_result *a, const hp_result *b) {
-    if (a->npolygons != b->npolygons || a->nrings != b->nrings || a->npoints != b->npoints)
-        return 0;
-    return !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
-           !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy);
-}
 
 static uint32_t count_aux(const hp_component *c) {
     uint32_t n = 0;
@@ -102,7 +95,7 @@ static void check_view(const hp_hand_meshes *hm, const hp_collide_result *col, c
         int rc_all = hp_render(r2, &sc_all, 0, &b, err, sizeof err);
         CHECKF(rc_all == 0, "view %d pose %d, every hub: %s", v, k, err);
         if (!rc && !rc_all)
-            CHECKF(same_result(&a, &b), "view %d pose %d: the hubs change it", v, k);
+            CHECKF(hp_test_same_result(&a, &b), "view %d pose %d: the hubs change it", v, k);
     }
     hp_component_free(all);
     free(anchors);

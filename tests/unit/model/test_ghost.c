@@ -16,15 +16,8 @@
 #include "hp_hand.h"
 #include "hp_pose.h"
 #include "hp_test.h"
+#include "hp_test_render.h"
 #include "hp_views.h"
-
-static int same_result(const hp_result *a, const hp_result *b) {
-    if (a->npolygons != b->npolygons || a->nrings != b->nrings || a->npoints != b->npoints)
-        return 0;
-    return !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
-           !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy);
-}
 
 static void check_ghost(const hp_component *palm, const hp_component *g) {
     uint32_t boundaries = 0;
@@ -76,7 +69,7 @@ int main(void) {
             int a = hp_render(r1, &s1, 0, &alone, err, sizeof err);
             int b = hp_render(r, &s2, 0, &res, err, sizeof err);
             /* a finger linked through the palm's inside ends at a hub the ghost lacks */
-            CHECKF(a == 0 && (b == HP_ECONNECT || (b == 0 && same_result(&alone, &res))),
+            CHECKF(a == 0 && (b == HP_ECONNECT || (b == 0 && hp_test_same_result(&alone, &res))),
                    "view %d %s: with the ghost %d, alone %d, or the drawings differ", v,
                    hp_hand_part_name(p), b, a);
             unjoined += b != 0;
@@ -89,7 +82,8 @@ int main(void) {
         CHECKF((rc == 0 && res.npolygons >= 5) || rc == HP_ECONNECT,
                "view %d: five fingers without the palm: %s", v, err);
         failed += rc != 0;
-        if (plain == 0) CHECK(rc == 0 && same_result(&alone, &res)); /* no ghost was needed */
+        if (plain == 0)
+            CHECK(rc == 0 && hp_test_same_result(&alone, &res)); /* no ghost was needed */
         joined += plain != 0 && rc == 0;
         sampled++;
         const hp_component *all[6] = {palm,       fingers[1], fingers[2],
