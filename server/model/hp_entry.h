@@ -5,7 +5,8 @@
  *
  * Ownership: an hp_hand_meshes owns the posed meshes of every part and setting and their
  * topologies (hp_hand_meshes_free; NULL-safe). Entries are new components the caller frees with
- * hp_component_free; palm anchors are malloc'd and freed with free().
+ * hp_component_free; palm anchors are malloc'd and freed with free(). An hp_entry_view owns its
+ * entries and messages (hp_entry_view_free).
  *
  * Errors: 0 or a negative code with a message in the caller's buffer.
  */
@@ -24,7 +25,8 @@ typedef struct hp_hand_meshes {
 int hp_hand_meshes_build(hp_hand_meshes *hm, const hp_hand_tess *tess, char *err, size_t errlen);
 void hp_hand_meshes_free(hp_hand_meshes *hm);
 
-/* Bit (1 << part) of a hub mask: the palm joins that finger's hub to its core. */
+/* A hub mask has bit (1 << part) for each finger whose hub the palm joins to its core; this one
+ * has every finger's. */
 #define HP_ENTRY_ALL_HUBS (((1u << HP_NPARTS) - 1) & ~(1u << HP_PART_PALM))
 
 /* The palm in the view with rotation `rot`, with auxiliary paths to the hubs in `hubs` (a link
