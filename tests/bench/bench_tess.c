@@ -155,9 +155,13 @@ static int measure_error(hand *h, const hand *ref, const hp_view *views, const p
     return rc;
 }
 
-static int valid_everywhere(const hand *hands, int nh, const int *set) {
-    for (int i = 0; i < nh; i++)
-        if (hp_collide_combination_ok(&hands[i].col, set, NULL, 0) != 1) return 0;
+/* Valid for every hand, and every hand has the pose's entries (a coarse hand may miss one). */
+static int usable_everywhere(const hand *hands, int nh, const pose_ref *p) {
+    for (int i = 0; i < nh; i++) {
+        if (hp_collide_combination_ok(&hands[i].col, p->set, NULL, 0) != 1) return 0;
+        for (int q = 0; q < HP_NPARTS; q++)
+            if (!hands[i].ev[p->view].entry[q][p->set[q]]) return 0;
+    }
     return 1;
 }
 
@@ -224,9 +228,9 @@ int main(int argc, char **argv) {
         do {
             for (int p = 1; p < HP_NPARTS; p++)
                 pr[k].set[p] = (int)bench_rand(&rng, (uint32_t)hp_hand_nsettings(p));
-        } while (!valid_everywhere(hands, nh, pr[k].set));
-        pr[k].set[HP_PART_PALM] = 0;
-        pr[k].view = (int)bench_rand(&rng, 130);
+            pr[k].set[HP_PART_PALM] = 0;
+            pr[k].view = (int)bench_rand(&rng, 130);
+        } while (!usable_everywhere(hands, nh, &pr[k]));
     }
     hp_renderer *r = hp_renderer_new();
     int rc = !r;
