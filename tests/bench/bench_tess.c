@@ -34,7 +34,7 @@ typedef struct hand {
     double *t;
     int nt;
     double segs, *err;
-    int interior;
+    int interior, missing;
 } hand;
 
 typedef struct pose_ref {
@@ -57,8 +57,11 @@ static int parse_tess(const char *s, hp_hand_tess *t) {
 static int hand_build(hand *h, const hp_view *views, char *err, size_t errlen) {
     int rc = hp_hand_meshes_build(&h->hm, &h->tess, err, errlen);
     if (!rc) rc = hp_collide_table(&h->tess, &h->col, err, errlen);
-    for (int v = 0; !rc && v < 130; v++)
+    for (int v = 0; !rc && v < 130; v++) {
         rc = hp_entry_view_build(&h->hm, views[v].rot, &h->ev[v], err, errlen);
+        for (int p = 0; !rc && p < HP_NPARTS; p++)
+            for (int s = 0; s < hp_hand_nsettings(p); s++) h->missing += !h->ev[v].entry[p][s];
+    }
     return rc;
 }
 
@@ -176,10 +179,11 @@ static void report(const hand *h, const hand *base, int poses, int check) {
     qsort(tb, base->nt, sizeof *tb, bench_cmp_double);
     double mean = 0;
     for (int k = 0; k < check; k++) mean += e[k] / check;
-    printf("%2u,%2u,%u,%2u,%2u  %6.0f  %7.1f  %5.3f  %8.3f%%  %8.3f%%  %6.1f%%\n",
+    printf("%2u,%2u,%u,%2u,%2u  %7d  %6.0f  %7.1f  %5.3f  %8.3f%%  %8.3f%%  %6.1f%%\n",
            h->tess.rings_per_phalanx, h->tess.ring_points, h->tess.cap_rings, h->tess.palm_rings,
-           h->tess.palm_points, h->segs / poses, t[h->nt / 2], t[h->nt / 2] / tb[base->nt / 2],
-           100 * mean, 100 * e[(int)(0.95 * (check - 1))], 100.0 * h->interior / check);
+           h->tess.palm_points, h->missing, h->segs / poses, t[h->nt / 2],
+           t[h->nt / 2] / tb[base->nt / 2], 100 * mean, 100 * e[(int)(0.95 * (check - 1))],
+           100.0 * h->interior / check);
     free(t);
     free(e);
     free(tb);
@@ -244,7 +248,7 @@ int main(int argc, char **argv) {
     if (!rc) {
         printf("# bench_tess: %d poses timed, %d checked at %d px against the default hand\n",
                poses, check, npx);
-        printf("tessellation    segs   median  ratio  err mean   err p95  off-boundary\n");
+        printf("tessellation    missing  segs   median  ratio  err mean   err p95  off-boundary\n");
         for (int i = 0; i < nh; i++) report(&hands[i], &hands[0], poses, check);
     }
     hp_renderer_free(r);
