@@ -89,12 +89,17 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
                            sizeof err) != 0;
     rng = 0x9e3779b97f4a7c15ull; /* the main run's poses */
     for (int k = 0; !rc && k < poses; k++) {
+        int have;
         do {
-            for (int p = 1; p < HP_NPARTS; p++)
-                pr[k].set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
-        } while (hp_collide_combination_ok(col, pr[k].set, NULL, 0) != 1);
-        pr[k].set[HP_PART_PALM] = 0;
-        pr[k].view = (int)rnd((uint32_t)nviews);
+            do {
+                for (int p = 1; p < HP_NPARTS; p++)
+                    pr[k].set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
+            } while (hp_collide_combination_ok(col, pr[k].set, NULL, 0) != 1);
+            pr[k].set[HP_PART_PALM] = 0;
+            pr[k].view = (int)rnd((uint32_t)nviews);
+            have = 1; /* a pose with a missing entry is not timed: draw another */
+            for (int p = 0; p < HP_NPARTS; p++) have &= ev[pr[k].view].entry[p][pr[k].set[p]] != 0;
+        } while (!have);
     }
     for (int from = 0; !rc && from < poses; from += 250) {
         int to = from + 250 < poses ? from + 250 : poses, first = (from / 250) % 2;
