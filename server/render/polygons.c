@@ -523,12 +523,9 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     int rounded = 0;
     for (uint32_t k = 0; k < n; k++) {
         uint32_t i = (start + k) % n;
-        int64_t ix, iy, ox, oy;
-        he_dir_in(r, he[(i + n - 1) % n], &ix, &iy);
-        he_dir_out(r, he[i], &ox, &oy);
         uint32_t v = he_origin(r, he[i]);
-        /* straight through is not a vertex, unless another ring turns there */
-        if (hp_cross(ix, iy, ox, oy) != 0 || w->node_pos[v] > 0) {
+        /* a vertex where some ring turns (this one counted in emit), else straight through */
+        if (w->node_pos[v] > 0) {
             if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
                 return HP_ENOMEM;
             const hp_pt *p = &r->nodes[v].p;
