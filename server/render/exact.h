@@ -25,6 +25,7 @@ typedef struct hp_pt {
  * an ulp, monotone in x / w and odd in x (a mirrored scene mirrors exactly), where
  * (double)x / (double)w rounds x first once |x| > 2^53. */
 static inline double hp_ratio_to_double(hp_i128 x, int64_t w) {
+    if (w == 1) return (double)x; /* a grid point: exact, no division */
     hp_i128 a = x < 0 ? -x : x;
     double v;
     if (a <= INT64_MAX) { /* the usual case: a 64-bit division, far cheaper than a 128-bit one */

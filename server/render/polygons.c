@@ -99,7 +99,7 @@ static inline uint32_t he_next(const hp_renderer_int *r, uint32_t h) {
     uint32_t v = (h & 1) ? e->tail : e->head;
     uint32_t s = (h & 1) ? e->slot_tail : e->slot_head;
     uint32_t d = r->nodes[v].deg;
-    return he_out(r, v, (s + d - 1) % d);
+    return he_out(r, v, s ? s - 1 : d - 1);
 }
 
 /* Direction of half-edge h where it leaves its origin, and where it arrives at its destination. */
@@ -333,8 +333,8 @@ static uint32_t walk_next(const hp_renderer_int *r, const poly_ws *w, uint32_t h
     uint32_t v = (h & 1) ? e->tail : e->head;
     uint32_t s = (h & 1) ? e->slot_tail : e->slot_head;
     uint32_t d = r->nodes[v].deg;
-    for (uint32_t k = 1; k < d; k++) {
-        uint32_t g = he_out(r, v, (s + d - k) % d);
+    for (uint32_t k = 1; k < d; k++) { /* slots s-1, s-2, ... clockwise, wrapping once */
+        uint32_t g = he_out(r, v, s >= k ? s - k : s + d - k);
         if (is_boundary(w, g)) return g;
     }
     return UINT32_MAX;
@@ -356,7 +356,7 @@ static int add_ring(hp_renderer_int *r, poly_ws *w, uint32_t root, const uint32_
         if (he_origin(r, he[i]) < he_origin(r, he[best])) best = i;
     rr->min_node = he_origin(r, he[best]);
     int64_t ix, iy, ox, oy;
-    he_dir_in(r, he[(best + n - 1) % n], &ix, &iy);
+    he_dir_in(r, he[best ? best - 1 : n - 1], &ix, &iy);
     he_dir_out(r, he[best], &ox, &oy);
     /* No bend inside an edge can be smaller: an edge is a run of one x-monotone curve from its
      * tail to its head, and its bends lie strictly between them in lexicographic order. */
@@ -522,7 +522,7 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     ring->count = 0;
     int rounded = 0;
     for (uint32_t k = 0; k < n; k++) {
-        uint32_t i = (start + k) % n;
+        uint32_t i = start + k < n ? start + k : start + k - n;
         uint32_t v = he_origin(r, he[i]);
         /* a vertex where some ring turns (this one counted in emit), else straight through */
         if (w->node_pos[v] > 0) {
@@ -595,7 +595,7 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
         uint32_t n = w->rings[q].count;
         for (uint32_t k = 0; k < n; k++) {
             int64_t ix, iy, ox, oy;
-            he_dir_in(r, he[(k + n - 1) % n], &ix, &iy);
+            he_dir_in(r, he[k ? k - 1 : n - 1], &ix, &iy);
             he_dir_out(r, he[k], &ox, &oy);
             if (hp_cross(ix, iy, ox, oy) != 0) w->node_pos[he_origin(r, he[k])]++;
         }

@@ -104,8 +104,9 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
             x->rank = g->aux ? UINT32_MAX : g->comp;
             int32_t ccw = is_tail ? g->above : g->below, cw = is_tail ? g->below : g->above;
             x->contrib = (ccw != HP_NONE) - (cw != HP_NONE);
-            x->gap_above = is_tail ? (s + 1) % nd->deg : s;
-            x->gap_below = is_tail ? s : (s + 1) % nd->deg;
+            uint32_t after = s + 1 < nd->deg ? s + 1 : 0; /* the gap counter-clockwise of s */
+            x->gap_above = is_tail ? after : s;
+            x->gap_below = is_tail ? s : after;
             x->cover = 0;
             if (g->c->fold_count) {
                 const hp_vertex *at = is_tail ? a : a + 1;
@@ -196,7 +197,7 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
         uint32_t id = 2 * (uint32_t)(pc[s] - r->pieces) + !is_tail;
         int32_t ca = 0, cb = 0;
         if (k >= 2) {
-            uint32_t ga = is_tail ? s + 1 : s, gb = is_tail ? s : (s + 1) % 4;
+            uint32_t ga = is_tail ? s + 1 : s, gb = is_tail ? s : (s + 1) & 3;
             ca = tsum + prefix(acc, ga);
             cb = tsum + prefix(acc, gb);
         }

@@ -52,7 +52,7 @@ static int exp_sign(const expansion *e) {
 static int shoelace_exact(const double *pts[], uint32_t m) {
     expansion e = {.n = 0};
     for (uint32_t i = 0; i < m; i++) {
-        const double *a = pts[i], *b = pts[(i + 1) % m];
+        const double *a = pts[i], *b = pts[i + 1 < m ? i + 1 : 0];
         exp_add_product(&e, a[0], b[1]);
         exp_add_product(&e, -a[1], b[0]);
     }
