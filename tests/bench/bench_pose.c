@@ -1,16 +1,18 @@
 /*
- * bench_pose.c - `bench_pose [--poses N] [--views K] [--no-zbuf]`: the hand database's costs
- * measured on this machine.
- * Preprocesses every component entry (130 views x (palm + 42 finger settings) = 5,590: the
- * curves a database build stores) and reports that time; then renders N random valid poses
- * (fixed seed) from the decoded components held in memory and reports the median and p99 render
- * time with the poses' sizes. Baseline in the same run: rasterising the same poses' full meshes
- * with a z-buffer at 256 x 256 pixels. --views K preprocesses and draws poses from the first K
- * views only and --no-zbuf skips the baseline: a short run for `valgrind --tool=callgrind
+ * bench_pose.c - `bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline] [--warm]`: the
+ * hand database's costs measured on this machine. Preprocesses every component entry (130 views x
+ * (palm + 42 finger settings) = 5,590: the curves a database build stores) and reports that time;
+ * then renders N random valid poses (fixed seed) from the decoded components held in memory and
+ * reports the median and p99 render time with the poses' sizes. Baseline in the same run:
+ * rasterising the same poses' full meshes with a z-buffer at 256 x 256 pixels. --views K
+ * preprocesses and draws poses from the first K views only and --no-zbuf skips the baseline: a
+ * short run for `valgrind --tool=callgrind
  * --toggle-collect=hp_render`, whose instruction count per pose does not depend on the load.
  * --hub-baseline then renders the same poses with each view's palm joining every finger's hub
  * (as before the palm was built for its view's links), in alternating blocks of 250 poses
- * with the database's palms, and reports both medians and their ratio.
+ * with the database's palms, and reports both medians and their ratio. --warm renders the same
+ * poses again to show what makes a new pose slow: half of them after their component data was
+ * read into the cache, and every one a second time at once.
  */
 #include <math.h>
 #include <stdio.h>
@@ -74,6 +76,80 @@ static int time_block(hp_renderer *r, const hp_entry_view *ev, hp_component *con
     return 0;
 }
 
+/* The main run's random poses again, from the start of its sequence. */
+static void draw_poses(const hp_entry_view *ev, const hp_collide_result *col, int nviews,
+                       pose_ref *pr, int poses) {
+    rng = 0x9e3779b97f4a7c15ull;
+    for (int k = 0; k < poses; k++) {
+        int have;
+        do {
+            do {
+                for (int p = 1; p < HP_NPARTS; p++)
+                    pr[k].set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
+            } while (hp_collide_combination_ok(col, pr[k].set, NULL, 0) != 1);
+            pr[k].set[HP_PART_PALM] = 0;
+            pr[k].view = (int)rnd((uint32_t)nviews);
+            have = 1; /* a pose with a missing entry is not timed: draw another */
+            for (int p = 0; p < HP_NPARTS; p++) have &= ev[pr[k].view].entry[p][pr[k].set[p]] != 0;
+        } while (!have);
+    }
+}
+
+/* Reads all of a pose's component data (names, curves, vertices, folds) into the cache. */
+static uint32_t touch_pose(const hp_component *const *cs) {
+    uint32_t acc = 0;
+    for (int p = 0; p < HP_NPARTS; p++) {
+        const hp_component *c = cs[p];
+        acc += (uint32_t)c->name[0];
+        for (uint32_t i = 0; i < c->ncurves; i++) acc += c->curves[i].count;
+        for (uint32_t i = 0; i < c->nverts; i++) acc += (uint32_t)c->verts[i].x;
+        for (uint32_t i = 0; i < c->nfolds; i++) acc += c->folds[i].vertex;
+    }
+    return acc;
+}
+
+static double median(double *t, int n) {
+    qsort(t, n, sizeof *t, bench_cmp_double);
+    return t[n / 2];
+}
+
+/* What makes a new pose slow: the same poses, even ones rendered as in the main run, odd ones
+ * after their component data was read into the cache (only the pose's decisions are new to the
+ * branch predictor), and each rendered once more at once (its data and its very decisions
+ * warm). */
+static int warm_compare(const hp_entry_view *ev, const hp_collide_result *col, int nviews,
+                        int poses) {
+    pose_ref *pr = malloc(poses * sizeof *pr);
+    double *tc = malloc(poses * sizeof *tc), *td = malloc(poses * sizeof *td),
+           *tr = malloc(poses * sizeof *tr);
+    hp_renderer *r = hp_renderer_new();
+    char err[512];
+    int rc = !pr || !tc || !td || !tr || !r, nc = 0, nd = 0;
+    static volatile uint32_t sink;
+    if (!rc) draw_poses(ev, col, nviews, pr, poses);
+    for (int k = 0; !rc && k < poses; k++) {
+        const hp_component *cs[HP_NPARTS];
+        for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
+        if (k & 1) sink += touch_pose(cs);
+        hp_result res;
+        rc = timed_render(r, cs, &res, err, sizeof err, (k & 1) ? &td[nd++] : &tc[nc++]) ||
+             timed_render(r, cs, &res, err, sizeof err, &tr[k]);
+        if (rc) fprintf(stderr, "bench_pose: view %d: %s\n", pr[k].view, err);
+    }
+    if (!rc && nc && nd) {
+        double c = median(tc, nc), d = median(td, nd), a = median(tr, poses);
+        printf("same poses: a first render median %.1f us; after reading its data %.1f us "
+               "(ratio %.3f); rendered again at once %.1f us (ratio %.3f)\n",
+               c, d, d / c, a, a / c);
+    }
+    hp_renderer_free(r);
+    free(pr);
+    free(tc);
+    free(td);
+    free(tr);
+    return rc;
+}
+
 /* The same poses (drawn again from the start of the sequence) with the database's palms and with
  * palms joining every hub, alternating blocks so both meet the same machine. */
 static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nviews,
@@ -87,32 +163,18 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
     for (int v = 0; !rc && v < nviews; v++)
         rc = hp_entry_palm(hm, views[v].rot, HP_ENTRY_ALL_HUBS, &all[v], NULL, NULL, err,
                            sizeof err) != 0;
-    rng = 0x9e3779b97f4a7c15ull; /* the main run's poses */
-    for (int k = 0; !rc && k < poses; k++) {
-        int have;
-        do {
-            do {
-                for (int p = 1; p < HP_NPARTS; p++)
-                    pr[k].set[p] = (int)rnd((uint32_t)hp_hand_nsettings(p));
-            } while (hp_collide_combination_ok(col, pr[k].set, NULL, 0) != 1);
-            pr[k].set[HP_PART_PALM] = 0;
-            pr[k].view = (int)rnd((uint32_t)nviews);
-            have = 1; /* a pose with a missing entry is not timed: draw another */
-            for (int p = 0; p < HP_NPARTS; p++) have &= ev[pr[k].view].entry[p][pr[k].set[p]] != 0;
-        } while (!have);
-    }
+    if (!rc) draw_poses(ev, col, nviews, pr, poses);
     for (int from = 0; !rc && from < poses; from += 250) {
         int to = from + 250 < poses ? from + 250 : poses, first = (from / 250) % 2;
         for (int pass = 0; !rc && pass < 2; pass++)
             rc = (pass == first) ? time_block(r, ev, NULL, pr, from, to, ta, &na)
                                  : time_block(r, ev, all, pr, from, to, tb, &nb);
     }
-    if (!rc) {
-        qsort(ta, na, sizeof *ta, bench_cmp_double);
-        qsort(tb, nb, sizeof *tb, bench_cmp_double);
+    if (!rc && na && nb) {
+        double a = median(ta, na), b = median(tb, nb);
         printf("same poses, alternating blocks of 250: the database's palms median %.1f us, "
                "palms with every hub %.1f us; ratio %.3f\n",
-               ta[na / 2], tb[nb / 2], ta[na / 2] / tb[nb / 2]);
+               a, b, a / b);
     }
     for (int v = 0; v < nviews; v++) hp_component_free(all[v]);
     hp_renderer_free(r);
@@ -123,7 +185,7 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
 }
 
 int main(int argc, char **argv) {
-    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0;
+    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0, warm = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--poses") && i + 1 < argc)
             poses = atoi(argv[++i]);
@@ -133,9 +195,12 @@ int main(int argc, char **argv) {
             zbuf = 0;
         else if (!strcmp(argv[i], "--hub-baseline"))
             hub_baseline = 1;
+        else if (!strcmp(argv[i], "--warm"))
+            warm = 1;
         else {
             fprintf(stderr,
-                    "usage: bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline]\n");
+                    "usage: bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline] "
+                    "[--warm]\n");
             return 2;
         }
     }
@@ -243,6 +308,7 @@ int main(int argc, char **argv) {
         tz[done++] = bench_now_us() - a;
     }
     if (hub_baseline && done && hub_compare(&hm, views, nviews, ev, &col, poses)) return 1;
+    if (warm && done && warm_compare(ev, &col, nviews, poses)) return 1;
     qsort(t, done, sizeof *t, bench_cmp_double);
     qsort(tz, done, sizeof *tz, bench_cmp_double);
     if (done) {
