@@ -138,6 +138,7 @@ typedef struct hp_stats {
     uint32_t components, curves, segments, crossings, events;
     uint32_t nodes, edges, faces;
     uint64_t time_ns;
+    uint64_t step_ns[4]; /* of it: merge, sweep, QI, polygons (the rest is validation) */
 } hp_stats;
 
 typedef struct hp_result {

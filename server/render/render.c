@@ -108,10 +108,17 @@ int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result
     memset(out, 0, sizeof *out);
     int rc = 0;
     if (!(options & HP_RENDER_NO_VALIDATE)) rc = hp_validate(scene, err, errlen);
+    /* the steps' times: four clock reads, a fraction of a percent of a hand pose's render */
+    uint64_t t[5];
+    t[0] = now_ns();
     if (!rc) rc = hp_merge(r, scene);
+    t[1] = now_ns();
     if (!rc) rc = hp_sweep(r);
+    t[2] = now_ns();
     if (!rc) rc = hp_qi(r);
+    t[3] = now_ns();
     if (!rc) rc = hp_polygons(r);
+    t[4] = now_ns();
     if (rc) {
         r->err = NULL;
         return rc;
@@ -130,7 +137,8 @@ int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result
     s->events = r->nnodes;
     s->nodes = r->nnodes;
     s->edges = r->nedges;
-    s->time_ns = now_ns() - t0;
+    for (int k = 0; k < 4; k++) s->step_ns[k] = t[k + 1] - t[k];
+    s->time_ns = t[4] - t0;
     r->err = NULL;
     return 0;
 }

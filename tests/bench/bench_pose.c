@@ -12,7 +12,7 @@
  * (as before the palm was built for its view's links), in alternating blocks of 250 poses
  * with the database's palms, and reports both medians and their ratio. --warm renders the same
  * poses again to show what makes a new pose slow: half of them after their component data was
- * read into the cache, and every one a second time at once.
+ * read into the cache, and every one a second time at once, with the medians of each step.
  */
 #include <math.h>
 #include <stdio.h>
@@ -121,10 +121,10 @@ static int warm_compare(const hp_entry_view *ev, const hp_collide_result *col, i
                         int poses) {
     pose_ref *pr = malloc(poses * sizeof *pr);
     double *tc = malloc(poses * sizeof *tc), *td = malloc(poses * sizeof *td),
-           *tr = malloc(poses * sizeof *tr);
+           *tr = malloc(poses * sizeof *tr), *step = malloc(8 * (size_t)poses * sizeof *step);
     hp_renderer *r = hp_renderer_new();
     char err[512];
-    int rc = !pr || !tc || !td || !tr || !r, nc = 0, nd = 0;
+    int rc = !pr || !tc || !td || !tr || !step || !r, nc = 0, nd = 0;
     static volatile uint32_t sink;
     if (!rc) draw_poses(ev, col, nviews, pr, poses);
     for (int k = 0; !rc && k < poses; k++) {
@@ -132,8 +132,14 @@ static int warm_compare(const hp_entry_view *ev, const hp_collide_result *col, i
         for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
         if (k & 1) sink += touch_pose(cs);
         hp_result res;
-        rc = timed_render(r, cs, &res, err, sizeof err, (k & 1) ? &td[nd++] : &tc[nc++]) ||
-             timed_render(r, cs, &res, err, sizeof err, &tr[k]);
+        for (int again = 0; !rc && again < 2; again++) {
+            rc = timed_render(r, cs, &res, err, sizeof err,
+                              again     ? &tr[k]
+                              : (k & 1) ? &td[nd++]
+                                        : &tc[nc++]);
+            for (int q = 0; q < 4; q++) /* [again][step][pose] */
+                step[(4 * again + q) * (size_t)poses + k] = res.stats.step_ns[q] / 1e3;
+        }
         if (rc) fprintf(stderr, "bench_pose: view %d: %s\n", pr[k].view, err);
     }
     if (!rc && nc && nd) {
@@ -141,12 +147,19 @@ static int warm_compare(const hp_entry_view *ev, const hp_collide_result *col, i
         printf("same poses: a first render median %.1f us; after reading its data %.1f us "
                "(ratio %.3f); rendered again at once %.1f us (ratio %.3f)\n",
                c, d, d / c, a, a / c);
+        static const char *name[4] = {"merge", "sweep", "QI", "polygons"};
+        for (int q = 0; q < 4; q++) {
+            double f = median(step + q * (size_t)poses, poses),
+                   g = median(step + (4 + q) * (size_t)poses, poses);
+            printf("  %-8s first %5.1f us, again %5.1f us (ratio %.3f)\n", name[q], f, g, g / f);
+        }
     }
     hp_renderer_free(r);
     free(pr);
     free(tc);
     free(td);
     free(tr);
+    free(step);
     return rc;
 }
 
