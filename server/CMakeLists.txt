@@ -10,7 +10,7 @@ add_library(hp_render STATIC
 )
 target_include_directories(hp_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_link_libraries(hp_render PUBLIC ${MATH_LIBRARY})
-target_sources(hp_render PRIVATE render/build.c)
+target_sources(hp_render PRIVATE render/build.c render/split.c)
 
 # Later layers; each owns its own CMakeLists.txt.
 foreach(sub model search vision)

@@ -78,9 +78,10 @@ typedef struct hp_pre_input {
 
 typedef struct hp_pre_stats {
     uint32_t front, loops, folds, folds_skipped;
-    uint32_t dropped;      /* loop points left out by the simplification */
-    uint32_t unsimplified; /* 1 when the simplified loops lost HP_COMP_PRESPLIT */
-    int32_t through_hub;   /* the anchor_hubs entry a link through both solids ends at, or -1 */
+    uint32_t dropped;        /* loop points left out by the simplification */
+    uint32_t unsimplified;   /* 1 when the simplified loops lost HP_COMP_PRESPLIT */
+    uint32_t split_vertices; /* vertices added where the component's own boundaries meet */
+    int32_t through_hub;     /* the anchor_hubs entry a link through both solids ends at, or -1 */
 } hp_pre_stats;
 
 /* Quantises a mesh-frame point into view-space grid units. */

@@ -492,6 +492,30 @@ static int simplify_loop(ctx *c, hp_vertex *pts, size_t *n, int32_t tol, hp_pre_
     return rc;
 }
 
+static int renders_alone(const hp_component *k, int32_t surface);
+
+/* A component whose own boundaries meet is split there (hp_component_split), so that no render
+ * has to find those crossings again; the split one replaces it only if it renders alone. */
+static int presplit(hp_component **k, const hp_pre_input *in, hp_pre_stats *st, char *err,
+                    size_t errlen) {
+    hp_component *s = NULL;
+    if (hp_component_split(*k, &s)) return fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+    if (!s) return 0;
+    int alone = renders_alone(s, in->surface);
+    if (alone < 0) {
+        hp_component_free(s);
+        return fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+    }
+    if (!alone) {
+        hp_component_free(s);
+        return 0;
+    }
+    st->split_vertices += s->nverts - (*k)->nverts;
+    hp_component_free(*k);
+    *k = s;
+    return 0;
+}
+
 static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **out,
                            hp_pre_anchor **anchors_out, uint32_t *nanchors_out, hp_pre_stats *stats,
                            char *err, size_t errlen) {
@@ -696,6 +720,7 @@ loops_done:
         }
     }
     rc = hp_builder_finish(b, out, err, errlen);
+    if (!rc) rc = presplit(out, in, &st, err, errlen);
     if (!rc && anchors_out) {
         *anchors_out = anc;
         *nanchors_out = (uint32_t)nanc;

@@ -74,6 +74,17 @@ int hp_component_ghost(const hp_component *c, hp_component **out);
  * component may be asked; decoders must not take the flag on trust. */
 int hp_component_presplit(const hp_component *k);
 
+/*
+ * Component k with its boundary curves split where they meet each other (split.c), so that it
+ * is presplit: each crossing becomes a vertex of both curves at the nearest grid point, each
+ * with its own curve's depth there, and an end of one curve inside another becomes a vertex of
+ * that one. *out is NULL when k is presplit already or when the split cannot make it so
+ * (collinear overlaps; the rounding making new meetings pass after pass); else a new component
+ * the caller frees. The rounding moves a curve by at most about a grid unit at a crossing, so
+ * the caller should check that the result still renders. 0 or HP_ENOMEM.
+ */
+int hp_component_split(const hp_component *k, hp_component **out);
+
 /* Number of boundary (non-aux) curves and of vertices of the builder so far, for statistics. */
 size_t hp_builder_ncurves(const hp_builder *b);
 

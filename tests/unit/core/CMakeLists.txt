@@ -1,4 +1,4 @@
-foreach(t test_render_basic test_build)
+foreach(t test_render_basic test_build test_split)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE hp_render hp_testsupport)
   add_test(NAME ${t} COMMAND ${t})
