@@ -136,6 +136,26 @@ static void stats_usage(FILE *f) {
     fputs("usage: handpose stats [--db hand.db]\n", f);
 }
 
+static int vertex_cmp(const void *pa, const void *pb) {
+    const hp_vertex *a = pa, *b = pb;
+    if (a->x != b->x) return a->x < b->x ? -1 : 1;
+    if (a->y != b->y) return a->y < b->y ? -1 : 1;
+    return (a->z > b->z) - (a->z < b->z);
+}
+
+/* Distinct points (x, y, z) of a component: a loop's curves share their ends, and the paper
+ * counts such a point once. 0 if out of memory (the table then shows a low count). */
+static uint64_t unique_vertices(const hp_component *c) {
+    hp_vertex *v = malloc((c->nverts + 1) * sizeof *v);
+    if (!v) return 0;
+    memcpy(v, c->verts, c->nverts * sizeof *v);
+    qsort(v, c->nverts, sizeof *v, vertex_cmp);
+    uint64_t n = 0;
+    for (uint32_t i = 0; i < c->nverts; i++) n += i == 0 || vertex_cmp(&v[i - 1], &v[i]) != 0;
+    free(v);
+    return n;
+}
+
 int hp_cmd_stats(int argc, char **argv) {
     const char *path = "hand.db";
     for (int i = 1; i < argc; i++) {
@@ -159,7 +179,7 @@ int hp_cmd_stats(int argc, char **argv) {
         return 1;
     }
     int nviews = store_nviews(st);
-    uint64_t entries = 0, missing = 0, verts = 0, curves = 0, folds = 0, bytes = 0;
+    uint64_t entries = 0, missing = 0, verts = 0, uverts = 0, curves = 0, folds = 0, bytes = 0;
     uint64_t per_part[HP_NPARTS] = {0};
     for (int v = 0; v < nviews; v++)
         for (int p = 0; p < HP_NPARTS; p++)
@@ -182,6 +202,7 @@ int hp_cmd_stats(int argc, char **argv) {
                 entries++;
                 per_part[p]++;
                 verts += c->nverts;
+                uverts += unique_vertices(c);
                 curves += c->ncurves;
                 folds += c->nfolds;
                 bytes += n;
@@ -198,6 +219,7 @@ int hp_cmd_stats(int argc, char **argv) {
     printf("%-34s %14llu %14s\n", "component entries", (unsigned long long)entries, "5460 + 130");
     printf("%-34s %14llu %14s\n", "  entries not preprocessed", (unsigned long long)missing, "-");
     printf("%-34s %14llu %14d\n", "vertices", (unsigned long long)verts, 542937);
+    printf("%-34s %14llu %14d\n", "unique vertices", (unsigned long long)uverts, 305271);
     printf("%-34s %14llu %14d\n", "curves", (unsigned long long)curves, 197948);
     printf("%-34s %14llu %14s\n", "folds", (unsigned long long)folds, "-");
     printf("%-34s %14.2f %14.2f\n", "vertices per curve", curves ? (double)verts / curves : 0.0,
@@ -206,6 +228,8 @@ int hp_cmd_stats(int argc, char **argv) {
     printf("%-34s %14llu %14s\n", "total bytes (file)", (unsigned long long)fbytes, "< 20 MB");
     printf("%-34s %14.2f %14s\n", "blob bytes per vertex", verts ? (double)bytes / verts : 0.0,
            "-");
+    printf("%-34s %14.2f %14s\n", "blob bytes per unique vertex",
+           uverts ? (double)bytes / uverts : 0.0, "24 + curves");
     printf("%-34s %14.2f %14s\n", "file bytes per vertex", verts ? (double)fbytes / verts : 0.0,
            "-");
     printf("%-34s %14lld %14s\n", "valid finger combinations", (long long)valid, "-");
