@@ -20,7 +20,7 @@ MemoryCheckCommand: $(command -v valgrind)
 MemoryCheckCommandOptions: -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect --num-callers=30
 CONF
 # the unit tests: programs, not scripts (valgrind would check bash)
-unit='^(test_render_basic|test_build|model_test_|render_|search_test_|store_test_|stress\.test_|synth_(determinism|ongrid|segment|errors)$|vision\.unit$)'
+unit='^(test_render_basic|test_build|test_split|model_test_|render_|search_test_|store_test_|stress\.test_|synth_(determinism|ongrid|segment|errors)$|vision\.unit$)'
 rc=0
 HP_TEST_SCALE=10 HP_PIXELS=256 HP_SYNTH_SEEDS=15 HP_SYNTH_POSES=8 \
   ctest --test-dir "$dir" -T memcheck -R "$unit" -j"$(nproc)" --output-on-failure || rc=$?
