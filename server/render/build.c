@@ -318,12 +318,11 @@ static int monotone_on_grid(const hp_component *k) {
     return 1;
 }
 
-int hp_component_presplit(const hp_component *k) {
-    if (!monotone_on_grid(k)) return 0;
+int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx) {
     size_t ns = 0;
     for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count ? k->curves[i].count - 1 : 0;
     segref *s = malloc((ns + 1) * sizeof *s);
-    if (!s) return 0;
+    if (!s) return HP_ENOMEM;
     size_t m = 0;
     for (uint32_t i = 0; i < k->ncurves; i++)
         for (uint32_t j = 0; j + 1 < k->curves[i].count && !(k->curves[i].flags & HP_CURVE_AUX);
@@ -332,17 +331,25 @@ int hp_component_presplit(const hp_component *k) {
             s[m++] = (segref){v[0].x, v[1].x, i, j};
         }
     qsort(s, m, sizeof *s, segref_cmp);
-    int ok = 1;
-    for (size_t i = 0; i < m && ok; i++) {
-        const hp_vertex *a = &k->verts[k->curves[s[i].curve].first + s[i].seg];
-        for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && ok; j++) {
-            if (s[j].curve == s[i].curve) continue; /* x-monotone: only adjacent segments meet */
-            const hp_vertex *c = &k->verts[k->curves[s[j].curve].first + s[j].seg];
-            if (meet_inside(a, a + 1, c, c + 1)) ok = 0;
-        }
-    }
+    int rc = 0;
+    for (size_t i = 0; i < m && !rc; i++)
+        for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && !rc; j++)
+            if (s[j].curve != s[i].curve) /* x-monotone: only adjacent segments meet */
+                rc = fn(ctx, s[i].curve, s[i].seg, s[j].curve, s[j].seg);
     free(s);
-    return ok;
+    return rc;
+}
+
+static int pair_meets(void *ctx, uint32_t ci, uint32_t si, uint32_t cj, uint32_t sj) {
+    const hp_component *k = ctx;
+    const hp_vertex *a = &k->verts[k->curves[ci].first + si];
+    const hp_vertex *c = &k->verts[k->curves[cj].first + sj];
+    return meet_inside(a, a + 1, c, c + 1);
+}
+
+int hp_component_presplit(const hp_component *k) {
+    if (!monotone_on_grid(k)) return 0;
+    return hp_component_segment_pairs(k, pair_meets, (void *)k) == 0;
 }
 
 int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errlen) {

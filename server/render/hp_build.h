@@ -74,6 +74,14 @@ int hp_component_ghost(const hp_component *c, hp_component **out);
  * component may be asked; decoders must not take the flag on trust. */
 int hp_component_presplit(const hp_component *k);
 
+/* Calls fn for every two segments of different boundary curves of k whose x ranges overlap (by
+ * smallest x, each pair once) until it returns non-zero, and returns that (0 after all pairs;
+ * HP_ENOMEM if out of memory). The curves must be x-monotone: segments of one curve meet only
+ * at their shared ends, so they are not paired. */
+typedef int hp_segment_pair_fn(void *ctx, uint32_t curve_a, uint32_t seg_a, uint32_t curve_b,
+                               uint32_t seg_b);
+int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx);
+
 /*
  * Component k with its boundary curves split where they meet each other (split.c), so that it
  * is presplit: each crossing becomes a vertex of both curves at the nearest grid point, each

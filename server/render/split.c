@@ -24,11 +24,6 @@
 
 #define SPLIT_PASSES 4
 
-typedef struct seg {
-    int32_t xmin, xmax;
-    uint32_t curve, seg;
-} seg;
-
 typedef struct cut { /* a vertex to insert into segment `seg` of curve `curve` */
     uint32_t curve, seg;
     hp_vertex v;
@@ -38,13 +33,6 @@ typedef struct cuts {
     cut *a;
     size_t n, cap;
 } cuts;
-
-static int seg_cmp(const void *pa, const void *pb) {
-    const seg *a = pa, *b = pb;
-    if (a->xmin != b->xmin) return a->xmin < b->xmin ? -1 : 1;
-    if (a->curve != b->curve) return a->curve < b->curve ? -1 : 1;
-    return (a->seg > b->seg) - (a->seg < b->seg);
-}
 
 static int cut_cmp(const void *pa, const void *pb) {
     const cut *a = pa, *b = pb;
@@ -88,8 +76,8 @@ static int add_cut(cuts *c, uint32_t curve, uint32_t s, hp_vertex v) {
 
 /* The cuts for one pair of segments a-b and c-d of different curves: 0, HP_ENOMEM, or 1 when
  * they meet in a way this file cannot split. */
-static int pair_cuts(cuts *out, const seg *s, const seg *t, const hp_vertex *a,
-                     const hp_vertex *c) {
+static int pair_cuts(cuts *out, uint32_t ci, uint32_t si, uint32_t cj, uint32_t sj,
+                     const hp_vertex *a, const hp_vertex *c) {
     const hp_vertex *b = a + 1, *d = c + 1;
     hp_pt q;
     if (!hp_seg_intersect(a, b, c, d, &q)) {
@@ -116,37 +104,27 @@ static int pair_cuts(cuts *out, const seg *s, const seg *t, const hp_vertex *a,
     int at_cd = hp_vert_cmp(&p, c) == 0 || hp_vert_cmp(&p, d) == 0;
     if (at_ab && at_cd) return 0; /* a shared end: nothing to split */
     if (!(in_ab || at_ab) || !(in_cd || at_cd)) return 1;
-    if (in_ab && add_cut(out, s->curve, s->seg, on_segment(a, b, x, y))) return HP_ENOMEM;
-    if (in_cd && add_cut(out, t->curve, t->seg, on_segment(c, d, x, y))) return HP_ENOMEM;
+    if (in_ab && add_cut(out, ci, si, on_segment(a, b, x, y))) return HP_ENOMEM;
+    if (in_cd && add_cut(out, cj, sj, on_segment(c, d, x, y))) return HP_ENOMEM;
     return 0;
+}
+
+typedef struct find_ctx {
+    const hp_component *k;
+    cuts *out;
+} find_ctx;
+
+static int pair_fn(void *vctx, uint32_t ci, uint32_t si, uint32_t cj, uint32_t sj) {
+    const find_ctx *f = vctx;
+    const hp_vertex *a = &f->k->verts[f->k->curves[ci].first + si];
+    const hp_vertex *c = &f->k->verts[f->k->curves[cj].first + sj];
+    return pair_cuts(f->out, ci, si, cj, sj, a, c);
 }
 
 /* Every cut that the component's boundary curves need; 1 if some meeting cannot be split. */
 static int find_cuts(const hp_component *k, cuts *out) {
-    size_t ns = 0;
-    for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count - 1;
-    seg *s = malloc((ns + 1) * sizeof *s);
-    if (!s) return HP_ENOMEM;
-    size_t m = 0;
-    for (uint32_t i = 0; i < k->ncurves; i++) {
-        if (k->curves[i].flags & HP_CURVE_AUX) continue;
-        for (uint32_t j = 0; j + 1 < k->curves[i].count; j++) {
-            const hp_vertex *v = &k->verts[k->curves[i].first + j];
-            s[m++] = (seg){v[0].x, v[1].x, i, j};
-        }
-    }
-    qsort(s, m, sizeof *s, seg_cmp);
-    int rc = 0;
-    for (size_t i = 0; i < m && rc <= 0; i++) {
-        const hp_vertex *a = &k->verts[k->curves[s[i].curve].first + s[i].seg];
-        for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && rc == 0; j++) {
-            if (s[j].curve == s[i].curve) continue; /* x-monotone: only adjacent segments meet */
-            const hp_vertex *c = &k->verts[k->curves[s[j].curve].first + s[j].seg];
-            rc = pair_cuts(out, &s[i], &s[j], a, c);
-        }
-    }
-    free(s);
-    return rc;
+    find_ctx f = {k, out};
+    return hp_component_segment_pairs(k, pair_fn, &f);
 }
 
 /* The component with the (sorted, distinct) cuts inserted; folds keep their vertices. */
