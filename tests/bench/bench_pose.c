@@ -6,8 +6,8 @@
  * reports the median and p99 render time with the poses' sizes. Baseline in the same run:
  * rasterising the same poses' full meshes with a z-buffer at 256 x 256 pixels. --views K
  * preprocesses and draws poses from the first K views only and --no-zbuf skips the baseline: a
- * short run for `valgrind --tool=callgrind
- * --toggle-collect=hp_render`, whose instruction count per pose does not depend on the load.
+ * short run for `valgrind --tool=callgrind --toggle-collect=hp_render`, whose instruction count
+ * per pose does not depend on the load.
  * --hub-baseline then renders the same poses with each view's palm joining every finger's hub
  * (as before the palm was built for its view's links), in alternating blocks of 250 poses
  * with the database's palms, and reports both medians and their ratio. --warm renders the same
