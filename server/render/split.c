@@ -41,6 +41,12 @@ static int cut_cmp(const void *pa, const void *pb) {
     return hp_vert_cmp(&a->v, &b->v);
 }
 
+/* Largest integer not above n / d (d > 0). */
+static hp_i128 floor_div(hp_i128 n, hp_i128 d) {
+    hp_i128 q = n / d;
+    return n % d != 0 && n < 0 ? q - 1 : q;
+}
+
 /* Nearest integer to n / d (d > 0), halves rounded up. */
 static int64_t round_div(hp_i128 n, hp_i128 d) {
     hp_i128 t = 2 * n + d, q = t / (2 * d);
@@ -57,9 +63,42 @@ static hp_vertex on_segment(const hp_vertex *a, const hp_vertex *b, int32_t x, i
     return v;
 }
 
-static int strictly_inside(const hp_vertex *a, const hp_vertex *b, int32_t x, int32_t y) {
+/* Whether grid point (x, y) can be a vertex of segment a-b: strictly between its ends in sweep
+ * order (so the curve stays x-monotone) or one of them. */
+static int fits(const hp_vertex *a, const hp_vertex *b, int32_t x, int32_t y) {
     hp_vertex p = {x, y, 0};
-    return hp_vert_cmp(a, &p) < 0 && hp_vert_cmp(&p, b) < 0;
+    return hp_vert_cmp(a, &p) <= 0 && hp_vert_cmp(&p, b) <= 0;
+}
+
+/* The shared vertex for the crossing q of segments a-b and c-d: q rounded to the grid if that
+ * fits both, else the nearest other corner of q's grid cell that does. Near the end of a steep
+ * segment the rounded point can lie outside it in sweep order (the same x as its end, beyond it
+ * in y) while the next column is inside. 0 and the point, or 1 if no corner fits. */
+static int pick_point(const hp_pt *q, const hp_vertex *a, const hp_vertex *b, const hp_vertex *c,
+                      const hp_vertex *d, int32_t *x, int32_t *y) {
+    *x = (int32_t)round_div(q->x, q->w);
+    *y = (int32_t)round_div(q->y, q->w);
+    if (fits(a, b, *x, *y) && fits(c, d, *x, *y)) return 0;
+    hp_i128 fx = floor_div(q->x, q->w), fy = floor_div(q->y, q->w);
+    int32_t cx[4], cy[4];
+    hp_i128 d2[4];
+    int n = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            hp_i128 px = fx + i, py = fy + j;
+            hp_i128 ex = px * q->w - q->x, ey = py * q->w - q->y;
+            if ((i && fx * q->w == q->x) || (j && fy * q->w == q->y)) continue; /* on the line */
+            cx[n] = (int32_t)px, cy[n] = (int32_t)py, d2[n] = ex * ex + ey * ey;
+            n++;
+        }
+    int best = -1;
+    for (int k = 0; k < n; k++)
+        if (fits(a, b, cx[k], cy[k]) && fits(c, d, cx[k], cy[k]) && (best < 0 || d2[k] < d2[best]))
+            best = k;
+    if (best < 0) return 1;
+    *x = cx[best];
+    *y = cy[best];
+    return 0;
 }
 
 static int add_cut(cuts *c, uint32_t curve, uint32_t s, hp_vertex v) {
@@ -91,21 +130,13 @@ static int pair_cuts(cuts *out, uint32_t ci, uint32_t si, uint32_t cj, uint32_t 
         return disjoint ? 0 : 1;
     }
     int32_t x, y;
-    if (q.w == 1) {
-        x = (int32_t)q.x;
-        y = (int32_t)q.y;
-    } else {
-        x = (int32_t)round_div(q.x, q.w);
-        y = (int32_t)round_div(q.y, q.w);
-    }
-    int in_ab = strictly_inside(a, b, x, y), in_cd = strictly_inside(c, d, x, y);
+    if (pick_point(&q, a, b, c, d, &x, &y)) return 1;
     hp_vertex p = {x, y, 0};
     int at_ab = hp_vert_cmp(&p, a) == 0 || hp_vert_cmp(&p, b) == 0;
     int at_cd = hp_vert_cmp(&p, c) == 0 || hp_vert_cmp(&p, d) == 0;
     if (at_ab && at_cd) return 0; /* a shared end: nothing to split */
-    if (!(in_ab || at_ab) || !(in_cd || at_cd)) return 1;
-    if (in_ab && add_cut(out, ci, si, on_segment(a, b, x, y))) return HP_ENOMEM;
-    if (in_cd && add_cut(out, cj, sj, on_segment(c, d, x, y))) return HP_ENOMEM;
+    if (!at_ab && add_cut(out, ci, si, on_segment(a, b, x, y))) return HP_ENOMEM;
+    if (!at_cd && add_cut(out, cj, sj, on_segment(c, d, x, y))) return HP_ENOMEM;
     return 0;
 }
 

@@ -2,10 +2,10 @@
  * test_split.c - hp_component_split: a component whose own boundaries meet, split there. Checks
  * the result against the input: presplit, every input vertex kept in its curve and order, each
  * new vertex within half a unit (x and y) of an exact crossing of the input's segments (or the
- * T-junction point itself) with its own sheet's depth, and folds still on their points. That
- * split components render as their originals do is checked on the hand's entries (the
- * preprocessing keeps a split only if it renders alone; model_pose_render holds every entry and
- * thousands of poses to the z-buffer of the meshes).
+ * T-junction point itself; the next grid column at a steep segment's end) with its own sheet's
+ * depth, and folds still on their points. That split components render as their originals do is
+ * checked on the hand's entries (the preprocessing keeps a split only if it renders alone;
+ * model_pose_render holds every entry and thousands of poses to the z-buffer of the meshes).
  */
 #include <math.h>
 #include <string.h>
@@ -118,6 +118,30 @@ static void test_t_junction(void) {
     hp_component_free(k);
 }
 
+/* The crossing at (10.3, 2) is near the top of a steep edge (10,5)-(12,-15): rounded to (10, 2)
+ * it would lie before the edge's first point in sweep order, so the split takes the next column,
+ * (11, 2), which is inside both edges. The other crossing, (19, 2), is a grid point. */
+static void test_steep_end(void) {
+    loop l[2] = {{3, {{10, 5, 0}, {12, -15, 0}, {40, -5, 0}}, {0}},
+                 {3, {{0, 2, 50}, {30, 2, 50}, {15, 20, 50}}, {0}}};
+    hp_component *k = build("S", l, 2), *s = NULL;
+    REQUIRE(k && !(k->flags & HP_COMP_PRESPLIT));
+    CHECK(hp_component_split(k, &s) == 0);
+    REQUIRE(s);
+    CHECK(s->flags & HP_COMP_PRESPLIT);
+    CHECK(keeps_vertices(k, s));
+    CHECK(s->nverts == k->nverts + 4);
+    int at11 = 0, at10 = 0, at19 = 0;
+    for (uint32_t i = 0; i < s->nverts; i++) {
+        at11 += s->verts[i].x == 11 && s->verts[i].y == 2;
+        at10 += s->verts[i].x == 10 && s->verts[i].y == 2;
+        at19 += s->verts[i].x == 19 && s->verts[i].y == 2;
+    }
+    CHECK(at11 == 2 && at10 == 0 && at19 == 2); /* a vertex of both curves at each crossing */
+    hp_component_free(s);
+    hp_component_free(k);
+}
+
 /* A fold after a crossing on the same curve stays on its point. */
 static void test_folds_follow(void) {
     loop l[2] = {{4, {{0, 0, 0}, {70, 0, 0}, {70, 70, 0}, {0, 70, 0}}, {0, 0, 1, 0}},
@@ -160,6 +184,7 @@ static void test_collinear_overlap_refused(void) {
 int main(void) {
     test_crossings_rounded();
     test_t_junction();
+    test_steep_end();
     test_folds_follow();
     test_nothing_to_split();
     test_collinear_overlap_refused();
