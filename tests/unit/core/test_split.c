@@ -45,6 +45,19 @@ static int keeps_vertices(const hp_component *k, const hp_component *s) {
     return 1;
 }
 
+/* Splits k, which must need it, and checks what every split gives: a presplit component with
+ * every input vertex in its curve and order, and `added` vertices more. */
+static hp_component *split_checked(const hp_component *k, uint32_t added) {
+    hp_component *s = NULL;
+    REQUIRE(k && !(k->flags & HP_COMP_PRESPLIT));
+    CHECK(hp_component_split(k, &s) == 0);
+    REQUIRE(s);
+    CHECK(s->flags & HP_COMP_PRESPLIT);
+    CHECK(keeps_vertices(k, s));
+    CHECK(s->nverts == k->nverts + added);
+    return s;
+}
+
 /* Distance in x and in y (the larger) from v to the nearest meeting of k's segments. */
 static double to_meeting(const hp_component *k, const hp_vertex *v) {
     double best = INFINITY;
@@ -72,13 +85,8 @@ static double to_meeting(const hp_component *k, const hp_vertex *v) {
 static void test_crossings_rounded(void) {
     loop l[2] = {{4, {{0, 0, 0}, {70, 0, 0}, {70, 70, 0}, {0, 70, 0}}, {0}},
                  {3, {{31, 23, 40}, {113, 51, 40}, {43, 97, 40}}, {0}}};
-    hp_component *k = build("K", l, 2), *s = NULL;
-    REQUIRE(k && !(k->flags & HP_COMP_PRESPLIT));
-    CHECK(hp_component_split(k, &s) == 0);
-    REQUIRE(s);
-    CHECK(s->flags & HP_COMP_PRESPLIT);
-    CHECK(keeps_vertices(k, s));
-    CHECK(s->nverts == k->nverts + 4); /* two crossings, a vertex of each curve at both */
+    /* two crossings, a vertex of each curve at both */
+    hp_component *k = build("K", l, 2), *s = split_checked(k, 4);
     int near = 1, depth = 1;
     for (uint32_t i = 0; i < s->ncurves; i++)
         for (uint32_t m = 0; m < s->curves[i].count; m++) {
@@ -99,13 +107,7 @@ static void test_crossings_rounded(void) {
 static void test_t_junction(void) {
     loop l[2] = {{4, {{0, 0, 0}, {80, 0, 0}, {80, 80, 0}, {0, 80, 0}}, {0}},
                  {3, {{40, 0, 9}, {60, 40, 9}, {20, 40, 9}}, {0}}};
-    hp_component *k = build("T", l, 2), *s = NULL;
-    REQUIRE(k && !(k->flags & HP_COMP_PRESPLIT));
-    CHECK(hp_component_split(k, &s) == 0);
-    REQUIRE(s);
-    CHECK(s->flags & HP_COMP_PRESPLIT);
-    CHECK(keeps_vertices(k, s));
-    CHECK(s->nverts == k->nverts + 1);
+    hp_component *k = build("T", l, 2), *s = split_checked(k, 1);
     int found = 0;
     for (uint32_t i = 0; i < s->ncurves; i++)
         for (uint32_t m = 0; m < s->curves[i].count; m++) {
@@ -124,13 +126,7 @@ static void test_t_junction(void) {
 static void test_steep_end(void) {
     loop l[2] = {{3, {{10, 5, 0}, {12, -15, 0}, {40, -5, 0}}, {0}},
                  {3, {{0, 2, 50}, {30, 2, 50}, {15, 20, 50}}, {0}}};
-    hp_component *k = build("S", l, 2), *s = NULL;
-    REQUIRE(k && !(k->flags & HP_COMP_PRESPLIT));
-    CHECK(hp_component_split(k, &s) == 0);
-    REQUIRE(s);
-    CHECK(s->flags & HP_COMP_PRESPLIT);
-    CHECK(keeps_vertices(k, s));
-    CHECK(s->nverts == k->nverts + 4);
+    hp_component *k = build("S", l, 2), *s = split_checked(k, 4);
     int at11 = 0, at10 = 0, at19 = 0;
     for (uint32_t i = 0; i < s->nverts; i++) {
         at11 += s->verts[i].x == 11 && s->verts[i].y == 2;
