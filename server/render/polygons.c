@@ -75,6 +75,10 @@ typedef struct poly_ws {
     int resort; /* emit: a repaired outer ring lost its smallest point */
     struct poly_key *keys;
     size_t keys_cap;
+    struct op *ops; /* cross_edge: a bundle's removals and insertions */
+    size_t ops_cap;
+    uint32_t *comp_mark; /* flat_once: per component, the last face (+1) that holds it */
+    size_t comp_mark_cap;
 } poly_ws;
 
 /* ---- half-edges ---- */
@@ -82,10 +86,6 @@ typedef struct poly_ws {
 static inline uint32_t he_origin(const hp_renderer_int *r, uint32_t h) {
     const hp_edge *e = &r->edges[h >> 1];
     return (h & 1) ? e->head : e->tail;
-}
-static inline uint32_t he_dest(const hp_renderer_int *r, uint32_t h) {
-    const hp_edge *e = &r->edges[h >> 1];
-    return (h & 1) ? e->tail : e->head;
 }
 
 /* The half-edge leaving node v along rotation slot t. */
@@ -149,8 +149,96 @@ static int bad_list(hp_renderer_int *r, uint32_t h, const char *what) {
 
 typedef struct op {
     int32_t q;
+    uint32_t idx; /* position in the bundle: equal depths keep the bundle's order */
     layer l;
 } op;
+
+static int op_deeper_first(const void *pa, const void *pb) {
+    const op *a = pa, *b = pb;
+    if (a->q != b->q) return a->q > b->q ? -1 : 1;
+    return (a->idx > b->idx) - (a->idx < b->idx);
+}
+
+static int op_nearer_first(const void *pa, const void *pb) {
+    const op *a = pa, *b = pb;
+    if (a->q != b->q) return a->q < b->q ? -1 : 1;
+    return (a->idx > b->idx) - (a->idx < b->idx);
+}
+
+/* Insertion sort for the usual bundle of two or three pieces; qsort for the long bundles of
+ * many collinear curves, which would otherwise cost the square of their size per edge. */
+static void sort_ops(op *o, uint32_t n, int (*cmp)(const void *, const void *)) {
+    if (n > 16) {
+        qsort(o, n, sizeof *o, cmp);
+        return;
+    }
+    for (uint32_t i = 1; i < n; i++) {
+        op x = o[i];
+        uint32_t j = i;
+        for (; j > 0 && cmp(&o[j - 1], &x) > 0; j--) o[j] = o[j - 1];
+        o[j] = x;
+    }
+}
+
+/* Whether the list w->tmp of len layers holds the removed layer at its depth. */
+static int removal_fits(const poly_ws *w, const op *o, uint32_t len) {
+    return o->q >= 0 && (uint32_t)o->q < len && w->tmp[o->q].surf == o->l.surf &&
+           w->tmp[o->q].comp == o->l.comp;
+}
+
+static int distinct_depths(const op *o, uint32_t n) {
+    for (uint32_t i = 1; i < n; i++)
+        if (o[i].q == o[i - 1].q) return 0;
+    return 1;
+}
+
+/* The removals and insertions done one after another on w->tmp: 0, or 1 when a removal and 2
+ * when an insertion does not fit the list. Quadratic in a long bundle; only for depths that
+ * repeat, which consistent input never has. */
+static int apply_in_turn(poly_ws *w, const op *rm, uint32_t nr, const op *is, uint32_t ni,
+                         uint32_t *len) {
+    for (uint32_t i = 0; i < nr; i++) {
+        if (!removal_fits(w, &rm[i], *len)) return 1;
+        int32_t q = rm[i].q;
+        memmove(w->tmp + q, w->tmp + q + 1, (*len - q - 1) * sizeof *w->tmp);
+        --*len;
+    }
+    for (uint32_t i = 0; i < ni; i++) {
+        int32_t q = is[i].q;
+        if (q < 0 || (uint32_t)q > *len) return 2;
+        memmove(w->tmp + q + 1, w->tmp + q, (*len - q) * sizeof *w->tmp);
+        w->tmp[q] = is[i].l;
+        ++*len;
+    }
+    return 0;
+}
+
+/* The same result in one pass each: with distinct depths, removals taken deepest first never
+ * move a shallower one, and insertions taken nearest first land exactly at their depth. */
+static int apply_merged(poly_ws *w, const op *rm, uint32_t nr, const op *is, uint32_t ni,
+                        uint32_t *len) {
+    for (uint32_t i = 0; i < nr; i++)
+        if (!removal_fits(w, &rm[i], *len)) return 1;
+    uint32_t k = 0, next = nr; /* rm[next - 1] is the shallowest removal left */
+    for (uint32_t i = 0; i < *len; i++) {
+        if (next > 0 && (uint32_t)rm[next - 1].q == i) {
+            next--;
+            continue;
+        }
+        w->tmp[k++] = w->tmp[i];
+    }
+    for (uint32_t i = 0; i < ni; i++)
+        if (is[i].q < 0 || (uint32_t)is[i].q > k + i) return 2;
+    for (uint32_t dst = k + ni, src = k, j = ni; j > 0;) { /* merge from the back */
+        dst--;
+        if ((uint32_t)is[j - 1].q == dst)
+            w->tmp[dst] = is[--j].l;
+        else
+            w->tmp[dst] = w->tmp[--src];
+    }
+    *len = k + ni;
+    return 0;
+}
 
 /* Crossing half-edge h from its left face to its right face: list `in` (n) -> w->tmp. */
 static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *in, uint32_t n,
@@ -182,57 +270,25 @@ static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *i
         *nout = len;
         return 0;
     }
-    op rem[8], ins[8];
-    op *rm = rem, *is = ins;
-    if (e->npieces > 8) {
-        rm = malloc(2 * e->npieces * sizeof *rm);
-        if (!rm) return HP_ENOMEM;
-        is = rm + e->npieces;
-    }
+    if (hp_grow(&w->ops, &w->ops_cap, 2 * (size_t)e->npieces, sizeof *w->ops)) return HP_ENOMEM;
+    op *rm = w->ops, *is = w->ops + e->npieces;
     uint32_t nr = 0, ni = 0;
     for (uint32_t i = 0; i < e->npieces; i++) {
         const hp_piece *pc = &r->pieces[e->piece_first + i];
         const hp_gcurve *g = &r->curves[pc->curve];
         int32_t leave = forward ? g->above : g->below, enter = forward ? g->below : g->above;
         int32_t ql = forward ? pc->q_above : pc->q_below, qe = forward ? pc->q_below : pc->q_above;
-        if (leave != HP_NONE) rm[nr++] = (op){ql, {leave, g->comp}};
-        if (enter != HP_NONE) is[ni++] = (op){qe, {enter, g->comp}};
+        if (leave != HP_NONE) rm[nr++] = (op){ql, i, {leave, g->comp}};
+        if (enter != HP_NONE) is[ni++] = (op){qe, i, {enter, g->comp}};
     }
-    int rc = 0;
-    /* removals deepest first, insertions nearest first (insertion sort: bundles are tiny) */
-    for (uint32_t i = 1; i < nr; i++)
-        for (uint32_t j = i; j > 0 && rm[j - 1].q < rm[j].q; j--) {
-            op t = rm[j];
-            rm[j] = rm[j - 1];
-            rm[j - 1] = t;
-        }
-    for (uint32_t i = 1; i < ni; i++)
-        for (uint32_t j = i; j > 0 && is[j - 1].q > is[j].q; j--) {
-            op t = is[j];
-            is[j] = is[j - 1];
-            is[j - 1] = t;
-        }
-    for (uint32_t i = 0; i < nr && !rc; i++) {
-        int32_t q = rm[i].q;
-        if (q < 0 || (uint32_t)q >= len || w->tmp[q].surf != rm[i].l.surf ||
-            w->tmp[q].comp != rm[i].l.comp) {
-            rc = bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
-            break;
-        }
-        memmove(w->tmp + q, w->tmp + q + 1, (len - q - 1) * sizeof *w->tmp);
-        len--;
-    }
-    for (uint32_t i = 0; i < ni && !rc; i++) {
-        int32_t q = is[i].q;
-        if (q < 0 || (uint32_t)q > len) {
-            rc = bad_list(r, h, "a boundary enters a surface below the bottom of the list");
-            break;
-        }
-        memmove(w->tmp + q + 1, w->tmp + q, (len - q) * sizeof *w->tmp);
-        w->tmp[q] = is[i].l;
-        len++;
-    }
-    if (rm != rem) free(rm);
+    /* removals deepest first, insertions nearest first */
+    sort_ops(rm, nr, op_deeper_first);
+    sort_ops(is, ni, op_nearer_first);
+    int rc = distinct_depths(rm, nr) && distinct_depths(is, ni)
+                 ? apply_merged(w, rm, nr, is, ni, &len)
+                 : apply_in_turn(w, rm, nr, is, ni, &len);
+    if (rc == 1) rc = bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
+    if (rc == 2) rc = bad_list(r, h, "a boundary enters a surface below the bottom of the list");
     *nout = len;
     return rc;
 }
@@ -249,6 +305,28 @@ static int set_list(poly_ws *w, uint32_t f, const layer *l, uint32_t n) {
     w->list_off[f] = w->npool;
     w->list_len[f] = n;
     w->npool += n;
+    return 0;
+}
+
+/* A planar component covering a point twice (one stamp per component and face, so the check
+ * is linear in the lists' total length however deep they are). */
+static int flat_once(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nc = r->scene->ncomponents;
+    if (hp_grow(&w->comp_mark, &w->comp_mark_cap, nc + 1, sizeof *w->comp_mark)) return HP_ENOMEM;
+    memset(w->comp_mark, 0, nc * sizeof *w->comp_mark);
+    for (uint32_t f = 0; f < w->nfaces; f++) {
+        const layer *l = w->pool + w->list_off[f];
+        for (uint32_t i = 0; i < w->list_len[f]; i++) {
+            uint32_t c = l[i].comp;
+            if (!r->comp_flat[c]) continue;
+            if (w->comp_mark[c] == f + 1)
+                return hp_fail(r, HP_ETOPOLOGY,
+                               "component '%s': its surface overlaps itself (a planar component "
+                               "covers a region twice)",
+                               r->comps[c]->name);
+            w->comp_mark[c] = f + 1;
+        }
+    }
     return 0;
 }
 
@@ -299,17 +377,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
     for (uint32_t f = 0; f < nf; f++)
         if (w->list_len[f] == UINT32_MAX)
             return hp_fail(r, HP_ECONNECT, "a face of the arrangement is not reachable");
-    for (uint32_t f = 0; f < nf; f++) { /* a planar component covering a point twice */
-        const layer *l = w->pool + w->list_off[f];
-        for (uint32_t i = 1; i < w->list_len[f]; i++)
-            for (uint32_t j = 0; j < i; j++)
-                if (l[i].comp == l[j].comp && r->comp_flat[l[i].comp])
-                    return hp_fail(r, HP_ETOPOLOGY,
-                                   "component '%s': its surface overlaps itself (a planar "
-                                   "component covers a region twice)",
-                                   r->comps[l[i].comp]->name);
-    }
-    return 0;
+    return flat_once(r, w);
 }
 
 /* ---- regions and rings ---- */
@@ -680,6 +748,8 @@ void hp_polygons_free(hp_renderer_int *r) {
     free(w->rings);
     free(w->order);
     free(w->keys);
+    free(w->ops);
+    free(w->comp_mark);
     free(w);
     r->poly = NULL;
 }

@@ -334,8 +334,9 @@ static void vertex_meets(void) {
 
 /* 5,000 wedges with their apex at one point P: 10,000 curves through P. */
 static void many_through_one_point(void) {
-    /* The nested stacks cost about n^2.5 in hp_polygons and hp_qi (1,000 wedges: 8 s; see
-     * pending/nested-fan-1000.json): CI keeps them at 300. */
+    /* A nested stack of n wedges has about n^2 / 2 collinear pieces on its far side (bundles
+     * up to n deep) and surface lists up to n deep, so its render grows as n^2 (1,000 wedges:
+     * 0.3 s and 0.55 s in Release). CI keeps them at 300 for the sanitizers and valgrind. */
     const int nfan = getenv("ST_FAN") ? atoi(getenv("ST_FAN")) : 300;
     const int32_t px = -500000, py = 3, R = 1000000;
     for (int variant = 0; variant < 3; variant++) {
