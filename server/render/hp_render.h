@@ -111,9 +111,10 @@ void hp_component_bbox(hp_component *c);
 /*
  * A scene: any subset of components. Surfaces are indices 0 .. nsurfaces-1 shared by all
  * components (the parts of the hand, or the surfaces of a scene file). Depth ties: where two
- * boundaries of different components meet at exactly the same x, y and z, the component whose
- * name sorts first (strcmp) is taken to be in front; output never depends on the order of
- * components or curves in the arrays.
+ * boundaries of different components meet at exactly the same x, y and z, the one in front is
+ * the one the depth order around that point puts there (surfaces that touch at a single crossing
+ * keep their order), and where nothing around decides, the component whose name sorts first
+ * (strcmp); output never depends on the order of components or curves in the arrays.
  */
 typedef struct hp_scene {
     const hp_component *const *components;

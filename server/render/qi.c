@@ -11,7 +11,8 @@
  * class: pieces of one component at one depth (the same 3-D point) form a class, and all
  * auxiliary pieces at one depth form one class behind the boundaries at that depth (an auxiliary
  * curve that starts on a boundary vertex dives behind its sheet). Classes are ordered by depth,
- * nearer first, ties by component name rank: the documented tie rule. For a class K, the QI in a
+ * nearer first, ties by component name rank (a tie of two components waits for the pieces
+ * around it to decide, resolve_ties: the documented tie rule). For a class K, the QI in a
  * direction around the node changes only where a ray of a class in front of K is crossed (+1
  * entering its surface, -1 leaving it); between classes at the same depth it changes by the
  * layers of the nearer class present there. Folds (cusps) add their cover: a lap of the piece's
@@ -35,6 +36,7 @@ typedef struct level {
     int32_t base; /* INT32_MIN while unknown */
     uint32_t node;
     uint32_t first, count; /* piece-end ids in lvl_members */
+    uint32_t deferred;     /* a tie of two components whose order the neighbours decide */
 } level;
 
 typedef struct at_node { /* scratch: one piece end at the node being prepared */
@@ -62,6 +64,17 @@ typedef struct qi_ws {
     uint32_t *stack;
     size_t stack_cap;
     uint32_t nstack;
+    /* depth ties (see resolve_ties): per member of a tied level, its offsets with the two
+     * classes' order swapped; the tied levels; the winding before the level */
+    int32_t *alt;
+    size_t alt_cap;
+    uint32_t *ties;
+    size_t ties_cap;
+    uint32_t nties;
+    int32_t *acc_alt;
+    size_t acc_alt_cap;
+    int32_t *offs; /* one class's offsets, 2 per member */
+    size_t offs_cap;
 } qi_ws;
 
 static int cmp_key(const void *pa, const void *pb) {
@@ -142,7 +155,7 @@ static int prepare_pair(qi_ws *w, uint32_t n, hp_node *nd) {
         hp_grow(&w->members, &w->members_cap, w->nmembers + 2, sizeof *w->members))
         return HP_ENOMEM;
     nd->qi_first = w->nlv;
-    w->lv[w->nlv] = (level){INT32_MIN, n, w->nmembers, 2};
+    w->lv[w->nlv] = (level){INT32_MIN, n, w->nmembers, 2, 0};
     for (int m = 0; m < 2; m++) {
         const at_node *x = &w->an[m];
         uint32_t id = 2 * x->piece + (x->is_tail ? 0 : 1);
@@ -179,7 +192,7 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
         rank[i] = g[i]->aux ? UINT32_MAX : g[i]->comp;
     }
     int c = hp_depth_cmp(&d[0], &d[1]);
-    if (c == 0 && rank[0] == rank[1]) return 1;                  /* one class: the general path */
+    if (c == 0) return 1; /* one class, or a tie of two: the general path */
     uint32_t f = c > 0 || (c == 0 && rank[0] < rank[1]) ? 0 : 1; /* the nearer curve's slot */
     if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 2, sizeof *w->lv) ||
         hp_grow(&w->members, &w->members_cap, w->nmembers + 4, sizeof *w->members))
@@ -190,10 +203,10 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
     acc[f + 2] = -t;
     int32_t tsum = c != 0 ? 0 : (t < 0 ? -t : 0); /* the nearer layers at gap 0, same depth */
     nd->qi_first = w->nlv;
-    w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
+    w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0, 0};
     for (uint32_t k = 0; k < 4; k++) { /* the nearer curve's ends, then the farther one's */
         uint32_t s = k < 2 ? f + 2 * k : (1 - f) + 2 * (k - 2), is_tail = s < 2;
-        if (k == 2 && c != 0) w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
+        if (k == 2 && c != 0) w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0, 0};
         uint32_t id = 2 * (uint32_t)(pc[s] - r->pieces) + !is_tail;
         int32_t ca = 0, cb = 0;
         if (k >= 2) {
@@ -205,6 +218,88 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
         w->members[w->nmembers++] = id;
         w->lv[w->nlv - 1].count++;
     }
+    return 0;
+}
+
+static uint32_t class_end(const qi_ws *w, uint32_t i, uint32_t e) {
+    uint32_t j = i + 1;
+    while (j < e && same_class(&w->an[i], &w->an[j])) j++;
+    return j;
+}
+
+static int is_seed(const hp_renderer_int *r, uint32_t n) {
+    for (uint32_t s = 0; s < r->nseeds; s++)
+        if (r->seed_nodes[s] == n) return 1;
+    return 0;
+}
+
+/* The offsets of class an[i, j) given the winding `acc` of the nearer classes and `tsum`, the
+ * layers of nearer classes at the same depth at gap 0; 2 per member into out. Then adds its own
+ * winding to acc and tsum. */
+static inline __attribute__((always_inline)) void class_offsets(qi_ws *w, uint32_t d, uint32_t i,
+                                                                uint32_t j, int32_t *acc,
+                                                                int32_t *tsum, int32_t *out,
+                                                                int32_t *lowest, int32_t *highest) {
+    for (uint32_t m = i; m < j; m++) {
+        const at_node *x = &w->an[m];
+        /* a fold's lap lies across the piece's ray: it covers both sides */
+        out[2 * (m - i)] = *tsum + prefix(acc, x->gap_above) + x->cover;
+        out[2 * (m - i) + 1] = *tsum + prefix(acc, x->gap_below) + x->cover;
+    }
+    /* this class's own winding, for the classes behind it at the same depth */
+    memset(w->wsum, 0, d * sizeof *w->wsum);
+    for (uint32_t m = i; m < j; m++) w->wsum[w->an[m].slot] += w->an[m].contrib;
+    int32_t run = 0;
+    *lowest = *highest = 0;
+    for (uint32_t t = 0; t < d; t++) {
+        run += w->wsum[t];
+        if (run < *lowest) *lowest = run;
+        if (run > *highest) *highest = run;
+    }
+    *tsum += -*lowest;
+    for (uint32_t m = i; m < j; m++) acc[w->an[m].slot] += w->an[m].contrib;
+}
+
+/* Appends class an[i, j) to the node's last level. */
+static int add_class(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t d, uint32_t i, uint32_t j,
+                     int32_t *tsum) {
+    uint32_t L = w->nlv - 1;
+    int32_t *out = w->offs, lowest, highest;
+    class_offsets(w, d, i, j, w->acc, tsum, out, &lowest, &highest);
+    /* two sheets of a planar component overlap (a curved one may: its folds say so) */
+    if (highest - lowest > 1 && w->an[i].rank != UINT32_MAX && r->comp_flat[w->an[i].rank])
+        return self_overlap(r, w->an[i].piece, n);
+    for (uint32_t m = i; m < j; m++) {
+        const at_node *x = &w->an[m];
+        uint32_t id = 2 * x->piece + (x->is_tail ? 0 : 1);
+        w->pe[id] = (pend){L, out[2 * (m - i)], out[2 * (m - i) + 1]};
+        w->members[w->nmembers++] = id;
+        w->lv[L].count++;
+    }
+    return 0;
+}
+
+/* The node's last level holds exactly two classes, an[i, j1) and an[j1, e). If they are of two
+ * components (not auxiliary), the documented tie rule puts the name that sorts first in front,
+ * but where their surfaces only touch at this point the order around it may be the other one:
+ * records, per member of the level (in its member order), the offsets with the two classes
+ * swapped, and defers the level to resolve_ties. Not at a seed, whose QI is fixed. */
+static int defer_tie(const hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t d, uint32_t i,
+                     uint32_t j1, uint32_t e) {
+    if (w->an[i].rank == UINT32_MAX || w->an[j1].rank == UINT32_MAX || is_seed(r, n)) return 0;
+    uint32_t L = w->nlv - 1, first = w->lv[L].first;
+    if (hp_grow(&w->alt, &w->alt_cap, 2 * ((size_t)first + (e - i)), sizeof *w->alt) ||
+        hp_grow(&w->acc_alt, &w->acc_alt_cap, d, sizeof *w->acc_alt) ||
+        hp_grow(&w->ties, &w->ties_cap, w->nties + 1, sizeof *w->ties))
+        return HP_ENOMEM;
+    memset(w->acc_alt, 0, d * sizeof *w->acc_alt); /* the winding of the nearer levels */
+    for (uint32_t m = 0; m < i; m++) w->acc_alt[w->an[m].slot] += w->an[m].contrib;
+    int32_t tsum = 0, lo, hi;
+    /* the second class first: its members sit behind the first class's in the level */
+    class_offsets(w, d, j1, e, w->acc_alt, &tsum, w->alt + 2 * (first + (j1 - i)), &lo, &hi);
+    class_offsets(w, d, i, j1, w->acc_alt, &tsum, w->alt + 2 * first, &lo, &hi);
+    w->lv[L].deferred = 1;
+    w->ties[w->nties++] = L;
     return 0;
 }
 
@@ -236,7 +331,8 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     }
     uint32_t d = nd->deg;
     if (hp_grow(&w->acc, &w->acc_cap, d, sizeof *w->acc) ||
-        hp_grow(&w->wsum, &w->wsum_cap, d, sizeof *w->wsum))
+        hp_grow(&w->wsum, &w->wsum_cap, d, sizeof *w->wsum) ||
+        hp_grow(&w->offs, &w->offs_cap, 2 * (size_t)k, sizeof *w->offs))
         return HP_ENOMEM;
     memset(w->acc, 0, d * sizeof *w->acc);
     /* at most one level per piece end, one member per piece end */
@@ -246,42 +342,23 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     nd->qi_first = w->nlv;
 
     int32_t tsum = 0; /* layers of nearer classes at this depth present at gap 0 */
+    uint32_t level_start = 0, second = 0, nclasses = 0; /* the current level's classes */
     for (uint32_t i = 0; i < k;) {
-        uint32_t j = i + 1;
-        while (j < k && same_class(&w->an[i], &w->an[j])) j++;
+        uint32_t j = class_end(w, i, k);
         int new_level = i == 0 || hp_depth_cmp(&w->an[i].depth, &w->an[i - 1].depth) != 0;
         if (new_level) {
-            w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0};
+            if (nclasses == 2 && (rc = defer_tie(r, w, n, d, level_start, second, i))) return rc;
+            w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0, 0};
             tsum = 0;
+            level_start = i;
+            nclasses = 0;
         }
-        uint32_t L = w->nlv - 1;
-        for (uint32_t m = i; m < j; m++) {
-            const at_node *x = &w->an[m];
-            pend *pe = &w->pe[2 * x->piece + (x->is_tail ? 0 : 1)];
-            pe->level = L;
-            /* a fold's lap lies across the piece's ray: it covers both sides */
-            pe->c_above = tsum + prefix(w->acc, x->gap_above) + x->cover;
-            pe->c_below = tsum + prefix(w->acc, x->gap_below) + x->cover;
-            w->members[w->nmembers++] = 2 * x->piece + (x->is_tail ? 0 : 1);
-            w->lv[L].count++;
-        }
-        /* this class's own winding, for the classes behind it at the same depth */
-        memset(w->wsum, 0, d * sizeof *w->wsum);
-        for (uint32_t m = i; m < j; m++) w->wsum[w->an[m].slot] += w->an[m].contrib;
-        int32_t run = 0, lowest = 0, highest = 0;
-        for (uint32_t t = 0; t < d; t++) {
-            run += w->wsum[t];
-            if (run < lowest) lowest = run;
-            if (run > highest) highest = run;
-        }
-        /* two sheets of a planar component overlap (a curved one may: its folds say so) */
-        if (highest - lowest > 1 && w->an[i].rank != UINT32_MAX && r->comp_flat[w->an[i].rank])
-            return self_overlap(r, w->an[i].piece, n);
-        tsum += -lowest;
-        for (uint32_t m = i; m < j; m++) w->acc[w->an[m].slot] += w->an[m].contrib;
+        if (++nclasses == 2) second = i;
+        rc = add_class(r, w, n, d, i, j, &tsum);
+        if (rc) return rc;
         i = j;
     }
-    return 0;
+    return nclasses == 2 ? defer_tie(r, w, n, d, level_start, second, k) : 0;
 }
 
 static int push_level(qi_ws *w, uint32_t L) {
@@ -315,13 +392,10 @@ static int visit_level(hp_renderer_int *r, qi_ws *w, uint32_t L) {
         }
         pc->q_above = qa;
         pc->q_below = qb;
-        const hp_edge *e = NULL;
-        /* find the far end's node: the piece's edge is the one whose pieces contain pid */
-        (void)e;
-        uint32_t other = id ^ 1;
-        const pend *oe = &w->pe[other];
+        const pend *oe = &w->pe[id ^ 1];       /* the piece's far end */
         if (oe->level == UINT32_MAX) continue; /* filled in when that node is prepared */
         level *ol = &w->lv[oe->level];
+        if (ol->deferred) continue; /* resolve_ties checks it against this piece */
         if (ol->base == INT32_MIN) {
             ol->base = qa - oe->c_above;
             if (ol->base + oe->c_below != qb) return mismatch(r, pid, ol->node);
@@ -333,13 +407,94 @@ static int visit_level(hp_renderer_int *r, qi_ws *w, uint32_t L) {
     return 0;
 }
 
+static int drain(hp_renderer_int *r, qi_ws *w) {
+    while (w->nstack) {
+        int rc = visit_level(r, w, w->stack[--w->nstack]);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+/* Whether tied level L fits the pieces known so far with its classes in the prepared order
+ * (swapped 0) or the other (1); *base is the base they imply, INT32_MIN if none is known. */
+static int tie_fits(const hp_renderer_int *r, const qi_ws *w, uint32_t L, int swapped,
+                    int32_t *base) {
+    const level *lv = &w->lv[L];
+    *base = INT32_MIN;
+    for (uint32_t m = 0; m < lv->count; m++) {
+        uint32_t id = w->members[lv->first + m];
+        const hp_piece *pc = &r->pieces[id / 2];
+        if (pc->q_above == INT32_MIN) continue;
+        const int32_t *o = w->alt + 2 * (size_t)(lv->first + m);
+        int32_t ca = swapped ? o[0] : w->pe[id].c_above, cb = swapped ? o[1] : w->pe[id].c_below;
+        int32_t b = pc->q_above - ca;
+        if (pc->q_below - cb != b || (*base != INT32_MIN && b != *base)) return 0;
+        *base = b;
+    }
+    return 1;
+}
+
+static int tie_commit(qi_ws *w, uint32_t L, int swapped, int32_t base) {
+    level *lv = &w->lv[L];
+    for (uint32_t m = 0; swapped && m < lv->count; m++) {
+        pend *pe = &w->pe[w->members[lv->first + m]];
+        pe->c_above = w->alt[2 * (size_t)(lv->first + m)];
+        pe->c_below = w->alt[2 * (size_t)(lv->first + m) + 1];
+    }
+    lv->deferred = 0;
+    lv->base = base;
+    return base != INT32_MIN ? push_level(w, L) : 0;
+}
+
+/*
+ * Two components at exactly one depth at a node: the documented tie rule (the name that sorts
+ * first is in front) holds there unless the pieces around decide otherwise. Where two surfaces
+ * touch at a single crossing, the order everywhere around it is the one that makes the
+ * equations consistent; the rule's order would contradict it. So a tied level waits until the
+ * traversal has reached some of its pieces from elsewhere, then takes the one order that fits
+ * them (none: inconsistent input, reported), and only levels that nothing decides take the
+ * rule's. Consistent input that the rule alone renders is decided exactly as before: the
+ * pieces reached elsewhere carry the same QI either way, so the rule's order always fits.
+ */
+static int resolve_ties(hp_renderer_int *r, qi_ws *w) {
+    for (uint32_t left = w->nties; left;) {
+        uint32_t waiting = UINT32_MAX;
+        int decided = 0;
+        for (uint32_t t = 0; t < w->nties; t++) {
+            uint32_t L = w->ties[t];
+            if (!w->lv[L].deferred) continue;
+            int32_t b0, b1;
+            int f0 = tie_fits(r, w, L, 0, &b0), f1 = tie_fits(r, w, L, 1, &b1);
+            if (!f0 && !f1) return mismatch(r, w->members[w->lv[L].first] / 2, w->lv[L].node);
+            if (f0 && f1) {
+                if (waiting == UINT32_MAX) waiting = L;
+                continue;
+            }
+            int rc = tie_commit(w, L, f1, f1 ? b1 : b0);
+            if (!rc) rc = drain(r, w);
+            if (rc) return rc;
+            left--;
+            decided = 1;
+        }
+        if (!decided && waiting != UINT32_MAX) { /* nothing decides it: the rule's order */
+            int32_t b0;
+            tie_fits(r, w, waiting, 0, &b0);
+            int rc = tie_commit(w, waiting, 0, b0);
+            if (!rc) rc = drain(r, w);
+            if (rc) return rc;
+            left--;
+        }
+    }
+    return 0;
+}
+
 int hp_qi(hp_renderer_int *r) {
     qi_ws *w = r->qi;
     if (!w) {
         w = r->qi = calloc(1, sizeof *w);
         if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
     }
-    w->nlv = w->nmembers = w->nstack = 0;
+    w->nlv = w->nmembers = w->nstack = w->nties = 0;
     if (hp_grow(&w->pe, &w->pe_cap, 2 * (size_t)r->npieces + 2, sizeof *w->pe))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     for (uint32_t i = 0; i < 2 * r->npieces; i++) w->pe[i].level = UINT32_MAX;
@@ -360,11 +515,11 @@ int hp_qi(hp_renderer_int *r) {
                 return mismatch(r, w->members[w->lv[L].first] / 2, w->lv[L].node);
             }
         }
-        while (w->nstack) {
-            int rc = visit_level(r, w, w->stack[--w->nstack]);
-            if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
-        }
+        int rc = drain(r, w);
+        if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
     }
+    int rc = resolve_ties(r, w);
+    if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
     for (uint32_t i = 0; i < r->npieces; i++) {
         if (r->pieces[i].q_above == INT32_MIN) {
             char name[160];
@@ -388,6 +543,10 @@ void hp_qi_free(hp_renderer_int *r) {
     free(w->acc);
     free(w->wsum);
     free(w->stack);
+    free(w->alt);
+    free(w->ties);
+    free(w->acc_alt);
+    free(w->offs);
     free(w);
     r->qi = NULL;
 }

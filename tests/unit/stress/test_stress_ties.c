@@ -4,13 +4,11 @@
  * Tilted: triangle A on the plane z = d + 2y - x crosses the horizontal edge y = 0 of a flat
  * triangle B (z = 0) at the origin, where A's depth is exactly d; everywhere else over their
  * overlap A is nearer. For d = +1 (and +2) A is in front; for d = 0 the surfaces touch at that
- * one point and the documented tie rule (the name that sorts first is in front at exactly equal
- * x, y, z) decides that point: when A's name sorts first the output must equal d = +1's (a point
- * cannot change a region); when B's does, the tie puts B in front at the crossing against the
- * order everywhere around it, and the renderer reports contradicting depth orders
- * (HP_ETOPOLOGY) - the outcome of the rule, asserted here and reported as an open finding
- * (pending/touching-at-a-crossing-name-order.json). Both d >= 0 outputs must agree with the
- * z-buffer of the triangles (no interior disagreement) and satisfy the invariants. For d = -1 A
+ * one point, a tie of exactly equal x, y, z. Whatever the names, the output must equal d = +2's
+ * (a point cannot change a region): the tie takes the order of the pieces around it, not the
+ * name rule, which would put B in front there when its name sorts first (until 2026-12-19 that
+ * was rejected as contradicting depth orders). Every d >= 0 output must agree with the z-buffer
+ * of the triangles (no interior disagreement) and satisfy the invariants. For d = -1 A
  * pierces B near the origin (surfaces intersecting: outside the contract): the render must be
  * rejected with HP_ETOPOLOGY or give a result that satisfies every invariant - never HP_EINTERNAL,
  * never an inconsistent surface list. Each at scales 1 to 3072 (coordinates to 921,600), shifted,
@@ -29,7 +27,7 @@
 
 static rt_geos *geos;
 static hp_renderer *renderer;
-static size_t pierced_rejected, pierced_rendered, tie_rejected;
+static size_t pierced_rejected, pierced_rendered, touching_rendered;
 
 static hp_vertex rot(hp_vertex v, int q, int32_t tx, int32_t ty) {
     for (int k = 0; k < q; k++) v = (hp_vertex){-v.y, v.x, v.z};
@@ -131,11 +129,9 @@ static void tilted(void) {
                              nm ? "Z" : "A");
                     st_canon c = {0};
                     int rc = render_check(&s, nm ? zb : ab, d >= 0, d >= 0 ? &c : NULL, what);
-                    if (d == 0 && nm) {
-                        CHECKF(rc == HP_ETOPOLOGY, "%s: expected HP_ETOPOLOGY, got %d", what, rc);
-                        tie_rejected += rc == HP_ETOPOLOGY;
-                    } else if (d >= 0) {
+                    if (d >= 0) {
                         CHECKF(rc == 0, "%s: rejected", what);
+                        touching_rendered += d == 0 && nm && rc == 0;
                         if (!ref.polys && rc == 0) {
                             ref = c;
                             memset(&c, 0, sizeof c);
@@ -156,9 +152,9 @@ static void tilted(void) {
                 }
             st_canon_free(&ref);
         }
-    printf("tilted near-ties: %d cases; touching with B's name first: %zu HP_ETOPOLOGY; piercing "
-           "(d=-1): %zu rejected (HP_ETOPOLOGY), %zu rendered consistently\n",
-           cases, tie_rejected, pierced_rejected, pierced_rendered);
+    printf("tilted near-ties: %d cases; touching with B's name first: %zu rendered as d=+2; "
+           "piercing (d=-1): %zu rejected (HP_ETOPOLOGY), %zu rendered consistently\n",
+           cases, touching_rendered, pierced_rejected, pierced_rendered);
 }
 
 static void flat(void) {
