@@ -135,15 +135,35 @@ static void set_timeout(int fd, long ms) {
  * request keeps the connection waiting for more (until the server's idle timeout): after
  * 300 ms without a byte the client gives up on it; liveness is what the periodic ping checks.
  */
+/*
+ * A socket connected to the server. A connect can fail for no fault of the server's: the
+ * fuzzer's own timer signal interrupts it (EINTR), or a loaded machine times it out (once in
+ * CI beside the other tests). So each failure is tried again on a new socket, and only a
+ * server that takes no connection for about 10 s is a finding.
+ */
+static int connect_server(void) {
+    struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    for (int tries = 0; tries < 50; tries++) {
+        int fd = socket(AF_INET, SOCK_STREAM, 0);
+        EXPECT(fd >= 0);
+        struct timeval ctv = {0, 100000}; /* the connect's own timeout */
+        setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &ctv, sizeof ctv);
+        if (connect(fd, (struct sockaddr *)&sa, sizeof sa) == 0) return fd;
+        int e = errno;
+        close(fd);
+        if (tries == 49) fprintf(stderr, "fuzz_http: connect: %s\n", strerror(e));
+        usleep(100000);
+    }
+    return -1;
+}
+
 static size_t exchange(const uint8_t *data, size_t size, char *out, size_t outcap) {
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int fd = connect_server();
     EXPECT(fd >= 0);
     struct timeval stv = {8, 0};
     setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &stv, sizeof stv);
     set_timeout(fd, 300);
-    struct sockaddr_in sa = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT(connect(fd, (struct sockaddr *)&sa, sizeof sa) == 0);
     for (size_t off = 0; off < size;) {
         ssize_t w = send(fd, data + off, size - off, MSG_NOSIGNAL);
         if (w <= 0) break; /* the server may close early (413, malformed request) */
