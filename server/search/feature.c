@@ -13,15 +13,25 @@
 #define MIN_SHARE 0.03
 #define MIN_ARM 0.05
 
+/* Each differing cell leaves a 1 in its nibble's low bit; the nibbles are summed in place, 15
+ * words at a time (a nibble holds 15), then in byte and 16-bit lanes. No popcount: the baseline
+ * x86-64 target has no instruction for it, and the library call it becomes had been a sixth of
+ * a whole database build. */
 uint32_t hp_feature_distance(const hp_feature *a, const hp_feature *b) {
-    const uint64_t low = 0x1111111111111111ull;
-    uint32_t d = 0;
-    for (int w = 0; w < HP_FEATURE_WORDS; w++) {
-        uint64_t x = a->cells[w] ^ b->cells[w];
-        x = (x | x >> 1 | x >> 2 | x >> 3) & low;
-        d += (uint32_t)__builtin_popcountll(x);
+    const uint64_t low = 0x1111111111111111ull, nib = 0x0F0F0F0F0F0F0F0Full;
+    const uint64_t byte = 0x00FF00FF00FF00FFull;
+    uint64_t bytes = 0; /* 8 lanes, each at most 5 * 30 */
+    for (int w = 0; w < HP_FEATURE_WORDS; w += 15) {
+        uint64_t acc = 0; /* 16 nibble lanes, each at most 15 */
+        int end = w + 15 < HP_FEATURE_WORDS ? w + 15 : HP_FEATURE_WORDS;
+        for (int k = w; k < end; k++) {
+            uint64_t x = a->cells[k] ^ b->cells[k];
+            acc += (x | x >> 1 | x >> 2 | x >> 3) & low;
+        }
+        bytes += (acc & nib) + (acc >> 4 & nib);
     }
-    return d;
+    uint64_t halves = (bytes & byte) + (bytes >> 8 & byte); /* 4 lanes, each at most 300 */
+    return (uint32_t)((halves * 0x0001000100010001ull) >> 48);
 }
 
 double hp_feature_roll_deg(const hp_feature_frame *a, const hp_feature_frame *b) {
@@ -97,11 +107,20 @@ static void ring_moments(const double *xy, uint32_t n, double scale, double ox, 
     }
 }
 
-/* Packs a SIDE x SIDE label grid. */
+/* The low nibbles of 8 bytes, byte i's at bits 4i: pairs, then quads, then halves gathered. */
+static uint64_t nibbles8(const uint8_t *b) {
+    uint64_t x = 0;
+    for (int i = 7; i >= 0; i--) x = x << 8 | b[i]; /* one load where bytes are little-endian */
+    x &= 0x0F0F0F0F0F0F0F0Full;
+    x = (x | x >> 4) & 0x00FF00FF00FF00FFull;
+    x = (x | x >> 8) & 0x0000FFFF0000FFFFull;
+    return (x | x >> 16) & 0xFFFFFFFFull;
+}
+
+/* Packs a SIDE x SIDE label grid: cell k's label in nibble k & 15 of word k >> 4. */
 static void pack(const uint8_t *grid, hp_feature *out) {
-    memset(out, 0, sizeof *out);
-    for (int k = 0; k < HP_FEATURE_CELLS; k++)
-        out->cells[k >> 4] |= (uint64_t)(grid[k] & 15) << ((k & 15) * 4);
+    for (int w = 0; w < HP_FEATURE_WORDS; w++)
+        out->cells[w] = nibbles8(grid + 16 * w) | nibbles8(grid + 16 * w + 8) << 32;
 }
 
 /* The placement on the source of a side x side grid for a frame. */

@@ -51,6 +51,17 @@ static void test_metric(void) {
         CHECK((ab == 0) == !memcmp(&a, &b, sizeof a));
     }
     hp_renderer_free(r);
+    /* every cell differing, by each of a nibble's bits: no lane of the count overflows */
+    for (int bit = 0; bit < 4; bit++) {
+        hp_feature a, b;
+        memset(&a, 0, sizeof a);
+        memset(&b, 0, sizeof b);
+        for (int w = 0; w < HP_FEATURE_WORDS; w++) b.cells[w] = 0x1111111111111111ull << bit;
+        CHECK(hp_feature_distance(&a, &b) == HP_FEATURE_CELLS);
+        CHECK(hp_feature_distance(&b, &a) == HP_FEATURE_CELLS);
+        b.cells[HP_FEATURE_WORDS - 1] = 0;
+        CHECK(hp_feature_distance(&a, &b) == HP_FEATURE_CELLS - 16);
+    }
 }
 
 /* A render's moments (exact polygon integrals) against the pixel sums of its fine raster. */
