@@ -1,6 +1,7 @@
 /* polyfill.c - scanline fill of rendered polygons (hp_polyfill.h). */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "hp_polyfill.h"
 
@@ -51,7 +52,8 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
             double bx, by;
             to_pixel(f, xy[2 * i] * scale, xy[2 * i + 1] * scale, &bx, &by);
             /* rows whose centre line y = j + 0.5 lies in [min, max) */
-            int j0 = (int)ceil(fmin(ay, by) - 0.5), j1 = (int)ceil(fmax(ay, by) - 0.5) - 1;
+            double lo = ay < by ? ay : by, hi = ay < by ? by : ay;
+            int j0 = (int)ceil(lo - 0.5), j1 = (int)ceil(hi - 0.5) - 1;
             if (j0 < 0) j0 = 0;
             if (j1 > height - 1) j1 = height - 1;
             for (int j = j0; j <= j1; j++) {
@@ -77,24 +79,56 @@ static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int 
     }
 }
 
+/* Orders crossings by row, then x, from x into out: counted by row (count: height + 1 zeroed
+ * entries), then each row's few sorted by insertion (qsort for a long row). The same order as
+ * one qsort by (row, x) up to crossings equal in both, which paint the same. */
+static void sort_xings(const xing *x, size_t n, xing *out, uint32_t *count, int height) {
+    for (size_t i = 0; i < n; i++) count[x[i].row + 1]++;
+    for (int j = 0; j < height; j++) count[j + 1] += count[j];
+    for (size_t i = 0; i < n; i++) out[count[x[i].row]++] = x[i];
+    for (size_t a = 0; a < n;) { /* count[row] is now the end of that row */
+        size_t b = count[out[a].row];
+        if (b - a > 32) {
+            qsort(out + a, b - a, sizeof *out, xing_cmp);
+        } else {
+            for (size_t i = a + 1; i < b; i++) {
+                xing t = out[i];
+                size_t k = i;
+                for (; k > a && out[k - 1].x > t.x; k--) out[k] = out[k - 1];
+                out[k] = t;
+            }
+        }
+        a = b;
+    }
+}
+
 int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
                        uint8_t *labels, int width, int height) {
     if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0)) return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
-    xing stack[1024], *buf = stack;
-    size_t cap = sizeof stack / sizeof stack[0];
-    int rc = 0;
+    xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
+    uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
+    size_t cap = sizeof stack / sizeof stack[0], scap = cap;
+    int rc = count ? 0 : -1;
     for (uint32_t i = 0; i < res->npolygons && !rc; i++) {
         const hp_polygon *p = &res->polygons[i];
         long n = polygon_xings(res, p, scale, &f, height, &buf, &cap, stack);
-        if (n < 0) {
+        if (n > 0 && (size_t)n > scap) {
+            if (sorted != sstack) free(sorted);
+            scap = cap;
+            sorted = malloc(scap * sizeof *sorted);
+        }
+        if (n < 0 || !sorted) {
             rc = -1;
             break;
         }
-        qsort(buf, (size_t)n, sizeof *buf, xing_cmp);
-        fill_spans(labels, width, buf, (size_t)n, p->surface + 1);
+        memset(count, 0, (height + 1) * sizeof *count);
+        sort_xings(buf, (size_t)n, sorted, count, height);
+        fill_spans(labels, width, sorted, (size_t)n, p->surface + 1);
     }
     if (buf != stack) free(buf);
+    if (sorted != sstack) free(sorted);
+    if (count != cstack) free(count);
     return rc;
 }
 

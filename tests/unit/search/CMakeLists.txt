@@ -1,6 +1,6 @@
 # Unit tests of server/search/: one program per file, each building its small database once.
 if(TARGET hp_search)
-  foreach(t feature vptree estimate damaged)
+  foreach(t feature vptree estimate damaged polyfill)
     add_executable(search_test_${t} test_${t}.c)
     target_link_libraries(search_test_${t} PRIVATE hp_search hp_testsupport)
     add_test(NAME search_test_${t} COMMAND search_test_${t})

@@ -1,0 +1,152 @@
+/*
+ * test_polyfill.c - the scanline fill against an even-odd point-in-polygon oracle at every
+ * pixel centre: random star rings with holes, a comb whose rows hold more than 32 crossings
+ * (the fill's long-row path), later polygons painting over earlier ones, and pixels no polygon
+ * covers keeping their value. Centres within 1e-9 pixels of an edge are left out: the fill's
+ * tie rule there is exact only up to its own rounding.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hp_polyfill.h"
+#include "hp_test.h"
+
+enum { W = 97, H = 61, KEEP = 200 };
+
+typedef struct scene {
+    hp_polygon polys[8];
+    hp_ring rings[16];
+    double xy[2 * 4096];
+    uint32_t npolys, nrings, npoints;
+} scene;
+
+static uint64_t rng = 88172645463325252ull;
+static double uniform(void) {
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+static void begin_poly(scene *s, int32_t surface) {
+    s->polys[s->npolys++] = (hp_polygon){.surface = surface, .ring_first = s->nrings};
+}
+
+static void add_ring(scene *s, const double *xy, uint32_t n) {
+    s->rings[s->nrings++] = (hp_ring){s->npoints, n};
+    memcpy(s->xy + 2 * s->npoints, xy, 2 * n * sizeof *xy);
+    s->npoints += n;
+    s->polys[s->npolys - 1].ring_count++;
+}
+
+static void star(scene *s, double cx, double cy, double r0, double r1, uint32_t n) {
+    double xy[2 * 512];
+    for (uint32_t i = 0; i < n; i++) {
+        double a = 2 * M_PI * i / n, r = r0 + (r1 - r0) * uniform();
+        xy[2 * i] = cx + r * cos(a), xy[2 * i + 1] = cy + r * sin(a);
+    }
+    add_ring(s, xy, n);
+}
+
+static hp_result result_of(const scene *s) {
+    hp_result r;
+    memset(&r, 0, sizeof r);
+    r.polygons = s->polys, r.rings = s->rings, r.xy = s->xy;
+    r.npolygons = s->npolys, r.nrings = s->nrings, r.npoints = s->npoints;
+    return r;
+}
+
+/* Even-odd test of pixel centre (px, py) (pixels, y down) against polygon p; -1 when the centre
+ * is within 1e-9 pixels of one of its edges. The map is angle 0, so pixel coordinates are
+ * (x - cx) k + W / 2 and H / 2 - (y - cy) k exactly as the fill computes them. */
+static int inside(const scene *s, const hp_polygon *p, const hp_polyfill_map *m, double px,
+                  double py) {
+    int in = 0;
+    for (uint32_t r = 0; r < p->ring_count; r++) {
+        const hp_ring *ring = &s->rings[p->ring_first + r];
+        const double *xy = s->xy + 2 * ring->first;
+        for (uint32_t i = 0; i < ring->count; i++) {
+            uint32_t j = i + 1 == ring->count ? 0 : i + 1;
+            double ax = (xy[2 * i] - m->cx) * m->k + W / 2.0,
+                   ay = H / 2.0 - (xy[2 * i + 1] - m->cy) * m->k;
+            double bx = (xy[2 * j] - m->cx) * m->k + W / 2.0,
+                   by = H / 2.0 - (xy[2 * j + 1] - m->cy) * m->k;
+            double ex = bx - ax, ey = by - ay;
+            double t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey);
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            double qx = ax + t * ex - px, qy = ay + t * ey - py;
+            if (qx * qx + qy * qy < 1e-18) return -1;
+            if ((ay > py) != (by > py) && px < ax + (py - ay) * ex / ey) in = !in;
+        }
+    }
+    return in;
+}
+
+/* Fills the scene and compares every pixel with the oracle: the last polygon that holds a
+ * centre labels it, and untouched pixels keep KEEP. Returns the pixels compared. */
+static int check_scene(const scene *s, const hp_polyfill_map *m, const char *what) {
+    static uint8_t img[W * H];
+    memset(img, KEEP, sizeof img);
+    hp_result res = result_of(s);
+    REQUIRE(hp_polyfill_result(&res, 1.0, m, img, W, H) == 0);
+    int compared = 0, bad = 0;
+    for (int row = 0; row < H; row++)
+        for (int col = 0; col < W; col++) {
+            int want = KEEP, skip = 0;
+            for (uint32_t i = 0; i < s->npolys; i++) {
+                int in = inside(s, &s->polys[i], m, col + 0.5, row + 0.5);
+                if (in < 0) skip = 1;
+                if (in > 0) want = s->polys[i].surface + 1;
+            }
+            if (skip) continue;
+            compared++;
+            if (img[row * W + col] != want && bad++ < 3)
+                CHECKF(0, "%s: pixel (%d, %d) is %d, expected %d", what, col, row,
+                       img[row * W + col], want);
+        }
+    CHECKF(bad == 0, "%s: %d of %d pixels differ", what, bad, compared);
+    return compared;
+}
+
+static void random_stars(void) {
+    int trials = hp_test_scaled(100);
+    for (int trial = 0; trial < trials; trial++) {
+        scene s = {0};
+        uint32_t np = 1 + trial % 4;
+        for (uint32_t i = 0; i < np; i++) {
+            begin_poly(&s, (int32_t)i);
+            double cx = 20 * uniform() - 10, cy = 14 * uniform() - 7;
+            star(&s, cx, cy, 2 + 6 * uniform(), 6 + 10 * uniform(),
+                 3 + (uint32_t)(100 * uniform()));
+            if (trial % 3 == 0) star(&s, cx, cy, 0.5, 2.5, 7); /* a hole, crossing it or not */
+        }
+        hp_polyfill_map m = {0.3 * uniform(), -0.2 * uniform(), 0, 2 + 3 * uniform()};
+        check_scene(&s, &m, "random stars");
+    }
+}
+
+/* A comb of 40 teeth: each row through the teeth holds 80 crossings of one polygon. */
+static void comb(void) {
+    scene s = {0};
+    double xy[2 * 164];
+    uint32_t n = 0;
+    xy[2 * n] = -20.3, xy[2 * n + 1] = -10.1, n++;
+    xy[2 * n] = 20.3, xy[2 * n + 1] = -10.1, n++;
+    for (int t = 39; t >= 0; t--) { /* back along the top: up a tooth, across, down */
+        double x0 = -20.3 + t * 1.015, x1 = x0 + 0.5;
+        xy[2 * n] = x1 + 0.5, xy[2 * n + 1] = -4.05, n++;
+        xy[2 * n] = x1, xy[2 * n + 1] = 12.2, n++;
+        xy[2 * n] = x0, xy[2 * n + 1] = 12.2, n++;
+        xy[2 * n] = x0, xy[2 * n + 1] = -4.05, n++;
+    }
+    begin_poly(&s, 3);
+    add_ring(&s, xy, n);
+    hp_polyfill_map m = {0.017, 0.013, 0, 2.3};
+    int compared = check_scene(&s, &m, "comb");
+    CHECK(compared > W * H / 2);
+}
+
+int main(void) {
+    random_stars();
+    comb();
+    return hp_test_report("polyfill");
+}
