@@ -87,24 +87,37 @@ int hp_feature_frame_of(const hp_feature_moments *m, int nlabels, hp_feature_fra
 
 static void ring_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int l,
                          hp_feature_moments *m) {
+    /* Each edge's terms summed raw and divided once per ring: ten divisions an edge were most
+     * of the feature's cost. */
+    double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
+    if (!n) return;
+    double x0 = xy[2 * (n - 1)] * scale - ox, y0 = xy[2 * (n - 1) + 1] * scale - oy;
     for (uint32_t i = 0; i < n; i++) {
-        uint32_t k = i + 1 == n ? 0 : i + 1;
-        double x0 = xy[2 * i] * scale - ox, y0 = xy[2 * i + 1] * scale - oy;
-        double x1 = xy[2 * k] * scale - ox, y1 = xy[2 * k + 1] * scale - oy;
-        double c = x0 * y1 - x1 * y0;
-        m->a[l] += c / 2;
-        m->sx[l] += (x0 + x1) * c / 6;
-        m->sy[l] += (y0 + y1) * c / 6;
-        m->sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c / 12;
-        m->syy += (y0 * y0 + y0 * y1 + y1 * y1) * c / 12;
-        m->sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c / 24;
-        m->sxxx += (x0 * x0 * x0 + x0 * x0 * x1 + x0 * x1 * x1 + x1 * x1 * x1) * c / 20;
-        m->syyy += (y0 * y0 * y0 + y0 * y0 * y1 + y0 * y1 * y1 + y1 * y1 * y1) * c / 20;
-        m->sxxy +=
-            (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c / 60;
-        m->sxyy +=
-            (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c / 60;
+        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
+        double c = x0 * y1 - x1 * y0, xx = x0 * x0 + x0 * x1 + x1 * x1,
+               yy = y0 * y0 + y0 * y1 + y1 * y1;
+        a += c;
+        sx += (x0 + x1) * c;
+        sy += (y0 + y1) * c;
+        sxx += xx * c;
+        syy += yy * c;
+        sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
+        sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
+        syyy += (y0 + y1) * (y0 * y0 + y1 * y1) * c;
+        sxxy += (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c;
+        sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
+        x0 = x1, y0 = y1;
     }
+    m->a[l] += a / 2;
+    m->sx[l] += sx / 6;
+    m->sy[l] += sy / 6;
+    m->sxx += sxx / 12;
+    m->syy += syy / 12;
+    m->sxy += sxy / 24;
+    m->sxxx += sxxx / 20;
+    m->syyy += syyy / 20;
+    m->sxxy += sxxy / 60;
+    m->sxyy += sxyy / 60;
 }
 
 /* The low nibbles of 8 bytes, byte i's at bits 4i: pairs, then quads, then halves gathered. */

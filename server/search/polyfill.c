@@ -56,10 +56,12 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
             int j0 = (int)ceil(lo - 0.5), j1 = (int)ceil(hi - 0.5) - 1;
             if (j0 < 0) j0 = 0;
             if (j1 > height - 1) j1 = height - 1;
+            /* by != ay whenever a row is crossed; one division per edge, not per row */
+            double slope = j0 <= j1 ? (bx - ax) / (by - ay) : 0;
             for (int j = j0; j <= j1; j++) {
                 if (n == *cap && grow(buf, cap, stack)) return -1;
                 (*buf)[n].row = j;
-                (*buf)[n].x = ax + (j + 0.5 - ay) * (bx - ax) / (by - ay);
+                (*buf)[n].x = ax + (j + 0.5 - ay) * slope;
                 n++;
             }
             ax = bx, ay = by;

@@ -13,6 +13,9 @@
  * with the database's palms, and reports both medians and their ratio. --warm renders the same
  * poses again to show what makes a new pose slow: half of them after their component data was
  * read into the cache, and every one a second time at once, with the medians of each step.
+ * --feature also times the search's 32 x 32 feature from each rendered pose's polygons (what a
+ * build does to every pose after its render) and prints its median beside the render's, with a
+ * digest of the features: two builds that print the same digest computed the same grids.
  */
 #include <math.h>
 #include <stdio.h>
@@ -24,6 +27,8 @@
 #include "hp_collide.h"
 #include "hp_hand.h"
 #include "hp_entry.h"
+#include "hp_feature.h"
+#include "hp_preprocess.h"
 #include "hp_views.h"
 #include "rt_zbuf.h"
 
@@ -106,6 +111,18 @@ static uint32_t touch_pose(const hp_component *const *cs) {
         for (uint32_t i = 0; i < c->nfolds; i++) acc += c->folds[i].vertex;
     }
     return acc;
+}
+
+/* The search's feature of a rendered pose, its time in *us, its grid folded into *h. */
+static int time_feature(const hp_result *res, double *us, uint64_t *h) {
+    hp_feature f;
+    hp_feature_frame fr;
+    double a = bench_now_us();
+    int rc = hp_feature_from_result(res, 1 / HP_MODEL_SCALE, &f, &fr);
+    *us = bench_now_us() - a;
+    const unsigned char *b = (const void *)f.cells;
+    for (size_t i = 0; !rc && i < sizeof f.cells; i++) *h = (*h ^ b[i]) * 0x100000001b3ull;
+    return rc;
 }
 
 static double median(double *t, int n) {
@@ -198,7 +215,7 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
 }
 
 int main(int argc, char **argv) {
-    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0, warm = 0;
+    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0, warm = 0, feature = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--poses") && i + 1 < argc)
             poses = atoi(argv[++i]);
@@ -210,10 +227,12 @@ int main(int argc, char **argv) {
             hub_baseline = 1;
         else if (!strcmp(argv[i], "--warm"))
             warm = 1;
+        else if (!strcmp(argv[i], "--feature"))
+            feature = 1;
         else {
             fprintf(stderr,
                     "usage: bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline] "
-                    "[--warm]\n");
+                    "[--warm] [--feature]\n");
             return 2;
         }
     }
@@ -265,7 +284,9 @@ int main(int argc, char **argv) {
     hp_collide_result col;
     if (hp_collide_table(NULL, &col, err, sizeof err)) return 1;
     hp_renderer *r = hp_renderer_new();
-    double *t = malloc(poses * sizeof *t), *tz = malloc(poses * sizeof *tz);
+    double *t = malloc(poses * sizeof *t), *tz = malloc(poses * sizeof *tz),
+           *tf = malloc(poses * sizeof *tf);
+    uint64_t fdigest = 0xcbf29ce484222325ull;
     double segs = 0, cross = 0, nodes = 0, edges = 0;
     uint64_t digest = 0xcbf29ce484222325ull;
     int done = 0, failed = 0;
@@ -295,6 +316,11 @@ int main(int argc, char **argv) {
         cross += res.stats.crossings;
         nodes += res.stats.nodes;
         edges += res.stats.edges;
+        if (feature && time_feature(&res, &tf[done], &fdigest)) {
+            fprintf(stderr, "bench_pose: view %d: a pose without a feature\n", v);
+            failed++;
+            continue;
+        }
         if (!zbuf) {
             tz[done++] = 0;
             continue;
@@ -332,6 +358,13 @@ int main(int argc, char **argv) {
         printf("object-space render from decoded components: median %.1f us, p99 %.1f us; "
                "output digest %016llx\n",
                t[done / 2], t[(int)(0.99 * (done - 1))], (unsigned long long)digest);
+        if (feature) {
+            qsort(tf, done, sizeof *tf, bench_cmp_double);
+            printf("feature from the rendered polygons (32 x 32 grid): median %.2f us, p99 %.2f "
+                   "us; ratio to the render %.3f; feature digest %016llx\n",
+                   tf[done / 2], tf[(int)(0.99 * (done - 1))], tf[done / 2] / t[done / 2],
+                   (unsigned long long)fdigest);
+        }
         if (zbuf)
             printf(
                 "baseline z-buffer of the full meshes at 256 px (no labels extracted): median %.1f "
@@ -342,6 +375,7 @@ int main(int argc, char **argv) {
     free(tris);
     free(t);
     free(tz);
+    free(tf);
     hp_renderer_free(r);
     hp_collide_result_free(&col);
     return failed ? 1 : 0;
