@@ -154,7 +154,7 @@ int hp_bench_estimate_main(int argc, char **argv) {
                          sizeof err))
         goto fail;
     int nrows = 0;
-    for (int s = 0; s < ns; s++) {
+    for (int s = 0; nq && s < ns; s++) {
         if (strategies[s] == HP_STRATEGY_VPTREE && !tree) continue;
         for (int b = 0; b < nb; b++) {
             if (!budgets[b] && strategies[s] == HP_STRATEGY_VPTREE) continue;
@@ -174,23 +174,29 @@ int hp_bench_estimate_main(int argc, char **argv) {
             goto fail;
         nrows++;
     }
-    printf("## Off-grid synthetic photos (seeds %" PRIu64 "..%" PRIu64
-           "; 320 px, clutter, blur 0.7, noise 3)\n\n",
-           seed, seed + (nq > exact_off ? nq : exact_off) - 1);
-    hpb_print_rows(stdout, rows, nrows);
+    /* --queries 0 --exact-offgrid 0: the on-grid section alone, no table of empty rows */
+    if (nrows) {
+        printf("## Off-grid synthetic photos (seeds %" PRIu64 "..%" PRIu64
+               "; 320 px, clutter, blur 0.7, noise 3)\n\n",
+               seed, seed + (nq > exact_off ? nq : exact_off) - 1);
+        hpb_print_rows(stdout, rows, nrows);
+    }
     int nv = hp_complib_nviews(hp_estimator_lib(e));
     double radius = NAN;
     hp_view *vw = malloc((size_t)nv * sizeof *vw);
     if (!vw || hp_views_generate(nv, vw, &radius)) radius = NAN;
     free(vw);
-    printf("\nview error: angle between the answer view's direction and the true direction "
-           "(covering radius of the %d views: %.2f deg); fingers: answer setting == the truth's "
-           "nearest setting; IoU: the answer placed by its overlay on the photo against the "
-           "drawn silhouette; ms: segmentation + search + re-ranking + refinement, one thread; the "
-           "exact point: the exact coarse nearest, then refined.\n",
-           nv, radius);
+    if (nrows)
+        printf(
+            "\nview error: angle between the answer view's direction and the true direction "
+            "(covering radius of the %d views: %.2f deg); fingers: answer setting == the truth's "
+            "nearest setting; IoU: the answer placed by its overlay on the photo against the "
+            "drawn silhouette; ms: segmentation + search + re-ranking + refinement, one thread; "
+            "the exact point: the exact coarse nearest, then refined.\n",
+            nv, radius);
     for (int i = 0; i < nrows; i++)
-        if (rows[i].strategy == HP_STRATEGY_VPTREE && rows[i].budget == HP_ESTIMATE_DEFAULT_BUDGET)
+        if (rows[i].strategy == HP_STRATEGY_VPTREE &&
+            rows[i].budget == HP_ESTIMATE_DEFAULT_BUDGET && rows[i].n)
             printf("\nGoal with the defaults (vptree, budget %u): median query %.1f ms (goal <= "
                    "100: %s), median view error %.2f deg (goal <= %.2f: %s).\n",
                    rows[i].budget, rows[i].ms_med, rows[i].ms_med <= 100 ? "met" : "not met",
