@@ -34,16 +34,18 @@
 
 static uint64_t rng = 0x9e3779b97f4a7c15ull;
 
+static uint64_t fnv1a(uint64_t h, const void *data, size_t n) {
+    const unsigned char *b = data;
+    for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
+
 /* FNV-1a over a result's polygons, rings and points: two builds of the renderer that print the
  * same digest drew the same poses identically. */
 static uint64_t digest_result(uint64_t h, const hp_result *res) {
-    const unsigned char *parts[3] = {(const void *)res->polygons, (const void *)res->rings,
-                                     (const void *)res->xy};
-    size_t sizes[3] = {res->npolygons * sizeof *res->polygons, res->nrings * sizeof *res->rings,
-                       2 * (size_t)res->npoints * sizeof *res->xy};
-    for (int k = 0; k < 3; k++)
-        for (size_t i = 0; i < sizes[k]; i++) h = (h ^ parts[k][i]) * 0x100000001b3ull;
-    return h;
+    h = fnv1a(h, res->polygons, res->npolygons * sizeof *res->polygons);
+    h = fnv1a(h, res->rings, res->nrings * sizeof *res->rings);
+    return fnv1a(h, res->xy, 2 * (size_t)res->npoints * sizeof *res->xy);
 }
 static uint32_t rnd(uint32_t n) {
     return bench_rand(&rng, n);
@@ -120,8 +122,7 @@ static int time_feature(const hp_result *res, double *us, uint64_t *h) {
     double a = bench_now_us();
     int rc = hp_feature_from_result(res, 1 / HP_MODEL_SCALE, &f, &fr);
     *us = bench_now_us() - a;
-    const unsigned char *b = (const void *)f.cells;
-    for (size_t i = 0; !rc && i < sizeof f.cells; i++) *h = (*h ^ b[i]) * 0x100000001b3ull;
+    if (!rc) *h = fnv1a(*h, f.cells, sizeof f.cells);
     return rc;
 }
 
