@@ -14,6 +14,8 @@ jobs=$(nproc)
 for cfg in plain asan; do
   dir=build/ci-$cfg
   opts=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DHP_WERROR=ON)
+  # bench_pose --ab against this very revision: the A/B harness must find identical output
+  [[ $cfg == plain ]] && opts+=(-DHP_BENCH_BASELINE=HEAD)
   [[ $cfg == asan ]] && opts+=(-DHP_SANITIZE=ON -DHP_BENCH=OFF)
   echo "== $cfg build" >&2
   cmake -S . -B "$dir" "${opts[@]}" >/dev/null

@@ -16,6 +16,10 @@
  * --feature also times the search's 32 x 32 feature from each rendered pose's polygons (what a
  * build does to every pose after its render) and prints its median beside the render's, with a
  * digest of the features: two builds that print the same digest computed the same grids.
+ * --ab (a build configured with -DHP_BENCH_BASELINE=REV) times the renderer of git revision REV
+ * against the current one in the same process on the same poses, in alternating blocks, and says
+ * whether their outputs are identical: how a renderer change is measured on a shared machine,
+ * where two runs of one binary a minute apart can differ by half.
  */
 #include <math.h>
 #include <stdio.h>
@@ -131,6 +135,89 @@ static double median(double *t, int n) {
     return t[n / 2];
 }
 
+#ifdef HP_BENCH_BASELINE
+/* The baseline revision's renderer, its symbols renamed (tests/bench/prefix_syms.sh). */
+hp_renderer *hpbase_hp_renderer_new(void);
+void hpbase_hp_renderer_free(hp_renderer *r);
+int hpbase_hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result *out,
+                     char *err, size_t errlen);
+
+enum { AB_BLOCK = 40 };
+
+/* Renders poses [from, to) with the baseline (base) or the current renderer; times and digest. */
+static int ab_block(hp_renderer *r, int base, const hp_entry_view *ev, const pose_ref *pr, int from,
+                    int to, double *t, uint64_t *h) {
+    char err[512];
+    for (int k = from; k < to; k++) {
+        const hp_component *cs[HP_NPARTS];
+        for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
+        hp_result res;
+        double a = bench_now_us();
+        int rc = base ? hpbase_hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)
+                      : hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+        t[k] = bench_now_us() - a;
+        if (rc) {
+            fprintf(stderr, "bench_pose: %s renderer, view %d: %s\n", base ? "baseline" : "current",
+                    pr[k].view, err);
+            return 1;
+        }
+        *h = digest_result(*h, &res);
+    }
+    return 0;
+}
+
+/* The main run's poses in blocks of AB_BLOCK, each block rendered by both renderers, which one
+ * goes first alternating (so neither gains from the other's warm caches): per pose medians, and
+ * the median over blocks of the ratio of their summed times, the figure least moved by the
+ * machine's load changing from one second to the next. */
+static int ab_compare(const hp_entry_view *ev, const hp_collide_result *col, int nviews,
+                      int poses) {
+    int nblocks = poses / AB_BLOCK, n = nblocks * AB_BLOCK, rc = 0;
+    if (!nblocks) {
+        fprintf(stderr, "bench_pose: --ab needs at least %d poses\n", AB_BLOCK);
+        return 1;
+    }
+    pose_ref *pr = malloc(n * sizeof *pr);
+    double *ta = malloc(n * sizeof *ta), *tb = malloc(n * sizeof *tb);
+    double *ratio = malloc(nblocks * sizeof *ratio);
+    hp_renderer *ra = hpbase_hp_renderer_new(), *rb = hp_renderer_new();
+    uint64_t ha = 0xcbf29ce484222325ull, hb = ha;
+    if (!pr || !ta || !tb || !ratio || !ra || !rb) {
+        fprintf(stderr, "bench_pose: out of memory\n");
+        rc = 1;
+        goto done;
+    }
+    draw_poses(ev, col, nviews, pr, n);
+    for (int b = 0; !rc && b < nblocks; b++) {
+        int from = b * AB_BLOCK, to = from + AB_BLOCK;
+        for (int pass = 0; !rc && pass < 2; pass++)
+            rc = (pass == (b & 1)) ? ab_block(ra, 1, ev, pr, from, to, ta, &ha)
+                                   : ab_block(rb, 0, ev, pr, from, to, tb, &hb);
+        double sa = 0, sb = 0;
+        for (int k = from; k < to; k++) sa += ta[k], sb += tb[k];
+        ratio[b] = sb / sa;
+    }
+    if (!rc) {
+        double ma = median(ta, n), mb = median(tb, n);
+        qsort(ratio, nblocks, sizeof *ratio, bench_cmp_double);
+        printf("A/B against %s, %d poses in alternating blocks of %d: baseline median %.1f us, "
+               "current %.1f us (ratio %.3f); per block ratio median %.3f, quartiles %.3f-%.3f; "
+               "outputs %s\n",
+               HP_BENCH_BASELINE, n, AB_BLOCK, ma, mb, mb / ma, ratio[nblocks / 2],
+               ratio[nblocks / 4], ratio[(3 * nblocks) / 4], ha == hb ? "identical" : "differ");
+    }
+done:
+    hpbase_hp_renderer_free(ra);
+    hp_renderer_free(rb);
+    free(pr);
+    free(ta);
+    free(tb);
+    free(ratio);
+    return rc;
+}
+#endif
+
 /* What makes a new pose slow: the same poses, even ones rendered as in the main run, odd ones
  * after their component data was read into the cache (only the pose's decisions are new to the
  * branch predictor), and each rendered once more at once (its data and its very decisions
@@ -216,7 +303,7 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
 }
 
 int main(int argc, char **argv) {
-    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0, warm = 0, feature = 0;
+    int poses = 10000, nviews = 130, zbuf = 1, hub_baseline = 0, warm = 0, feature = 0, ab = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--poses") && i + 1 < argc)
             poses = atoi(argv[++i]);
@@ -230,13 +317,21 @@ int main(int argc, char **argv) {
             warm = 1;
         else if (!strcmp(argv[i], "--feature"))
             feature = 1;
+        else if (!strcmp(argv[i], "--ab"))
+            ab = 1;
         else {
             fprintf(stderr,
                     "usage: bench_pose [--poses N] [--views K] [--no-zbuf] [--hub-baseline] "
-                    "[--warm] [--feature]\n");
+                    "[--warm] [--feature] [--ab]\n");
             return 2;
         }
     }
+#ifndef HP_BENCH_BASELINE
+    if (ab) {
+        fprintf(stderr, "bench_pose: --ab needs a build configured with -DHP_BENCH_BASELINE=REV\n");
+        return 2;
+    }
+#endif
     if (poses < 1 || nviews < 1 || nviews > 130) {
         fprintf(stderr, "bench_pose: --poses must be >= 1 and --views within 1..130\n");
         return 2;
@@ -349,6 +444,9 @@ int main(int argc, char **argv) {
     }
     if (hub_baseline && done && hub_compare(&hm, views, nviews, ev, &col, poses)) return 1;
     if (warm && done && warm_compare(ev, &col, nviews, poses)) return 1;
+#ifdef HP_BENCH_BASELINE
+    if (ab && done && ab_compare(ev, &col, nviews, poses)) return 1;
+#endif
     qsort(t, done, sizeof *t, bench_cmp_double);
     qsort(tz, done, sizeof *tz, bench_cmp_double);
     if (done) {
