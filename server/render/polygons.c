@@ -246,30 +246,33 @@ static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *i
     const hp_edge *e = &r->edges[h >> 1];
     int forward = !(h & 1); /* the left of a forward half-edge is the pieces' above side */
     if (hp_grow(&w->tmp, &w->tmp_cap, n + e->npieces + 1, sizeof *w->tmp)) return HP_ENOMEM;
-    if (n) memcpy(w->tmp, in, n * sizeof *in);
     uint32_t len = n;
     if (e->npieces == 1) { /* the usual edge: one curve, at most one removal and one insertion */
         const hp_piece *pc = &r->pieces[e->piece_first];
         const hp_gcurve *g = &r->curves[pc->curve];
         int32_t leave = forward ? g->above : g->below, enter = forward ? g->below : g->above;
         int32_t ql = forward ? pc->q_above : pc->q_below, qe = forward ? pc->q_below : pc->q_above;
+        uint32_t skip = UINT32_MAX;
         if (leave != HP_NONE) {
-            if (ql < 0 || (uint32_t)ql >= len || w->tmp[ql].surf != leave ||
-                w->tmp[ql].comp != g->comp)
+            if (ql < 0 || (uint32_t)ql >= n || in[ql].surf != leave || in[ql].comp != g->comp)
                 return bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
-            memmove(w->tmp + ql, w->tmp + ql + 1, (len - ql - 1) * sizeof *w->tmp);
-            len--;
+            skip = (uint32_t)ql;
         }
+        /* lists are a few layers deep: plain loops, not library calls sized at run time */
+        len = 0;
+        for (uint32_t i = 0; i < n; i++)
+            if (i != skip) w->tmp[len++] = in[i];
         if (enter != HP_NONE) {
             if (qe < 0 || (uint32_t)qe > len)
                 return bad_list(r, h, "a boundary enters a surface below the bottom of the list");
-            memmove(w->tmp + qe + 1, w->tmp + qe, (len - qe) * sizeof *w->tmp);
+            for (uint32_t i = len; i > (uint32_t)qe; i--) w->tmp[i] = w->tmp[i - 1];
             w->tmp[qe] = (layer){enter, g->comp};
             len++;
         }
         *nout = len;
         return 0;
     }
+    if (n) memcpy(w->tmp, in, n * sizeof *in);
     if (hp_grow(&w->ops, &w->ops_cap, 2 * (size_t)e->npieces, sizeof *w->ops)) return HP_ENOMEM;
     op *rm = w->ops, *is = w->ops + e->npieces;
     uint32_t nr = 0, ni = 0;
