@@ -55,12 +55,16 @@ static uint32_t rnd(uint32_t n) {
     return bench_rand(&rng, n);
 }
 
-/* One render of a hand pose's six components, its time in *us. */
-static int timed_render(hp_renderer *r, const hp_component **cs, hp_result *res, char *err,
-                        size_t errlen, double *us) {
+/* hp_render, or the baseline revision's (--ab). */
+typedef int render_fn(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result *out,
+                      char *err, size_t errlen);
+
+/* One render of a hand pose's six components by fn, its time in *us. */
+static int timed_render(render_fn *fn, hp_renderer *r, const hp_component **cs, hp_result *res,
+                        char *err, size_t errlen, double *us) {
     hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
     double a = bench_now_us();
-    int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    int rc = fn(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
     *us = bench_now_us() - a;
     return rc;
 }
@@ -69,19 +73,22 @@ typedef struct pose_ref {
     int view, set[HP_NPARTS];
 } pose_ref;
 
-/* Renders poses [from, to) with the given palms (NULL: the database's) and appends the times. */
-static int time_block(hp_renderer *r, const hp_entry_view *ev, hp_component *const *palms,
-                      const pose_ref *pr, int from, int to, double *t, int *n) {
+/* Renders poses [from, to) by fn with the given palms (NULL: the database's), appends the times
+ * and, unless digest is NULL, folds the outputs into it. */
+static int time_block(render_fn *fn, hp_renderer *r, const hp_entry_view *ev,
+                      hp_component *const *palms, const pose_ref *pr, int from, int to, double *t,
+                      int *n, uint64_t *digest) {
     char err[512];
     for (int k = from; k < to; k++) {
         const hp_component *cs[HP_NPARTS];
         for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
         if (palms) cs[HP_PART_PALM] = palms[pr[k].view];
         hp_result res;
-        if (timed_render(r, cs, &res, err, sizeof err, &t[*n])) {
+        if (timed_render(fn, r, cs, &res, err, sizeof err, &t[*n])) {
             fprintf(stderr, "bench_pose: view %d: %s\n", pr[k].view, err);
             return 1;
         }
+        if (digest) *digest = digest_result(*digest, &res);
         ++*n;
     }
     return 0;
@@ -144,36 +151,13 @@ int hpbase_hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp
 
 enum { AB_BLOCK = 40 };
 
-/* Renders poses [from, to) with the baseline (base) or the current renderer; times and digest. */
-static int ab_block(hp_renderer *r, int base, const hp_entry_view *ev, const pose_ref *pr, int from,
-                    int to, double *t, uint64_t *h) {
-    char err[512];
-    for (int k = from; k < to; k++) {
-        const hp_component *cs[HP_NPARTS];
-        for (int p = 0; p < HP_NPARTS; p++) cs[p] = ev[pr[k].view].entry[p][pr[k].set[p]];
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
-        hp_result res;
-        double a = bench_now_us();
-        int rc = base ? hpbase_hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)
-                      : hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
-        t[k] = bench_now_us() - a;
-        if (rc) {
-            fprintf(stderr, "bench_pose: %s renderer, view %d: %s\n", base ? "baseline" : "current",
-                    pr[k].view, err);
-            return 1;
-        }
-        *h = digest_result(*h, &res);
-    }
-    return 0;
-}
-
 /* The main run's poses in blocks of AB_BLOCK, each block rendered by both renderers, which one
  * goes first alternating (so neither gains from the other's warm caches): per pose medians, and
  * the median over blocks of the ratio of their summed times, the figure least moved by the
  * machine's load changing from one second to the next. */
 static int ab_compare(const hp_entry_view *ev, const hp_collide_result *col, int nviews,
                       int poses) {
-    int nblocks = poses / AB_BLOCK, n = nblocks * AB_BLOCK, rc = 0;
+    int nblocks = poses / AB_BLOCK, n = nblocks * AB_BLOCK, na = 0, nb = 0, rc = 0;
     if (!nblocks) {
         fprintf(stderr, "bench_pose: --ab needs at least %d poses\n", AB_BLOCK);
         return 1;
@@ -192,8 +176,9 @@ static int ab_compare(const hp_entry_view *ev, const hp_collide_result *col, int
     for (int b = 0; !rc && b < nblocks; b++) {
         int from = b * AB_BLOCK, to = from + AB_BLOCK;
         for (int pass = 0; !rc && pass < 2; pass++)
-            rc = (pass == (b & 1)) ? ab_block(ra, 1, ev, pr, from, to, ta, &ha)
-                                   : ab_block(rb, 0, ev, pr, from, to, tb, &hb);
+            rc = (pass == (b & 1))
+                     ? time_block(hpbase_hp_render, ra, ev, NULL, pr, from, to, ta, &na, &ha)
+                     : time_block(hp_render, rb, ev, NULL, pr, from, to, tb, &nb, &hb);
         double sa = 0, sb = 0;
         for (int k = from; k < to; k++) sa += ta[k], sb += tb[k];
         ratio[b] = sb / sa;
@@ -238,7 +223,7 @@ static int warm_compare(const hp_entry_view *ev, const hp_collide_result *col, i
         if (k & 1) sink += touch_pose(cs);
         hp_result res;
         for (int again = 0; !rc && again < 2; again++) {
-            rc = timed_render(r, cs, &res, err, sizeof err,
+            rc = timed_render(hp_render, r, cs, &res, err, sizeof err,
                               again     ? &tr[k]
                               : (k & 1) ? &td[nd++]
                                         : &tc[nc++]);
@@ -285,8 +270,8 @@ static int hub_compare(const hp_hand_meshes *hm, const hp_view *views, int nview
     for (int from = 0; !rc && from < poses; from += 250) {
         int to = from + 250 < poses ? from + 250 : poses, first = (from / 250) % 2;
         for (int pass = 0; !rc && pass < 2; pass++)
-            rc = (pass == first) ? time_block(r, ev, NULL, pr, from, to, ta, &na)
-                                 : time_block(r, ev, all, pr, from, to, tb, &nb);
+            rc = (pass == first) ? time_block(hp_render, r, ev, NULL, pr, from, to, ta, &na, NULL)
+                                 : time_block(hp_render, r, ev, all, pr, from, to, tb, &nb, NULL);
     }
     if (!rc && na && nb) {
         double a = median(ta, na), b = median(tb, nb);
@@ -403,7 +388,7 @@ int main(int argc, char **argv) {
             continue;
         }
         hp_result res;
-        if (timed_render(r, cs, &res, err, sizeof err, &t[done])) {
+        if (timed_render(hp_render, r, cs, &res, err, sizeof err, &t[done])) {
             failed++;
             continue;
         }
