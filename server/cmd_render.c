@@ -124,7 +124,7 @@ static int render_pose(const char *db, const char *pose_text, const char *parts,
             goto done;
         }
     }
-    /* fingers without the palm may need its ghost to be joined (hp_pose_render) */
+    /* fingers without the palm may need it, hidden, to be joined (hp_pose_render) */
     if (!(mask & 1) && n >= 2 &&
         store_component(st, pose.view, HP_PART_PALM, 0, &palm, err, sizeof err)) {
         fprintf(stderr, "handpose render: %s\n", err);

@@ -129,7 +129,7 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
         held[n][0] = p;
         held[n++][1] = pose.setting[p];
     }
-    /* fingers without the palm may need its ghost to be joined (hp_pose_render) */
+    /* fingers without the palm may need it, hidden, to be joined (hp_pose_render) */
     const hp_component *palm = NULL;
     if (possible == 1 && !(mask & 1) && n >= 2 &&
         store_cache_get(sv->cache, sv->st, pose.view, HP_PART_PALM, 0, &palm, err, sizeof err)) {

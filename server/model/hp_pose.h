@@ -27,9 +27,9 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen);
 /*
  * Renders the n components of some of a pose's parts (surfaces: the parts). Each finger is
  * joined to the palm only, so without the palm two fingers can be left unconnected (HP_ECONNECT):
- * the render is then repeated with the palm's ghost (hp_component_ghost), which hides nothing
- * and joins them. palm: the pose's palm component, used only when the scene lacks it (may be
- * NULL otherwise). Returns hp_render's code, with its message in err.
+ * the render is then repeated with the palm as a hidden surface (hp_scene.hidden), which joins
+ * them and is not drawn. palm: the pose's palm component, used only when the scene lacks it (may
+ * be NULL otherwise). Returns hp_render's code, with its message in err.
  */
 int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
                    const hp_component *palm, hp_result *res, char *err, size_t errlen);

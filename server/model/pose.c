@@ -112,21 +112,17 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
 
 int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
                    const hp_component *palm, hp_result *res, char *err, size_t errlen) {
-    hp_scene sc = {comps, n, HP_NPARTS};
+    hp_scene sc = {comps, n, HP_NPARTS, NULL};
     int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
     if (rc != HP_ECONNECT || !palm || n < 2 || n >= HP_NPARTS) return rc;
     for (uint32_t i = 0; i < n; i++)
         if (comps[i] == palm || !strcmp(comps[i]->name, palm->name)) return rc;
-    const hp_component *with[HP_NPARTS + 1];
-    hp_component *ghost = NULL;
-    if (hp_component_ghost(palm, &ghost)) {
-        if (err && errlen) snprintf(err, errlen, "out of memory");
-        return HP_ENOMEM;
-    }
+    /* the palm joins them and its sheets keep every depth order; it is only not drawn */
+    const hp_component *with[HP_NPARTS];
     memcpy(with, comps, n * sizeof *comps);
-    with[n] = ghost;
-    hp_scene sg = {with, n + 1, HP_NPARTS};
-    rc = hp_render(r, &sg, HP_RENDER_NO_VALIDATE, res, err, errlen);
-    hp_component_free(ghost);
-    return rc;
+    with[n] = palm;
+    uint8_t hidden[HP_NPARTS] = {0};
+    hidden[HP_PART_PALM] = 1;
+    hp_scene sh = {with, n + 1, HP_NPARTS, hidden};
+    return hp_render(r, &sh, HP_RENDER_NO_VALIDATE, res, err, errlen);
 }

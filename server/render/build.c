@@ -409,25 +409,3 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
 void hp_component_free(hp_component *c) {
     free(c);
 }
-
-int hp_component_ghost(const hp_component *c, hp_component **out) {
-    *out = NULL;
-    char *blk = calloc(1, sizeof(hp_component) + (c->ncurves + 1) * sizeof(hp_curve));
-    if (!blk) return HP_ENOMEM;
-    hp_component *k = (hp_component *)blk;
-    hp_curve *curves = (hp_curve *)(k + 1);
-    uint32_t n = 0;
-    for (uint32_t i = 0; i < c->ncurves; i++) {
-        const hp_curve *q = &c->curves[i];
-        if (q->flags & HP_CURVE_AUX) continue;
-        curves[n++] = (hp_curve){q->first, q->count, HP_NONE, HP_NONE, HP_CURVE_AUX, 0, 0};
-    }
-    *k = *c;
-    k->curves = curves;
-    k->ncurves = n;
-    k->folds = NULL;
-    k->nfolds = 0;
-    k->flags = 0;
-    *out = k;
-    return 0;
-}

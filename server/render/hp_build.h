@@ -58,16 +58,6 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
 
 void hp_component_free(hp_component *c);
 
-/*
- * A ghost of component c: its boundary curves as auxiliary curves, without surfaces or folds;
- * its own auxiliary curves left out, since they carry QI behind c's sheet, which the ghost no
- * longer has. Rendered with other components it hides nothing and carries between the curves
- * that meet it the QI that c's boundaries would have: so parts linked only to c (the fingers,
- * to the palm) stay connected in a scene without c. The ghost borrows c's vertices and name:
- * free it (hp_component_free) before c. 0 or HP_ENOMEM.
- */
-int hp_component_ghost(const hp_component *c, hp_component **out);
-
 /* 1 when the component's boundary curves cross only at shared points (then it may carry
  * HP_COMP_PRESPLIT and the sweep skips tests between them; auxiliary curves are always tested),
  * 0 otherwise: also when a curve leaves the grid or is not x-monotone, or out of memory. Any

@@ -120,6 +120,11 @@ typedef struct hp_scene {
     const hp_component *const *components;
     uint32_t ncomponents;
     uint32_t nsurfaces;
+    /* NULL, or a flag per surface: a hidden surface takes part in visibility (its curves join
+     * the scene and its sheets count in every depth order) but is not drawn: where it is nearest,
+     * the nearest drawn surface behind it shows. So parts joined to the rest only through a
+     * component can be drawn without it. */
+    const uint8_t *hidden;
 } hp_scene;
 
 /* Output: polygons in grid units; the region of a polygon is the even-odd fill of its rings. */

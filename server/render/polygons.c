@@ -14,8 +14,9 @@
  * input is reported instead of drawn. The paper keeps a list per wedge around each node; a face is
  * a union of such wedges, which is the same information with less work.
  *
- * Then the rings: a half-edge bounds surface S when the face on its left shows S (list head) and
- * the face on its right does not. Walking such half-edges while keeping S on the left (turning as
+ * Then the rings: a face shows the first surface of its list that is not hidden (hp_scene), and a
+ * half-edge bounds surface S when the face on its left shows S and the face on its right does
+ * not. Walking such half-edges while keeping S on the left (turning as
  * far clockwise as possible at each node) traces each face-connected region's boundary; walks that
  * pass a node twice are split there into simple rings, and a ring's orientation is the sign of its
  * turn at its smallest vertex, which is exact. Regions are faces joined by edges with the same
@@ -465,8 +466,13 @@ static int trace_rings(hp_renderer_int *r, poly_ws *w) {
         hp_grow(&w->stack, &w->stack_cap, nh + 1, sizeof *w->stack) ||
         hp_grow(&w->node_pos, &w->node_pos_cap, r->nnodes + 1, sizeof *w->node_pos))
         return HP_ENOMEM;
+    const uint8_t *hidden = r->scene->hidden;
     for (uint32_t f = 0; f < nf; f++) {
-        w->top[f] = w->list_len[f] ? w->pool[w->list_off[f]].surf : HP_NONE;
+        const layer *l = w->pool + w->list_off[f];
+        uint32_t k = 0, n = w->list_len[f];
+        if (hidden)
+            while (k < n && hidden[l[k].surf]) k++;
+        w->top[f] = k < n ? l[k].surf : HP_NONE;
         w->uf[f] = f;
     }
     for (uint32_t e = 0; e < r->nedges; e++) {

@@ -167,7 +167,7 @@ int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose
         }
         n++;
     }
-    hp_scene sc = {c, n, HP_NPARTS};
+    hp_scene sc = {c, n, HP_NPARTS, NULL};
     return hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
 }
 

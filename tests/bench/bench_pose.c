@@ -62,7 +62,7 @@ typedef int render_fn(hp_renderer *r, const hp_scene *scene, unsigned options, h
 /* One render of a hand pose's six components by fn, its time in *us. */
 static int timed_render(render_fn *fn, hp_renderer *r, const hp_component **cs, hp_result *res,
                         char *err, size_t errlen, double *us) {
-    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS};
+    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
     double a = bench_now_us();
     int rc = fn(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
     *us = bench_now_us() - a;

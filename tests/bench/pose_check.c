@@ -10,8 +10,9 @@
  * test still guards against regressions (README: status of issue 3).
  * With all parts, each pose also draws three random sets of two or more fingers without the
  * palm through hp_pose_render, as `render --parts` and GET /render do (the fingers are linked to
- * the palm only; its ghost joins them): every drawing must meet the same oracle, and at most
- * HP_MAX_PARTS_FAIL_PCT (default 3) of them may fail to render.
+ * the palm only; drawn again with the palm as a hidden surface where they are not joined): every
+ * drawing must render and meet the same oracle (HP_MAX_PARTS_FAIL_PCT, default 0, allows a share
+ * to fail to render: the boundary-only ghost the hidden palm replaced failed 4 of 300).
  */
 #include <math.h>
 #include <stdio.h>
@@ -150,7 +151,7 @@ int main(void) {
             if (rc) ok = 0;
         }
         if (ok) {
-            hp_scene sc = {(const hp_component *const *)comps, (uint32_t)np, HP_NPARTS};
+            hp_scene sc = {(const hp_component *const *)comps, (uint32_t)np, HP_NPARTS, NULL};
             hp_result res;
             int rc = hp_render(r, &sc, 0, &res, err, sizeof err);
             CHECKF(rc == 0, "pose %d view %d settings %d %d %d %d %d: render: %s", k,
@@ -188,7 +189,7 @@ int main(void) {
     printf("fingers without the palm: %d drawn, %d failed to render, %d missed the oracle\n",
            parts_tried, parts_failed, parts_missed);
     double allowed_parts =
-        getenv("HP_MAX_PARTS_FAIL_PCT") ? atof(getenv("HP_MAX_PARTS_FAIL_PCT")) : 3;
+        getenv("HP_MAX_PARTS_FAIL_PCT") ? atof(getenv("HP_MAX_PARTS_FAIL_PCT")) : 0;
     CHECKF(parts_failed <= allowed_parts / 100 * parts_tried,
            "%d of %d drawings of fingers without the palm failed (allowed %g%%)", parts_failed,
            parts_tried, allowed_parts);

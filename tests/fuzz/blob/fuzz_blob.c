@@ -51,7 +51,7 @@ static void check_component(const hp_component *c) {
         if (c->curves[i].below > smax) smax = c->curves[i].below;
     }
     if (smax > 4096) return; /* the validator bounds surfaces by the scene's count */
-    hp_scene sc = {cs, 1, (uint32_t)(smax + 1)};
+    hp_scene sc = {cs, 1, (uint32_t)(smax + 1), NULL};
     char err[256] = "";
     if (hp_validate(&sc, err, sizeof err) != 0) return;
     hp_result res;

@@ -24,9 +24,11 @@ check build 0 "4 views" "$hp" build --out "$dir/h.db" --views 4 --index-stride 2
 check stats 0 "component entries" "$hp" stats --db "$dir/h.db"
 check render-json 0 '"surface": "palm"' "$hp" render --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check render-parts 0 '"surface": "index"' "$hp" render --db "$dir/h.db" --pose view=2,thumb=0,index=0,middle=0,ring=0,pinky=0 --parts palm,index
-# fingers without the palm: linked to it only, they are joined by its ghost (hp_pose_render)
+# fingers without the palm: linked to it only, they are joined by it drawn as a hidden surface
+# (hp_pose_render); the third set was left unconnected by the boundary-only ghost used before
 check render-fingers 0 '"surface": "thumb"' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --parts thumb,index,middle,ring,pinky
 check render-fingers-bent 0 '"surface": "index"' "$hp" render --db "$dir/h.db" --pose view=3,thumb=3,index=4,middle=4,ring=4,pinky=4 --parts thumb,index,middle,ring,pinky
+check render-fingers-through-palm 0 '"surface": "middle"' "$hp" render --db "$dir/h.db" --pose view=2,thumb=6,index=3,middle=2,ring=4,pinky=3 --parts ring,middle,index
 check render-svg 0 '<svg' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --format svg
 check impossible 2 'index-middle' "$hp" render --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check view-range 2 'view must be an integer in \[0, 3\]' "$hp" render --db "$dir/h.db" --pose view=4,thumb=0,index=0,middle=0,ring=0,pinky=0

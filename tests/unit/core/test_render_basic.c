@@ -1,7 +1,7 @@
 /*
  * test_render_basic.c - the renderer on small scenes with known answers: overlapping squares in
  * both depth orders, a hole, disjoint components without aux curves, a QI-unknowable loop, a
- * seam, order independence and exact translation.
+ * seam, order independence and exact translation, hidden surfaces.
  */
 #include <string.h>
 
@@ -48,7 +48,7 @@ static double surface_area(const hp_result *r, int surf) {
 }
 
 static int render(hp_renderer *rd, const hp_component **cs, uint32_t n, hp_result *res, char *err) {
-    hp_scene sc = {cs, n, 4};
+    hp_scene sc = {cs, n, 4, NULL};
     return hp_render(rd, &sc, 0, res, err, 512);
 }
 
@@ -144,6 +144,37 @@ static void test_order_and_translation(hp_renderer *rd) {
     hp_component_free(c);
 }
 
+/* A hidden surface is not drawn but still takes part: squares A (0) behind B (1) behind C (2),
+ * C over both; hiding B shows A wherever B covered it and C where it is; hiding C shows A and
+ * B as if C were not there; hiding all draws nothing. */
+static void test_hidden(hp_renderer *rd) {
+    hp_component *a = square("A", 0, 0, 0, 100, 0, 1), *b = square("B", 1, 50, 50, 100, 4, 1),
+                 *c = square("C", 2, 60, 40, 20, 8, 1);
+    const hp_component *cs[3] = {a, b, c};
+    hp_result res;
+    char err[512];
+    uint8_t hide_b[4] = {0, 1, 0, 0}, hide_c[4] = {0, 0, 1, 0}, hide_all[4] = {1, 1, 1, 1};
+    hp_scene sc = {cs, 3, 4, NULL};
+    CHECKF(hp_render(rd, &sc, 0, &res, err, sizeof err) == 0, "%s", err);
+    CHECK(surface_area(&res, 0) == 7300 && surface_area(&res, 1) == 9800);
+    CHECK(surface_area(&res, 2) == 400);
+    sc.hidden = hide_b;
+    CHECKF(hp_render(rd, &sc, 0, &res, err, sizeof err) == 0, "%s", err);
+    CHECK(surface_area(&res, 0) == 9600 && surface_area(&res, 1) == 0);
+    CHECK(surface_area(&res, 2) == 400);
+    for (uint32_t i = 0; i < res.npolygons; i++) CHECK(res.polygons[i].surface != 1);
+    sc.hidden = hide_c;
+    CHECKF(hp_render(rd, &sc, 0, &res, err, sizeof err) == 0, "%s", err);
+    CHECK(surface_area(&res, 0) == 7500 && surface_area(&res, 1) == 10000);
+    CHECK(surface_area(&res, 2) == 0);
+    sc.hidden = hide_all;
+    CHECKF(hp_render(rd, &sc, 0, &res, err, sizeof err) == 0, "%s", err);
+    CHECK(res.npolygons == 0);
+    hp_component_free(a);
+    hp_component_free(b);
+    hp_component_free(c);
+}
+
 int main(void) {
     hp_renderer *rd = hp_renderer_new();
     test_overlap_orders(rd);
@@ -151,6 +182,7 @@ int main(void) {
     test_isolated_without_aux(rd);
     test_unconnected_loop(rd);
     test_order_and_translation(rd);
+    test_hidden(rd);
     hp_renderer_free(rd);
     return hp_test_report("test_render_basic");
 }

@@ -505,7 +505,7 @@ static void expect_ok_border(rt_flat *s, const char *name) {
             b.comps[b.n] = c, b.cptrs[b.n] = c, b.n++;
         }
     }
-    b.scene = (hp_scene){b.cptrs, (uint32_t)b.n, (uint32_t)s->npolys};
+    b.scene = (hp_scene){b.cptrs, (uint32_t)b.n, (uint32_t)s->npolys, NULL};
     CHECKF(rc == 0, "%s: build: %s", name, err);
     hp_result res;
     if (!rc) rc = hp_render(renderer, &b.scene, 0, &res, err, sizeof err);
