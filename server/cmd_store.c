@@ -192,7 +192,9 @@ int hp_cmd_stats(int argc, char **argv) {
                     continue;
                 }
                 hp_component *c = NULL;
-                if (!e) e = store_blob_decode(b, n, hp_hand_part_name(p), &c, err, sizeof err);
+                if (!e)
+                    e = store_blob_decode_checked(b, n, hp_hand_part_name(p), HP_NPARTS, &c, err,
+                                                  sizeof err);
                 free(b);
                 if (e) {
                     fprintf(stderr, "handpose stats: view %d %s setting %d: %s\n", v,

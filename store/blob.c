@@ -314,6 +314,22 @@ cleanup:
     return rc;
 }
 
+int store_blob_decode_checked(const uint8_t *data, size_t len, const char *name, uint32_t nsurfaces,
+                              hp_component **out, char *err, size_t errlen) {
+    int rc = store_blob_decode(data, len, name, out, err, errlen);
+    if (rc) return rc;
+    /* the checksum only proves the bytes are the ones written: what they say must still be a
+     * component the pipeline can take without its validator */
+    const hp_component *one[1] = {*out};
+    hp_scene sc = {one, 1, nsurfaces, NULL};
+    char em[256];
+    if (hp_validate(&sc, em, sizeof em) == 0) return 0;
+    hp_component_free(*out);
+    *out = NULL;
+    return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob holds an invalid component: %s",
+                      name ? name : "", em);
+}
+
 int store_component_equal(const hp_component *a, const hp_component *b) {
     if (!a || !b) return a == b;
     if (a->ncurves != b->ncurves || a->nverts != b->nverts || a->nfolds != b->nfolds ||

@@ -49,6 +49,12 @@ int store_blob_encode(const hp_component *c, uint8_t **out, size_t *len);
 int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_component **out,
                       char *err, size_t errlen);
 
+/* store_blob_decode, then the renderer's validator on the component alone (surfaces
+ * 0 .. nsurfaces-1): STORE_ECORRUPT with the validator's message if it fails. What it hands out
+ * may be rendered with HP_RENDER_NO_VALIDATE, as the store's readers do. */
+int store_blob_decode_checked(const uint8_t *data, size_t len, const char *name, uint32_t nsurfaces,
+                              hp_component **out, char *err, size_t errlen);
+
 /* 1 if a and b have equal counts, flags, bbox, curves, vertices and folds (names ignored). */
 int store_component_equal(const hp_component *a, const hp_component *b);
 

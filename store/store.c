@@ -632,13 +632,17 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
         sqlite3_bind_int(st->why, 1, view);
         sqlite3_bind_int(st->why, 2, part);
         sqlite3_bind_int(st->why, 3, setting);
-        if (sqlite3_step(st->why) == SQLITE_ROW)
+        int s = sqlite3_step(st->why);
+        const char *reason = s == SQLITE_ROW ? (const char *)sqlite3_column_text(st->why, 0) : NULL;
+        if (s == SQLITE_ROW)
             rc = store_fail(err, errlen, STORE_ENOTFOUND,
                             "view %d %s setting %d: not preprocessed: %s", view, pn ? pn : "?",
-                            setting, (const char *)sqlite3_column_text(st->why, 0));
-        else
+                            setting, reason ? reason : "(no reason recorded)");
+        else if (s == SQLITE_DONE)
             rc = store_fail(err, errlen, STORE_ENOTFOUND,
                             "view %d part %d setting %d: no such entry", view, part, setting);
+        else /* a damaged table is not a missing entry */
+            rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
         sqlite3_reset(st->why);
     } else {
         rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
@@ -655,7 +659,7 @@ int store_component(store *st, int view, int part, int setting, hp_component **o
     int rc = store_blob(st, view, part, setting, &b, &n, err, errlen);
     if (rc) return rc;
     char em[256];
-    rc = store_blob_decode(b, n, hp_hand_part_name(part), out, em, sizeof em);
+    rc = store_blob_decode_checked(b, n, hp_hand_part_name(part), HP_NPARTS, out, em, sizeof em);
     if (rc) store_fail(err, errlen, rc, "view %d setting %d: %s", view, setting, em);
     free(b);
     return rc;
@@ -847,7 +851,13 @@ int store_pose_possible(store *st, const int setting[HP_NPARTS], char *why, size
             sqlite3_bind_int(q, 2, setting[a]);
             sqlite3_bind_int(q, 3, b);
             sqlite3_bind_int(q, 4, setting[b]);
-            if (sqlite3_step(q) != SQLITE_ROW) continue;
+            int s = sqlite3_step(q);
+            if (s == SQLITE_DONE) continue;
+            if (s != SQLITE_ROW) { /* a damaged table must not read as "no collision" */
+                int rc = store_fail(why, whylen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+                sqlite3_finalize(q);
+                return rc;
+            }
             possible = 0; /* name every colliding pair: "index-middle, thumb-index" */
             if (why && used < whylen)
                 used += (size_t)snprintf(why + used, whylen - used, "%s%s-%s", used ? ", " : "",

@@ -3,8 +3,9 @@
  * service reads from hand.db. Input byte 0 selects the mode: even, the rest is taken as a blob
  * as is (so the CRC check itself is fuzzed); odd, the rest is a payload to which the target
  * appends its correct CRC, so that the fuzzer reaches the structure behind the checksum. A
- * decoded component must re-encode and decode to an equal component, and when it passes the
- * renderer's validator it is rendered alone. Built with -DHP_FUZZ_REPLAY it replays files;
+ * decoded component must re-encode and decode to an equal component; the checked decoder must
+ * take it exactly when the renderer's validator does, and then it is rendered alone without the
+ * validator, as the store's readers render. Built with -DHP_FUZZ_REPLAY it replays files;
  * `fuzz_blob --make-seeds DIR SCENE.json...` writes seed blobs built from scene files.
  */
 #include <stdio.h>
@@ -24,7 +25,7 @@
 
 static hp_renderer *renderer;
 
-static void check_component(const hp_component *c) {
+static void check_component(const hp_component *c, const uint8_t *blob, size_t n) {
     EXPECT(c->name && strcmp(c->name, "fuzz") == 0);
     for (uint32_t i = 0; i < c->ncurves; i++) {
         const hp_curve *k = &c->curves[i];
@@ -53,9 +54,17 @@ static void check_component(const hp_component *c) {
     if (smax > 4096) return; /* the validator bounds surfaces by the scene's count */
     hp_scene sc = {cs, 1, (uint32_t)(smax + 1), NULL};
     char err[256] = "";
-    if (hp_validate(&sc, err, sizeof err) != 0) return;
+    int valid = hp_validate(&sc, err, sizeof err) == 0;
+    /* the store's readers decode with the check and render without validating: that path */
+    hp_component *k = NULL;
+    rc = store_blob_decode_checked(blob, n, "fuzz", sc.nsurfaces, &k, err, sizeof err);
+    EXPECT(valid ? rc == STORE_OK && k : rc == STORE_ECORRUPT && !k && err[0]);
+    if (!k) return;
+    const hp_component *ks[1] = {k};
+    hp_scene sk = {ks, 1, sc.nsurfaces, NULL};
     hp_result res;
-    rc = hp_render(renderer, &sc, 0, &res, err, sizeof err);
+    rc = hp_render(renderer, &sk, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+    hp_component_free(k);
     /* corpus/presplit-flag-false-curves-cross.fuzzblob: a false HP_COMP_PRESPLIT used to pass
      * to the sweep and end in HP_EINTERNAL; the decoder now refuses it */
     EXPECT(rc == 0 || (rc < 0 && rc != HP_EINTERNAL && err[0]));
@@ -82,7 +91,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         EXPECT(err[0] != 0);
     } else {
         EXPECT(c != NULL);
-        check_component(c);
+        check_component(c, blob, n);
         hp_component_free(c);
     }
     free(blob);

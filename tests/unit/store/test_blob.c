@@ -200,6 +200,57 @@ static void test_crc(void) {
     CHECK(store_crc32(store_crc32(0, "1234", 4), "56789", 5) == 0xCBF43926u);
 }
 
+/* The codec does not judge geometry, so a blob with a correct checksum may still hold a
+ * component the pipeline cannot take: a curve with no vertices sent the unvalidated render of
+ * /render out of bounds. The checked decoder, which the store's readers use, refuses each such
+ * damage with a message, and takes the real entry unchanged. */
+static void test_checked(const hp_component *c) {
+    char err[256];
+    hp_component *d = NULL;
+    uint8_t *b = NULL;
+    size_t n = 0;
+    REQUIRE(store_blob_encode(c, &b, &n) == 0);
+    CHECKF(store_blob_decode_checked(b, n, c->name, HP_NPARTS, &d, err, sizeof err) == 0,
+           "real entry refused: %s", err);
+    CHECK(d && store_component_equal(c, d));
+    hp_component_free(d);
+    free(b);
+    for (int damage = 0; damage < 4; damage++) {
+        hp_component k = *c;
+        hp_curve *cv = calloc(k.ncurves + 1, sizeof *cv);
+        hp_vertex *vv = malloc(k.nverts * sizeof *vv);
+        REQUIRE(cv && vv);
+        memcpy(cv, c->curves, k.ncurves * sizeof *cv);
+        memcpy(vv, c->verts, k.nverts * sizeof *vv);
+        k.curves = cv, k.verts = vv, k.flags = 0;
+        if (damage == 0) { /* an empty curve after the last */
+            cv[k.ncurves] = (hp_curve){k.nverts, 0, 0, HP_NONE, 0, k.nfolds, 0};
+            k.ncurves++;
+        } else if (damage == 1) { /* a surface no scene of the hand has */
+            for (uint32_t i = 0; i < k.ncurves; i++)
+                if (cv[i].above != HP_NONE) cv[i].above = HP_NPARTS;
+        } else if (damage == 2) { /* off the grid, order kept */
+            for (uint32_t i = 0; i < k.nverts; i++) vv[i].x += 2 * HP_GRID_MAX;
+        } else { /* a boundary that no longer closes */
+            vv[cv[0].first + cv[0].count - 1].y += 1;
+        }
+        REQUIRE(store_blob_encode(&k, &b, &n) == 0);
+        d = NULL;
+        CHECKF(store_blob_decode(b, n, "palm", &d, err, sizeof err) == 0, "damage %d: %s", damage,
+               err);
+        hp_component_free(d);
+        d = NULL;
+        err[0] = 0;
+        int rc = store_blob_decode_checked(b, n, "palm", HP_NPARTS, &d, err, sizeof err);
+        CHECKF(rc == STORE_ECORRUPT && !d && strstr(err, "invalid component"),
+               "damage %d: rc %d, '%s'", damage, rc, err);
+        hp_component_free(d);
+        free(b);
+        free(cv);
+        free(vv);
+    }
+}
+
 static void test_real(void) {
     static hp_hand_meshes hm;
     char err[512];
@@ -218,6 +269,7 @@ static void test_real(void) {
                 const hp_component *c = ev.entry[p][s];
                 if (!c) continue;
                 roundtrip(c, &bytes);
+                if (!ncomp) test_checked(c);
                 nverts += c->nverts;
                 ncomp++;
                 if (!corrupt_done && p == HP_PART_INDEX) {

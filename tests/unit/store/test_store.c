@@ -1,12 +1,15 @@
 /* test_store.c - hand.db: build a small database (4 views) through `handpose build`, reopen it,
  * fetch every entry and compare with a freshly preprocessed component, refuse a wrong
- * application_id and a truncated file, two builds byte-identical, the shared cache. */
+ * application_id and a truncated file, report damaged tables as read failures, two builds
+ * byte-identical, the shared cache. */
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include <sqlite3.h>
 
 #include "hp_build.h"
 #include "hp_entry.h"
@@ -164,6 +167,70 @@ static void test_refused(void) {
     free(b);
 }
 
+/* The root page of `table` in db1, and the page size. */
+static int root_page(const char *table, int *page_size) {
+    sqlite3 *db = NULL;
+    sqlite3_stmt *q = NULL;
+    int root = -1;
+    REQUIRE(sqlite3_open_v2(db1, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK);
+    REQUIRE(sqlite3_prepare_v2(db, "SELECT rootpage FROM sqlite_master WHERE name=?", -1, &q,
+                               NULL) == SQLITE_OK);
+    sqlite3_bind_text(q, 1, table, -1, SQLITE_STATIC);
+    if (sqlite3_step(q) == SQLITE_ROW) root = sqlite3_column_int(q, 0);
+    sqlite3_finalize(q);
+    REQUIRE(sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &q, NULL) == SQLITE_OK);
+    REQUIRE(sqlite3_step(q) == SQLITE_ROW);
+    *page_size = sqlite3_column_int(q, 0);
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    return root;
+}
+
+/* A copy of db1 whose `table` has a damaged root page (its page type byte). */
+static void damage_table(const char *table) {
+    size_t n = 0;
+    uint8_t *b = slurp(db1, &n);
+    int ps = 0, root = root_page(table, &ps);
+    REQUIRE(b && root > 1 && (size_t)root * (size_t)ps <= n);
+    b[(size_t)(root - 1) * (size_t)ps] = 0xFF;
+    spit(bad, b, n);
+    free(b);
+}
+
+/* Lookups that meet a damaged table report a read failure: the collision table damaged used to
+ * read as "no collision" (an impossible pose served), the table of missing entries as "no such
+ * entry". */
+static void test_damaged_tables(void) {
+    char err[512] = "";
+    int setting[HP_NPARTS] = {0};
+    damage_table("impossible");
+    store *st = store_open(bad, err, sizeof err);
+    REQUIRE(st);
+    err[0] = 0;
+    int rc = store_pose_possible(st, setting, err, sizeof err);
+    CHECKF(rc == STORE_EIO && strstr(err, "sqlite"), "damaged collisions: %d '%s'", rc, err);
+    store_close(st);
+    damage_table("missing");
+    st = store_open(bad, err, sizeof err);
+    REQUIRE(st);
+    uint8_t *blob = NULL;
+    size_t len = 0;
+    err[0] = 0;
+    rc = store_blob(st, 0, 0, 999, &blob, &len, err, sizeof err); /* no such setting */
+    CHECKF(rc == STORE_EIO && !blob && strstr(err, "sqlite"), "damaged missing: %d '%s'", rc, err);
+    store_close(st);
+    /* the intact database answers the same questions */
+    st = store_open(db1, err, sizeof err);
+    REQUIRE(st);
+    setting[HP_PART_THUMB] = 0, setting[HP_PART_INDEX] = 2;
+    rc = store_pose_possible(st, setting, err, sizeof err);
+    CHECKF(rc == 0 || rc == 1, "intact collisions: %d '%s'", rc, err);
+    rc = store_blob(st, 0, 0, 999, &blob, &len, err, sizeof err);
+    CHECKF(rc == STORE_ENOTFOUND && !blob, "intact missing: %d '%s'", rc, err);
+    store_close(st);
+    unlink(bad);
+}
+
 typedef struct worker {
     store_cache *cache;
     int id, errors;
@@ -252,6 +319,7 @@ int main(void) {
     test_build_identical();
     test_entries();
     test_refused();
+    test_damaged_tables();
     test_cache();
     unlink(db1);
     unlink(db2);
