@@ -9,6 +9,7 @@
 #define _GNU_SOURCE /* pipe2, strcasestr */
 #include "http.h"
 #include "metrics.h"
+#include "utf8.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -152,25 +153,6 @@ static int buf_append(char **buf, size_t *len, size_t *cap, const char *s, size_
     return 0;
 }
 
-/* Length of a valid UTF-8 sequence at s (1..4), or 0 if invalid. */
-static size_t utf8_len(const unsigned char *s) {
-    unsigned char c = s[0];
-    if (c < 0x80) return 1;
-    if (c >= 0xc2 && c <= 0xdf) return (s[1] & 0xc0) == 0x80 ? 2 : 0;
-    if (c >= 0xe0 && c <= 0xef) {
-        unsigned char lo = c == 0xe0 ? 0xa0 : 0x80, hi = c == 0xed ? 0x9f : 0xbf;
-        if (s[1] < lo || s[1] > hi) return 0;
-        return (s[2] & 0xc0) == 0x80 ? 3 : 0;
-    }
-    if (c >= 0xf0 && c <= 0xf4) {
-        unsigned char lo = c == 0xf0 ? 0x90 : 0x80, hi = c == 0xf4 ? 0x8f : 0xbf;
-        if (s[1] < lo || s[1] > hi) return 0;
-        if ((s[2] & 0xc0) != 0x80 || (s[3] & 0xc0) != 0x80) return 0;
-        return 4;
-    }
-    return 0;
-}
-
 int hp_http_json_append_string(char **buf, size_t *len, size_t *cap, const char *s) {
     const unsigned char *p = (const unsigned char *)(s ? s : "");
     if (buf_append(buf, len, cap, "\"", 1)) goto oom;
@@ -189,7 +171,7 @@ int hp_http_json_append_string(char **buf, size_t *len, size_t *cap, const char 
         } else if (c < 0x80) {
             out = (const char *)p, n = 1;
             p++;
-        } else if ((n = utf8_len(p)) != 0) {
+        } else if ((n = hp_utf8_len(p)) != 0) {
             out = (const char *)p;
             p += n;
         } else {
@@ -481,11 +463,11 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **req_cls,
     double secs = (double)(end - r->start_ns) / 1e9;
     int ok = toe == MHD_REQUEST_TERMINATED_COMPLETED_OK;
     if (!srv->quiet) {
-        char path[512];
+        char path[512], method[64];
         log_escaped(path, sizeof path, r->path ? r->path : r->target);
-        fprintf(stderr, "%s %s %d %" PRIu64 "B %" PRIu64 "us%s\n", r->method ? r->method : "-",
-                path, r->status, r->resp_bytes, (end - r->start_ns) / 1000u,
-                ok ? "" : " (aborted)");
+        log_escaped(method, sizeof method, r->method ? r->method : "-"); /* any bytes reach us */
+        fprintf(stderr, "%s %s %d %" PRIu64 "B %" PRIu64 "us%s\n", method, path, r->status,
+                r->resp_bytes, (end - r->start_ns) / 1000u, ok ? "" : " (aborted)");
     }
     if (srv->metrics) {
         if (r->status)
@@ -722,6 +704,10 @@ static enum MHD_Result on_param(void *cls, enum MHD_ValueKind kind, const char *
     return MHD_YES;
 }
 
+static int same_or_null(const char *a, const char *b) {
+    return a && b ? strcmp(a, b) == 0 : a == b;
+}
+
 static enum MHD_Result on_post_field(void *cls, enum MHD_ValueKind kind, const char *key,
                                      const char *filename, const char *ctype, const char *encoding,
                                      const char *data, uint64_t off, size_t size) {
@@ -732,8 +718,11 @@ static enum MHD_Result on_post_field(void *cls, enum MHD_ValueKind kind, const c
     field_buf *f = r->nfields ? &r->fields[r->nfields - 1] : NULL;
     if (!key) key = "";
     /* MHD hands a field over in pieces; off == 0 starts a new one (an empty first piece of the
-     * same field is not a new one). */
-    int is_new = !f || (off == 0 && !(f->size == 0 && strcmp(f->name, key) == 0));
+     * same field is not a new one: same name, file name and type; an empty field followed by a
+     * namesake with other headers is two fields). */
+    int is_new =
+        !f || (off == 0 && !(f->size == 0 && strcmp(f->name, key) == 0 &&
+                             same_or_null(f->filename, filename) && same_or_null(f->ctype, ctype)));
     if (is_new) {
         if (r->nfields >= srv->max_fields) {
             r->form_status = 413;

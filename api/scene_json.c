@@ -10,6 +10,7 @@
 
 #include "hp_build.h"
 #include "svg.h"
+#include "utf8.h"
 
 struct hp_scenefile {
     double unit, zunit;
@@ -166,9 +167,10 @@ static int parse_points(parse_ctx *c, const cJSON *arr, const char *path, const 
             if (k >= 3)
                 return fail(c, HP_EINVAL, "%s: more than 3 coordinates (component \"%s\")", pp,
                             cname);
-            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
-                return fail(c, HP_EINVAL, "%s[%d]: expected a finite number (component \"%s\")", pp,
-                            k, cname);
+            if (!cJSON_IsNumber(x) || !(fabs(x->valuedouble) <= HP_SCENE_COORD_MAX))
+                return fail(c, HP_EINVAL,
+                            "%s[%d]: expected a number of magnitude <= %g (component \"%s\")", pp,
+                            k, HP_SCENE_COORD_MAX, cname);
             v[k] = x->valuedouble;
         }
         if (k < 2)
@@ -431,6 +433,13 @@ int hp_scenefile_parse(const char *json, size_t len, hp_scenefile **out, char *e
     }
     memcpy(text, json, len);
     text[len] = 0;
+    /* JSON is UTF-8, and names go on into JSON and SVG output: bad bytes would break both */
+    size_t bad = hp_utf8_invalid_at(text, len);
+    if (bad < len) {
+        free(text);
+        free(sf);
+        return fail(&c, HP_EINVAL, "(root): invalid UTF-8 at byte %zu", bad);
+    }
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1);
     int rc;

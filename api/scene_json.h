@@ -28,10 +28,14 @@
  * Quantisation: x and y map to the grid as llround(v / unit), z as llround(v / zunit). Without
  * "grid", unit is the smallest power of two 2^k (k may be negative) such that every |x| and |y|
  * of the file divided by it is <= HP_GRID_MAX, and zunit the same for every |z| (1 when all
- * values are zero). A given unit that puts a coordinate beyond HP_GRID_MAX is an error.
+ * values are zero). A given unit that puts a coordinate beyond HP_GRID_MAX is an error, and so
+ * is a coordinate beyond +-HP_SCENE_COORD_MAX (an output extent must stay finite). The input must
+ * be UTF-8 (names reach JSON and SVG output).
  */
 #ifndef HP_SCENE_JSON_H
 #define HP_SCENE_JSON_H
+
+#define HP_SCENE_COORD_MAX 1e300
 
 #include <stdint.h>
 #include <stdio.h>

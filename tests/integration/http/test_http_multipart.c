@@ -85,6 +85,22 @@ static void test_multipart(unsigned port) {
     resp_free(&r);
     curl_mime_free(m);
 
+    /* an empty field and then a file of the same name are two fields: the empty one's first
+     * piece had let the file pass as its continuation */
+    m = curl_mime_init(c);
+    p = curl_mime_addpart(m);
+    curl_mime_name(p, "name");
+    curl_mime_data(p, "", 0);
+    p = curl_mime_addpart(m);
+    curl_mime_name(p, "name");
+    curl_mime_filename(p, "n.txt");
+    curl_mime_data(p, "b", CURL_ZERO_TERMINATED);
+    post_mime(port, m, &r);
+    CHECKF(r.status == 400 && is_json_error(r.body, r.len, "duplicate_field"), "%ld %s", r.status,
+           r.body);
+    resp_free(&r);
+    curl_mime_free(m);
+
     /* too many fields: the cap is 8 here */
     m = curl_mime_init(c);
     for (int i = 0; i < 9; i++) {

@@ -241,6 +241,9 @@ static void test_log_line(unsigned port) {
     resp_free(&r);
     http_get(port, "/nope%0Aforged", &r);
     resp_free(&r);
+    req_opts forged = {.method = "G\x1b[2J\rET"}; /* a method with a terminal escape and a CR */
+    http_req(port, "/hello", &forged, &r);
+    resp_free(&r);
     sleep_ms(50); /* the completion callback runs right after the response is sent */
     fflush(stderr);
     dup2(saved, 2);
@@ -257,6 +260,8 @@ static void test_log_line(unsigned port) {
                bytes == 5,
            "log: %s", buf);
     CHECKF(strstr(buf, "GET /nope\\x0aforged 404 ") != NULL, "log: %s", buf);
+    CHECKF(strstr(buf, "G\\x1b[2J\\x0dET /hello 405 ") != NULL && !strchr(buf, '\x1b'), "log: %s",
+           buf);
     fputs(buf, stderr);
 }
 

@@ -80,7 +80,7 @@ static void test_invalid(void) {
     parse_bad("{\"components\": [{\"name\": \"a\", \"name\": \"b\"}]}", "duplicate key \"name\"");
     parse_bad("{\"components\": [{\"name\": \"a\", \"boundaries\": [{\"points\": "
               "[[0,0],[1,0],[1,1e999]], \"left\": \"A\"}]}]}",
-              "components[0].boundaries[0].points[2][1]: expected a finite number");
+              "components[0].boundaries[0].points[2][1]: expected a number of magnitude <= 1e+300");
     parse_bad("{\"components\": [{\"name\": \"a\"}, {\"name\": \"b\", \"boundaries\": [{}, "
               "{\"points\": [[0,0],[1,0,0,0]], \"left\": \"A\"}]}]}",
               "components[1].boundaries[0]: missing \"points\"");
@@ -92,7 +92,7 @@ static void test_invalid(void) {
               "components[0].boundaries[0].points[1]: fewer than 2");
     parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
               "[[0,0],[1,\"2\"]], \"left\": \"A\"}]}]}",
-              "points[1][1]: expected a finite number");
+              "points[1][1]: expected a number of magnitude");
     parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
               "[[0,0],[1,0]], \"left\": 1}]}]}",
               "components[0].boundaries[0].left: expected a surface id");
@@ -120,6 +120,18 @@ static void test_invalid(void) {
     parse_bad("{\"grid\": {\"unit\": 1}, \"components\": [{\"name\": \"b\", \"boundaries\": "
               "[{\"points\": [[0,0],[2000000,0]], \"left\": \"A\"}]}]}",
               "components[0].boundaries[0].points[1]: coordinate 2000000 is beyond the grid");
+    /* finite but so large that the output's extent overflowed (an SVG viewBox of inf) */
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[-1.7e308,0],[1.7e308,0]], \"left\": \"A\"}]}]}",
+              "components[0].boundaries[0].points[0][0]: expected a number of magnitude <= 1e+300");
+    /* names go on into JSON and SVG: bytes that are not UTF-8 are refused, where they are */
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"A\xff\"}]}]}",
+              "(root): invalid UTF-8 at byte 81");
+    parse_bad("{\"components\": [{\"name\": \"\xed\xa0\x80\"}]}", /* a surrogate */
+              "(root): invalid UTF-8 at byte 26");
+    hp_scenefile_free(
+        parse_ok("{\"components\": [{\"name\": \"r\xc3\xa9sum\xc3\xa9 \xf0\x9f\x96\x90\"}]}"));
 }
 
 /* The JSON and SVG writers on a hand-made result. */
