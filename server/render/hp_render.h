@@ -133,6 +133,12 @@ typedef struct hp_ring {
     uint32_t count; /* number of points; the ring closes from the last back to the first */
 } hp_ring;
 
+/* The sign of the area of a ring of an output's points (xy: its first point, pairs of
+ * doubles): +1 counter-clockwise, -1 clockwise, 0 none. Exact for every ring a render returns
+ * (its doubles are multiples of 2^-96 below 2^20); a shoelace sum in doubles is not, and can
+ * give 0 or the wrong sign for a sliver far from the origin. */
+int hp_ring_area_sign(const double *xy, uint32_t count);
+
 typedef struct hp_polygon {
     int32_t surface;
     uint32_t

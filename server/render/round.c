@@ -1,5 +1,5 @@
 /*
- * round.c - output rings after their rounding to doubles (internal to render/).
+ * round.c - output rings after their rounding to doubles, and the exact sign of a ring's area.
  *
  * The arrangement is exact and its crossings are rationals; the output carries them rounded to
  * the nearest double (exact.h). A region narrower than that resolution can come out with its
@@ -88,6 +88,10 @@ static int area_sign(const double *xy, uint32_t m) {
         exp_add_product(&e, -a[1], b[0]);
     }
     return exp_sign(&e);
+}
+
+int hp_ring_area_sign(const double *xy, uint32_t count) {
+    return area_sign(xy, count);
 }
 
 static int same(const double *a, const double *b) {

@@ -30,15 +30,16 @@ static void check_result(const hp_result *res, uint32_t nsurfaces) {
         for (uint32_t r = 0; r < pg->ring_count; r++) {
             const hp_ring *g = &res->rings[pg->ring_first + r];
             EXPECT(g->count >= 3 && (uint64_t)g->first + g->count <= res->npoints);
-            double a = 0; /* outer rings counter-clockwise, holes clockwise */
             for (uint32_t k = 0; k < g->count; k++) {
                 const double *u = &res->xy[2 * (size_t)(g->first + k)];
-                const double *v = &res->xy[2 * (size_t)(g->first + (k + 1) % g->count)];
                 EXPECT(u[0] >= -HP_GRID_MAX && u[0] <= HP_GRID_MAX && u[1] >= -HP_GRID_MAX &&
                        u[1] <= HP_GRID_MAX);
-                a += u[0] * v[1] - v[0] * u[1];
             }
-            EXPECT(r == 0 ? a > 0 : a < 0);
+            /* outer rings counter-clockwise, holes clockwise, decided exactly: a sum in doubles
+             * gave 0 for a sliver of exact area 1.85e-6 at x = -524289 (corpus file
+             * sliver-far-from-the-origin-whose-double-area-is-zero.json) */
+            int sign = hp_ring_area_sign(&res->xy[2 * (size_t)g->first], g->count);
+            EXPECT(r == 0 ? sign > 0 : sign < 0);
         }
         if (p > 0) EXPECT(res->polygons[p - 1].surface <= pg->surface);
     }

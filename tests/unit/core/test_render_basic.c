@@ -1,7 +1,7 @@
 /*
  * test_render_basic.c - the renderer on small scenes with known answers: overlapping squares in
  * both depth orders, a hole, disjoint components without aux curves, a QI-unknowable loop, a
- * seam, order independence and exact translation, hidden surfaces.
+ * seam, order independence and exact translation, hidden surfaces, exact ring orientation.
  */
 #include <string.h>
 
@@ -175,6 +175,25 @@ static void test_hidden(hp_renderer *rd) {
     hp_component_free(c);
 }
 
+/* hp_ring_area_sign is exact: a sliver far from the origin (an output of the scene fuzzer's
+ * corpus file sliver-far-from-the-origin-whose-double-area-is-zero.json), whose shoelace sum in
+ * doubles is 0, has the positive area it has exactly (1.85e-6). */
+static void test_area_sign(void) {
+    const double sq[8] = {0, 0, 2, 0, 2, 2, 0, 2}, rev[8] = {0, 2, 2, 2, 2, 0, 0, 0};
+    const double line[6] = {0, 0, 1, 1, 3, 3};
+    const double sliver[6] = {
+        -524290,           -524288, -524289.0147245866, -524287.0147321036, -524289.0147339727,
+        -524287.0147377316};
+    CHECK(hp_ring_area_sign(sq, 4) == 1 && hp_ring_area_sign(rev, 4) == -1);
+    CHECK(hp_ring_area_sign(line, 3) == 0);
+    double naive = 0;
+    for (int k = 0; k < 3; k++)
+        naive += sliver[2 * k] * sliver[2 * ((k + 1) % 3) + 1] -
+                 sliver[2 * ((k + 1) % 3)] * sliver[2 * k + 1];
+    CHECKF(naive == 0, "the doubles' own sum is %g", naive);
+    CHECK(hp_ring_area_sign(sliver, 3) == 1);
+}
+
 int main(void) {
     hp_renderer *rd = hp_renderer_new();
     test_overlap_orders(rd);
@@ -183,6 +202,7 @@ int main(void) {
     test_unconnected_loop(rd);
     test_order_and_translation(rd);
     test_hidden(rd);
+    test_area_sign();
     hp_renderer_free(rd);
     return hp_test_report("test_render_basic");
 }
