@@ -26,10 +26,11 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen);
 
 /*
  * Renders the n components of some of a pose's parts (surfaces: the parts). Each finger is
- * joined to the palm only, so without the palm two fingers can be left unconnected (HP_ECONNECT):
- * the render is then repeated with the palm as a hidden surface (hp_scene.hidden), which joins
- * them and is not drawn. palm: the pose's palm component, used only when the scene lacks it (may
- * be NULL otherwise). Returns hp_render's code, with its message in err.
+ * joined to the palm only, so without the palm two fingers can be left unconnected: a scene of two
+ * or more fingers without the palm is rendered with the palm as a hidden surface
+ * (hp_scene.hidden), which joins them and is never drawn (the output is the same as without it
+ * wherever they are joined anyway). palm: the pose's palm component, used only when the scene
+ * lacks it (may be NULL otherwise). Returns hp_render's code, with its message in err.
  */
 int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
                    const hp_component *palm, hp_result *res, char *err, size_t errlen);

@@ -113,11 +113,11 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
 int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
                    const hp_component *palm, hp_result *res, char *err, size_t errlen) {
     hp_scene sc = {comps, n, HP_NPARTS, NULL};
-    int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
-    if (rc != HP_ECONNECT || !palm || n < 2 || n >= HP_NPARTS) return rc;
-    for (uint32_t i = 0; i < n; i++)
-        if (comps[i] == palm || !strcmp(comps[i]->name, palm->name)) return rc;
-    /* the palm joins them and its sheets keep every depth order; it is only not drawn */
+    int with_palm = palm && n >= 2 && n < HP_NPARTS;
+    for (uint32_t i = 0; with_palm && i < n; i++)
+        if (comps[i] == palm || !strcmp(comps[i]->name, palm->name)) with_palm = 0;
+    if (!with_palm) return hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    /* the palm joins the fingers and its sheets keep every depth order; it is only not drawn */
     const hp_component *with[HP_NPARTS];
     memcpy(with, comps, n * sizeof *comps);
     with[n] = palm;

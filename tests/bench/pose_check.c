@@ -10,7 +10,7 @@
  * test still guards against regressions (README: status of issue 3).
  * With all parts, each pose also draws three random sets of two or more fingers without the
  * palm through hp_pose_render, as `render --parts` and GET /render do (the fingers are linked to
- * the palm only; drawn again with the palm as a hidden surface where they are not joined): every
+ * the palm only; they are drawn with the palm as a hidden surface): every
  * drawing must render and meet the same oracle (HP_MAX_PARTS_FAIL_PCT, default 0, allows a share
  * to fail to render: the boundary-only ghost the hidden palm replaced failed 4 of 300).
  */

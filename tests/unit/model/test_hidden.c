@@ -4,8 +4,9 @@
  *  - a hidden surface is not drawn: the palm hidden alone draws nothing, and a finger drawn with
  *    the hidden palm equals the finger drawn alone, point for point;
  *  - a hidden surface still hides what is behind it from nothing: every set of two or more
- *    fingers drawn by hp_pose_render (joined by the hidden palm where they are not joined by
- *    themselves) renders and meets the z-buffer of those fingers' meshes, including the views
+ *    fingers drawn by hp_pose_render (always with the palm hidden; where the fingers are joined
+ *    by themselves, the drawing must equal the one without the palm) renders and meets the
+ *    z-buffer of those fingers' meshes, including the views
  *    where a finger is linked through the palm's inside, which a palm ghost made of boundaries
  *    alone left unconnected;
  *  - scenes with the palm are drawn as before.
