@@ -28,12 +28,13 @@
 
 enum {
     STORE_OK = 0,
-    STORE_EINVAL = -1,   /* bad argument or non-canonical component */
-    STORE_ENOMEM = -2,   /* allocation failed */
-    STORE_ECORRUPT = -3, /* blob or database damaged */
-    STORE_EIO = -4,      /* file system or SQLite failure */
-    STORE_EFORMAT = -5,  /* not a handpose database, or another format version */
-    STORE_ENOTFOUND = -6 /* no such entry (or the entry failed to preprocess at build) */
+    STORE_EINVAL = -1,    /* bad argument or non-canonical component */
+    STORE_ENOMEM = -2,    /* allocation failed */
+    STORE_ECORRUPT = -3,  /* blob or database damaged */
+    STORE_EIO = -4,       /* file system or SQLite failure */
+    STORE_EFORMAT = -5,   /* not a handpose database, or another format version */
+    STORE_ENOTFOUND = -6, /* no such entry (or the entry failed to preprocess at build) */
+    STORE_EBUSY = -7      /* another build of the same database is running */
 };
 
 #define STORE_BLOB_VERSION 1

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <signal.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -214,9 +215,11 @@ static int sink_view(void *ctx, int v, const store_pool_entry *e, int n, char *e
     return rc;
 }
 
-/* Removes the temporary files of earlier builds of `path` whose process is gone (killed
- * midway): PATH.build-PID.tmp and PATH.vacuum-PID.tmp. A live builder's files stay. */
-static void remove_stale(const char *path) {
+/* Removes the temporary files of earlier builds of `path`: PATH.build-PID.tmp and
+ * PATH.vacuum-PID.tmp. Under the build lock every one is stale (its builder let go of the lock,
+ * so it is gone); without it (a file system that has no locks) only those whose process is
+ * gone, which a builder in another PID namespace cannot be judged by, so they stay. */
+static void remove_stale(const char *path, int locked) {
     const char *slash = strrchr(path, '/');
     const char *base = slash ? slash + 1 : path;
     size_t dl = slash ? (size_t)(slash - path) : 0, bl = strlen(base);
@@ -235,7 +238,7 @@ static void remove_stale(const char *path) {
         char *end;
         long pid = strtol(rest, &end, 10);
         if (end == rest || strcmp(end, ".tmp") || pid <= 0) continue;
-        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
+        if (!locked && (kill((pid_t)pid, 0) == 0 || errno != ESRCH)) continue;
         char *full = malloc(strlen(dname) + strlen(n) + 2);
         if (full) {
             sprintf(full, "%s/%s", dname, n);
@@ -245,6 +248,50 @@ static void remove_stale(const char *path) {
     }
     if (d) closedir(d);
     free(dname);
+}
+
+/*
+ * Takes the build lock PATH.lock (flock, exclusive, not waited for) into *fd: -1 when the file
+ * system has no locks. A finished builder removes the lock file while it still holds it, so a
+ * lock taken on a file that is no longer at lock_path is taken again on the new one.
+ */
+static int lock_build(const char *path, const char *lock_path, int *fd, char *err, size_t errlen) {
+    *fd = -1;
+    for (int tries = 0; tries < 16; tries++) {
+        int f = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (f < 0)
+            return store_fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", lock_path,
+                              strerror(errno));
+        if (flock(f, LOCK_EX | LOCK_NB)) {
+            int e = errno;
+            close(f);
+            if (e == EWOULDBLOCK)
+                return store_fail(err, errlen, STORE_EBUSY,
+                                  "build: another build of %s is running (it holds %s)", path,
+                                  lock_path);
+            if (e == ENOLCK || e == EOPNOTSUPP || e == EINVAL) {
+                unlink(lock_path);
+                return 0;
+            }
+            return store_fail(err, errlen, STORE_EIO, "build: cannot lock %s: %s", lock_path,
+                              strerror(e));
+        }
+        struct stat held, now;
+        if (fstat(f, &held) == 0 && stat(lock_path, &now) == 0 && held.st_dev == now.st_dev &&
+            held.st_ino == now.st_ino) {
+            *fd = f;
+            return 0;
+        }
+        close(f);
+    }
+    return store_fail(err, errlen, STORE_EIO, "build: cannot lock %s: it keeps being replaced",
+                      lock_path);
+}
+
+static void unlock_build(const char *lock_path, int fd) {
+    if (fd < 0) return;
+    unlink(lock_path); /* before letting go: see lock_build */
+    close(fd);
 }
 
 int store_build_indexed(const char *path, int nviews, int jobs, store_progress_fn progress,
@@ -258,8 +305,8 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     hp_view *views = NULL;
     hp_hand_meshes *hm = NULL;
     hp_collide_result col = {0};
-    char *tmp = NULL, *vac = NULL, *dir = NULL;
-    int built_meshes = 0;
+    char *tmp = NULL, *vac = NULL, *dir = NULL, *lock_path = NULL;
+    int built_meshes = 0, lock_fd = -1, owns_tmp = 0;
     store_build_stats st = {0};
     st.nviews = nviews;
     char emsg[512];
@@ -267,10 +314,11 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     size_t pl = strlen(path);
     tmp = malloc(pl + 64);
     vac = malloc(pl + 64);
+    lock_path = malloc(pl + 8);
     dir = malloc(pl + 2);
     views = malloc((size_t)nviews * sizeof *views);
     hm = calloc(1, sizeof *hm);
-    if (!tmp || !vac || !dir || !views || !hm) {
+    if (!tmp || !vac || !lock_path || !dir || !views || !hm) {
         rc = store_fail(err, errlen, STORE_ENOMEM, "build: out of memory");
         goto cleanup;
     }
@@ -284,9 +332,12 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         *slash = 0;
     snprintf(tmp, pl + 64, "%s.build-%ld.tmp", path, (long)getpid());
     snprintf(vac, pl + 64, "%s.vacuum-%ld.tmp", path, (long)getpid());
+    snprintf(lock_path, pl + 8, "%s.lock", path);
+    if ((rc = lock_build(path, lock_path, &lock_fd, err, errlen))) goto cleanup;
+    owns_tmp = 1; /* from here the temporary names are this build's */
     unlink(tmp);
     unlink(vac);
-    remove_stale(path);
+    remove_stale(path, lock_fd >= 0);
 
     double radius = 0;
     if (hp_views_generate(nviews, views, &radius)) {
@@ -403,16 +454,18 @@ cleanup:
     sqlite3_finalize(miss);
     sqlite3_finalize(meta);
     if (db) sqlite3_close(db);
-    if (rc) {
-        if (tmp) unlink(tmp);
-        if (vac) unlink(vac);
+    if (rc && owns_tmp) {
+        unlink(tmp);
+        unlink(vac);
     }
+    unlock_build(lock_path, lock_fd);
     hp_collide_result_free(&col);
     if (built_meshes) hp_hand_meshes_free(hm);
     free(hm);
     free(views);
     free(tmp);
     free(vac);
+    free(lock_path);
     free(dir);
     return rc;
 }

@@ -55,8 +55,11 @@ typedef struct store_build_stats {
  * integrity_check), VACUUM INTO a second temporary file, fsyncs it and renames it over `path`,
  * then fsyncs the folder: a build that stops midway leaves the previous file (or none). Identical
  * parameters give a byte-identical file. Views are preprocessed on `jobs`
- * threads and stored in view order, so the file does not depend on `jobs`. Temporary files left
- * by an earlier build of the same path whose process is gone are removed first. progress and
+ * threads and stored in view order, so the file does not depend on `jobs`. A build holds the
+ * lock file PATH.lock (flock) from start to end and removes it when done; a second build of the
+ * same path meanwhile, from any process, container or thread, fails at once with STORE_EBUSY.
+ * Holding the lock, it first removes the temporary files an earlier, killed build left (they
+ * are judged by the lock, not by process ids, which other PID namespaces reuse). progress and
  * stats may be NULL.
  */
 int store_build(const char *path, int nviews, int jobs, store_progress_fn progress, void *ctx,

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_build.sh HANDPOSE - `handpose build` is deterministic for any --jobs (1, 2, 3 give the same
 # bytes), and a build killed midway (kill -9) leaves the previous database intact, or none at all;
-# the next build removes the killed build's temporary files but never a live builder's.
+# the next build removes the killed build's temporary files and lock file. While a builder holds
+# a path's lock, a second build of it fails at once and touches nothing of the first one's.
 set -u
 hp=$1
 dir=$(mktemp -d)
@@ -37,14 +38,36 @@ cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "the previous database changed aft
 compgen -G "$dir/h.db.*.tmp" >/dev/null && ok || bad "no temporary file of the killed build (killed too late?)"
 kill_midway "$dir/new.db"
 [[ ! -e $dir/new.db ]] && ok || bad "a killed first build left a database"
-# A live process's temporary file (this shell's pid) must survive the next build.
-touch "$dir/h.db.build-$$.tmp"
+[[ -e $dir/h.db.lock ]] && ok || bad "a killed build left no lock file (killed too late?)"
 "$hp" build --out "$dir/h.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "rebuild after kill"
 "$hp" build --out "$dir/new.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "first build after kill"
 cmp -s "$dir/h.db" "$dir/ref.db" && cmp -s "$dir/new.db" "$dir/ref.db" && ok || bad "rebuilt databases differ"
-left=$(cd "$dir" && ls *.tmp 2>/dev/null | grep -v "^h.db.build-$$.tmp$")
-[[ -z $left ]] && ok || bad "stale temporary files left: $left"
-[[ -e $dir/h.db.build-$$.tmp ]] && ok || bad "a live builder's temporary file was removed"
+left=$(cd "$dir" && ls *.tmp *.lock 2>/dev/null)
+[[ -z $left ]] && ok || bad "stale temporary or lock files left: $left"
+
+# A live builder (flock(1) holding the lock for it) with a temporary file under a live pid.
+touch "$dir/h.db.build-$$.tmp"
+# The holder takes the lock on fd 9 and becomes `sleep` with it, so killing $bg frees it.
+bash -c 'exec 9>"$1" && flock 9 && exec sleep 60' _ "$dir/h.db.lock" </dev/null >/dev/null 2>&1 &
+bg=$!
+for _ in $(seq 200); do
+    flock -n "$dir/h.db.lock" true || break
+    sleep 0.05
+done
+if "$hp" build --out "$dir/h.db" --views 4 --jobs 2 --no-index 2>"$dir/busy.log"; then
+    bad "a second build of a locked path succeeded"
+else
+    grep -q "another build of .*h.db is running" "$dir/busy.log" && ok || bad "busy message: $(cat "$dir/busy.log")"
+fi
+[[ -e $dir/h.db.build-$$.tmp && -e $dir/h.db.lock ]] && ok || bad "the refused build removed the live builder's files"
+cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "the refused build changed the database"
+"$hp" build --out "$dir/other.db" --views 4 --jobs 2 --no-index 2>/dev/null && ok || bad "another path in the same folder was blocked"
+kill $bg
+wait $bg 2>/dev/null
+bg=
+"$hp" build --out "$dir/h.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "build after the holder let go"
+left=$(cd "$dir" && ls *.tmp *.lock 2>/dev/null)
+[[ -z $left ]] && ok || bad "files left after the holder let go: $left"
 "$hp" stats --db "$dir/h.db" >/dev/null && ok || bad "stats on the rebuilt database"
 echo "test_build: $pass passed, $fail failed"
 [[ $fail == 0 ]]

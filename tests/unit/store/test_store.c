@@ -1,12 +1,15 @@
 /* test_store.c - hand.db: build a small database (4 views) through `handpose build`, reopen it,
  * fetch every entry and compare with a freshly preprocessed component, refuse a wrong
  * application_id and a truncated file, report damaged tables as read failures, two builds
- * byte-identical, the shared cache. */
+ * byte-identical, a second build of one path refused while the first holds its lock, the
+ * shared cache. */
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <sqlite3.h>
@@ -72,6 +75,35 @@ static void test_build_identical(void) {
     CHECK(hp_cmd_stats(3, stats) == 0);
     char *stats2[] = {"stats", "--db", "/nonexistent/hand.db", NULL};
     CHECK(hp_cmd_stats(3, stats2) == 1);
+}
+
+/* Another builder holds b.db's lock: the build is refused at once and leaves that builder's
+ * files alone, even a temporary file whose pid is alive (pid 1 always is), because pids say
+ * nothing across PID namespaces. Once the lock is free, that file is stale and goes. */
+static void test_build_locked(void) {
+    char lock[320], other[320], err[512];
+    snprintf(lock, sizeof lock, "%s.lock", db2);
+    snprintf(other, sizeof other, "%s.build-1.tmp", db2);
+    size_t n0 = 0, n1 = 0;
+    uint8_t *before = slurp(db2, &n0);
+    REQUIRE(before);
+    int fd = open(lock, O_RDWR | O_CREAT, 0644);
+    REQUIRE(fd >= 0);
+    REQUIRE(flock(fd, LOCK_EX | LOCK_NB) == 0);
+    spit(other, (const uint8_t *)"x", 1);
+    int rc = store_build(db2, NV, 1, NULL, NULL, NULL, err, sizeof err);
+    CHECKF(rc == STORE_EBUSY && strstr(err, "another build"), "locked build: %d %s", rc, err);
+    CHECK(access(other, F_OK) == 0 && access(lock, F_OK) == 0);
+    uint8_t *after = slurp(db2, &n1);
+    CHECK(after && n1 == n0 && !memcmp(before, after, n0));
+    free(after);
+    close(fd); /* the holder is gone, its lock file stays behind as after a kill -9 */
+    CHECKF(store_build(db2, NV, 1, NULL, NULL, NULL, err, sizeof err) == 0, "%s", err);
+    CHECK(access(other, F_OK) != 0 && access(lock, F_OK) != 0);
+    after = slurp(db2, &n1);
+    CHECK(after && n1 == n0 && !memcmp(before, after, n0));
+    free(after);
+    free(before);
 }
 
 static void test_entries(void) {
@@ -317,6 +349,7 @@ int main(void) {
     snprintf(db2, sizeof db2, "%s/b.db", dir);
     snprintf(bad, sizeof bad, "%s/bad.db", dir);
     test_build_identical();
+    test_build_locked();
     test_entries();
     test_refused();
     test_damaged_tables();
