@@ -43,15 +43,18 @@ int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t 
         val[vlen] = 0;
         char *stop;
         errno = 0;
+        /* only the characters of decimal numbers: strtol and strtod would also take leading
+         * blanks, hexadecimal and "inf" */
         if (klen == 4 && !strncmp(s, "roll", 4)) {
             double r = strtod(val, &stop);
-            if (*stop || errno || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
+            int chars = strspn(val, "0123456789+-.eE") == vlen;
+            if (!chars || *stop || errno || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
                 return fail(err, errlen, "pose: %s must be a number of degrees in [%d, %d], once",
                             "roll", -360, 360);
             out->roll_deg = r;
         } else {
             long v = strtol(val, &stop, 10);
-            int bad = *stop || errno || v < 0 || v > 1000;
+            int bad = strspn(val, "0123456789") != vlen || *stop || errno || v > 1000;
             if (klen == 4 && !strncmp(s, "view", 4)) {
                 if (bad || v >= nviews || seen_view++)
                     return fail(err, errlen, "pose: %s must be an integer in [%d, %d], once",
@@ -72,6 +75,10 @@ int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t 
                                 hp_hand_part_name(p), 0, hp_hand_nsettings(p) - 1);
                 out->setting[p] = (int)v;
             }
+        }
+        if (*end && !end[1]) {
+            if (err && errlen) snprintf(err, errlen, "pose: a ',' ends the pose");
+            return -1;
         }
         s = *end ? end + 1 : end;
     }
@@ -101,6 +108,10 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
             return -1;
         }
         *mask |= 1u << p;
+        if (*end && !end[1]) {
+            if (err && errlen) snprintf(err, errlen, "parts: a ',' ends the list");
+            return -1;
+        }
         s = *end ? end + 1 : end;
     }
     if (!*mask) {
