@@ -299,6 +299,9 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
                         char *err, size_t errlen) {
     if (!path || !*path || nviews < 4 || nviews > 10000)
         return store_fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
+    struct stat sb;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) /* found now, not at the final rename */
+        return store_fail(err, errlen, STORE_EINVAL, "build: %s exists and is not a file", path);
     int rc = 0;
     sqlite3 *db = NULL;
     sqlite3_stmt *ins = NULL, *miss = NULL, *meta = NULL;
@@ -439,7 +442,6 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         rc = store_fail(err, errlen, STORE_EIO, "build: fsync %s: %s", vac, strerror(errno));
         goto cleanup;
     }
-    struct stat sb;
     if (stat(vac, &sb) == 0) st.file_bytes = (uint64_t)sb.st_size;
     if (rename(vac, path)) {
         rc = store_fail(err, errlen, STORE_EIO, "build: rename %s -> %s: %s", vac, path,

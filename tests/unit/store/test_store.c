@@ -91,6 +91,9 @@ static void test_build_locked(void) {
     REQUIRE(fd >= 0);
     REQUIRE(flock(fd, LOCK_EX | LOCK_NB) == 0);
     spit(other, (const uint8_t *)"x", 1);
+    /* a folder in the way is refused before any work, not at the final rename */
+    CHECK(store_build(dir, NV, 1, NULL, NULL, NULL, err, sizeof err) == STORE_EINVAL &&
+          strstr(err, "not a file"));
     int rc = store_build(db2, NV, 1, NULL, NULL, NULL, err, sizeof err);
     CHECKF(rc == STORE_EBUSY && strstr(err, "another build"), "locked build: %d %s", rc, err);
     CHECK(access(other, F_OK) == 0 && access(lock, F_OK) == 0);
