@@ -157,7 +157,7 @@ static int handle_sample(const hp_http_request *req, hp_http_response *resp, voi
     int jpeg = fmt && !strcmp(fmt, "jpeg"), json = fmt && !strcmp(fmt, "json");
     hp_synth_truth t;
     hp_synth_options o;
-    char err[512], *truth = NULL;
+    char err[512] = "out of memory", *truth = NULL; /* the truth's JSON fails only that way */
     void *bytes = NULL;
     size_t len = 0;
     hp_synth_options_default(&o);

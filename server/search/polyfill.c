@@ -45,6 +45,7 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
     for (uint32_t r = 0; r < p->ring_count; r++) {
         const hp_ring *ring = &res->rings[p->ring_first + r];
         const double *xy = res->xy + 2 * (size_t)ring->first;
+        if (!ring->count) continue;
         double ax, ay;
         to_pixel(f, xy[2 * (ring->count - 1)] * scale, xy[2 * (ring->count - 1) + 1] * scale, &ax,
                  &ay);
@@ -53,9 +54,11 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
             to_pixel(f, xy[2 * i] * scale, xy[2 * i + 1] * scale, &bx, &by);
             /* rows whose centre line y = j + 0.5 lies in [min, max) */
             double lo = ay < by ? ay : by, hi = ay < by ? by : ay;
-            int j0 = (int)ceil(lo - 0.5), j1 = (int)ceil(hi - 0.5) - 1;
-            if (j0 < 0) j0 = 0;
-            if (j1 > height - 1) j1 = height - 1;
+            /* clamped as doubles, so that far (or NaN) points never convert out of int range */
+            double c0 = ceil(lo - 0.5), c1 = ceil(hi - 0.5) - 1;
+            int j0 = c0 > 0 ? (c0 < height ? (int)c0 : height) : 0;
+            int j1 = c1 < height - 1 ? (c1 >= 0 ? (int)c1 : -1) : height - 1;
+            if (c0 != c0 || c1 != c1) j1 = -1; /* NaN: no row */
             /* by != ay whenever a row is crossed; one division per edge, not per row */
             double slope = j0 <= j1 ? (bx - ax) / (by - ay) : 0;
             for (int j = j0; j <= j1; j++) {
@@ -73,9 +76,9 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
 static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int label) {
     for (size_t i = 0; i + 1 < n; i += 2) {
         if (x[i].row != x[i + 1].row) continue; /* closed rings pair up within a row */
-        int a = (int)ceil(x[i].x - 0.5), b = (int)ceil(x[i + 1].x - 0.5);
-        if (a < 0) a = 0;
-        if (b > width) b = width;
+        double ca = ceil(x[i].x - 0.5), cb = ceil(x[i + 1].x - 0.5);
+        int a = ca > 0 ? (ca < width ? (int)ca : width) : 0; /* NaN: 0 */
+        int b = cb > 0 ? (cb < width ? (int)cb : width) : 0;
         uint8_t *row = labels + (size_t)x[i].row * (size_t)width;
         for (int c = a; c < b; c++) row[c] = (uint8_t)label;
     }
@@ -106,7 +109,9 @@ static void sort_xings(const xing *x, size_t n, xing *out, uint32_t *count, int 
 
 int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
                        uint8_t *labels, int width, int height) {
-    if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0)) return -1;
+    if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0) || !isfinite(m->k) ||
+        !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle))
+        return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
     xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
     uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);

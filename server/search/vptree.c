@@ -69,29 +69,40 @@ typedef struct render_job {
     uint64_t n;
     atomic_uint_fast64_t next, done;
     atomic_int failed;
-    char err[256];
+    int code;      /* the first failure's code, under mu */
+    char err[256]; /* and its message */
     pthread_mutex_t mu;
 } render_job;
+
+/* Records the first failure of any worker. */
+static void job_fail(render_job *j, int code, const char *msg) {
+    pthread_mutex_lock(&j->mu);
+    if (!atomic_exchange(&j->failed, 1)) {
+        j->code = code < 0 ? code : STORE_EINVAL;
+        snprintf(j->err, sizeof j->err, "%s", msg);
+    }
+    pthread_mutex_unlock(&j->mu);
+}
 
 static void *render_worker(void *arg) {
     render_job *j = arg;
     hp_renderer *r = hp_renderer_new();
     char err[256];
     if (!r) {
-        atomic_store(&j->failed, 1);
+        job_fail(j, STORE_ENOMEM, "index: out of memory");
         return NULL;
     }
     for (;;) {
         uint64_t lo = atomic_fetch_add(&j->next, 256);
         if (lo >= j->n || atomic_load(&j->failed)) break;
         uint64_t hi = lo + 256 < j->n ? lo + 256 : j->n;
-        for (uint64_t i = lo; i < hi; i++)
-            if (hp_complib_feature(j->lib, r, j->ids[i], &j->feats[i], NULL, err, sizeof err)) {
-                pthread_mutex_lock(&j->mu);
-                if (!atomic_exchange(&j->failed, 1)) snprintf(j->err, sizeof j->err, "%s", err);
-                pthread_mutex_unlock(&j->mu);
+        for (uint64_t i = lo; i < hi; i++) {
+            int rc = hp_complib_feature(j->lib, r, j->ids[i], &j->feats[i], NULL, err, sizeof err);
+            if (rc) {
+                job_fail(j, rc, err);
                 break;
             }
+        }
         atomic_fetch_add(&j->done, hi - lo);
     }
     hp_renderer_free(r);
@@ -120,9 +131,9 @@ static int render_all(const hp_complib *lib, const uint32_t *ids, hp_feature *fe
     }
     for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
     pthread_mutex_destroy(&j.mu);
-    if (atomic_load(&j.failed))
-        return fail(err, errlen, STORE_EINVAL, j.err[0] ? j.err : "index: out of memory", 0);
-    return 0;
+    if (!atomic_load(&j.failed)) return 0;
+    if (err && errlen) snprintf(err, errlen, "%s", j.err); /* a message, not a format */
+    return j.code;
 }
 
 typedef struct builder {
@@ -569,8 +580,10 @@ static int visit(search *s, qnode q) {
     qnode a = {max3(q.bound, (int64_t)d - bd[1], (int64_t)bd[0] - d), q.lo + 1, in, q.idx + 1};
     qnode b = {max3(q.bound, (int64_t)d - bd[3], (int64_t)bd[2] - d), q.lo + 1 + in, q.n - 1 - in,
                q.idx + 1 + internal_lookup(&s->t->memo, in)};
-    if (a.bound < tau(s) && push(s, a)) return STORE_ENOMEM;
-    if (b.bound < tau(s) && push(s, b)) return STORE_ENOMEM;
+    /* a side whose bound equals tau may still hold a pose at tau with a smaller id, which the
+     * top k prefers: only sides beyond tau are left out, so ties resolve as in brute force */
+    if (a.bound <= tau(s) && push(s, a)) return STORE_ENOMEM;
+    if (b.bound <= tau(s) && push(s, b)) return STORE_ENOMEM;
     return 0;
 }
 
@@ -585,7 +598,7 @@ int hp_vptree_search(const hp_vptree *t, hp_renderer *r, const hp_feature *q, in
     s.st.exact = 1;
     while (!rc && s.nheap) {
         qnode top = pop(&s);
-        if (top.bound >= tau(&s)) break; /* nothing left can be nearer */
+        if (top.bound > tau(&s)) break; /* nothing left can be nearer, nor tie */
         rc = visit(&s, top);
     }
     if (rc == 1) s.st.exact = 0, rc = 0;

@@ -145,8 +145,50 @@ static void comb(void) {
     CHECK(compared > W * H / 2);
 }
 
+/* Input no render makes, handled without undefined behaviour: an empty ring paints nothing,
+ * points far beyond the image or NaN convert no out-of-range double to int (UBSan would stop
+ * the test), and a map that is not finite is refused. */
+static void extremes(void) {
+    double xy[8] = {0, 0, 10, 0, 10, 10, 0, 10};
+    hp_ring ring = {0, 4};
+    hp_polygon poly = {0, 0, 1};
+    hp_result res = {
+        .polygons = &poly, .rings = &ring, .xy = xy, .npolygons = 1, .nrings = 1, .npoints = 4};
+    static uint8_t lab[64 * 64];
+    hp_polyfill_map m = {5, 5, 0, 3};
+    int painted;
+#define PAINT(want_rc)                                                                             \
+    do {                                                                                           \
+        memset(lab, 0, sizeof lab);                                                                \
+        CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == (want_rc));                        \
+        painted = 0;                                                                               \
+        for (int i = 0; i < 64 * 64; i++) painted += lab[i] != 0;                                  \
+    } while (0)
+    PAINT(0);
+    CHECK(painted == 30 * 30); /* the oracle of the plain case: 3 pixels per unit, 10 units */
+    ring.count = 0;
+    PAINT(0);
+    CHECK(painted == 0);
+    ring.count = 4;
+    m.k = 1e12; /* the square covers the whole image */
+    PAINT(0);
+    CHECK(painted == 64 * 64);
+    m.k = 3;
+    xy[2] = 1e300;
+    PAINT(0);
+    xy[2] = NAN;
+    PAINT(0);
+    xy[2] = 10;
+    m.k = INFINITY;
+    PAINT(-1);
+    m.k = 3, m.cx = NAN;
+    PAINT(-1);
+#undef PAINT
+}
+
 int main(void) {
     random_stars();
     comb();
+    extremes();
     return hp_test_report("polyfill");
 }
