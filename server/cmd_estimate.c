@@ -19,22 +19,36 @@ static const char usage[] =
     "  --strategy  vptree (default) or greedy\n"
     "  --vp-cache  vantage-point features kept in memory (default 4096)\n";
 
-static unsigned char *slurp(const char *path, size_t *len) {
+#define MAX_IMAGE ((size_t)64 << 20)
+
+/* The file's bytes (malloc'd), or NULL with a message in err. */
+static unsigned char *slurp(const char *path, size_t *len, char *err, size_t errlen) {
     FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
+    if (!f) {
+        snprintf(err, errlen, "%s", strerror(errno));
+        return NULL;
+    }
     size_t cap = 1 << 16, n = 0;
     unsigned char *buf = malloc(cap);
+    snprintf(err, errlen, "out of memory");
     while (buf) {
         size_t got = fread(buf + n, 1, cap - n, f);
         n += got;
         if (n < cap) break;
-        unsigned char *nb = cap < ((size_t)64 << 20) ? realloc(buf, cap *= 2) : NULL;
+        unsigned char *nb = NULL;
+        if (cap >= MAX_IMAGE && fgetc(f) == EOF && !ferror(f)) break; /* exactly the limit */
+        if (cap >= MAX_IMAGE)
+            snprintf(err, errlen, "larger than the %zu MiB an image may have", MAX_IMAGE >> 20);
+        else
+            nb = realloc(buf, cap *= 2);
         if (!nb) free(buf);
         buf = nb;
     }
-    int bad = ferror(f);
+    if (buf && ferror(f)) {
+        snprintf(err, errlen, "read error");
+        free(buf), buf = NULL;
+    }
     fclose(f);
-    if (bad) free(buf), buf = NULL;
     *len = n;
     return buf;
 }
@@ -83,12 +97,12 @@ int hp_cmd_estimate(int argc, char **argv) {
         return 2;
     }
     size_t len = 0;
-    unsigned char *bytes = slurp(image, &len);
+    char err[512], code[64], *json = NULL;
+    unsigned char *bytes = slurp(image, &len, err, sizeof err);
     if (!bytes) {
-        fprintf(stderr, "handpose estimate: %s: %s\n", image, strerror(errno ? errno : ENOMEM));
+        fprintf(stderr, "handpose estimate: %s: %s\n", image, err);
         return 2;
     }
-    char err[512], code[64], *json = NULL;
     int rc = 1;
     hp_estimator *e = NULL;
     hp_renderer *r = NULL;
@@ -97,7 +111,10 @@ int hp_cmd_estimate(int argc, char **argv) {
         fprintf(stderr, "handpose estimate: %s\n", err);
         goto done;
     }
-    if (!(r = hp_renderer_new())) goto done;
+    if (!(r = hp_renderer_new())) {
+        fprintf(stderr, "handpose estimate: out of memory\n");
+        goto done;
+    }
     hp_estimate_opts o = {strategy, (int)k, (uint32_t)budget, 0, 0};
     int status =
         hp_estimate_image_json(e, r, bytes, len, &o, 0, &json, code, sizeof code, err, sizeof err);

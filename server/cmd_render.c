@@ -26,7 +26,10 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
     }
     size_t n = strlen(path) + 32;
     char *tmp = malloc(n);
-    if (!tmp) return -1;
+    if (!tmp) {
+        fprintf(stderr, "handpose: cannot write '%s': out of memory\n", path);
+        return -1;
+    }
     snprintf(tmp, n, "%s.tmp.%ld", path, (long)getpid());
     FILE *f = fopen(tmp, "wb");
     int ok = f && fwrite(data, 1, len, f) == len;
@@ -42,28 +45,36 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
     return ok ? 0 : -1;
 }
 
-static char *read_all(const char *path, size_t *len) {
+#define MAX_SCENE ((size_t)256 << 20)
+
+/* The whole file (or stdin for "-"), malloc'd, or NULL with a message in err. */
+static char *read_all(const char *path, size_t *len, char *err, size_t errlen) {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
-    if (!f) return NULL;
+    if (!f) {
+        snprintf(err, errlen, "%s", strerror(errno));
+        return NULL;
+    }
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
+    snprintf(err, errlen, "out of memory");
     while (buf) {
         size_t got = fread(buf + n, 1, cap - n, f);
         n += got;
         if (n < cap) break;
-        char *nb = realloc(buf, cap *= 2);
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-        }
+        char *nb = NULL;
+        if (cap >= MAX_SCENE && fgetc(f) == EOF && !ferror(f)) break; /* exactly the limit */
+        if (cap >= MAX_SCENE) /* an endless stream (/dev/zero) ends here, not in the OOM killer */
+            snprintf(err, errlen, "larger than the %zu MiB a scene may have", MAX_SCENE >> 20);
+        else
+            nb = realloc(buf, cap *= 2);
+        if (!nb) free(buf);
         buf = nb;
     }
-    int bad = ferror(f);
-    if (f != stdin) fclose(f);
-    if (bad) {
-        free(buf);
-        return NULL;
+    if (buf && ferror(f)) {
+        snprintf(err, errlen, "read error");
+        free(buf), buf = NULL;
     }
+    if (f != stdin) fclose(f);
     *len = n;
     return buf;
 }
@@ -75,7 +86,10 @@ static int write_result(const char *out, const char *format, const hp_result *re
     char *buf = NULL;
     size_t blen = 0;
     FILE *mem = open_memstream(&buf, &blen);
-    if (!mem) return 1;
+    if (!mem) {
+        fprintf(stderr, "handpose render: out of memory\n");
+        return 1;
+    }
     hp_svg_style st = {unit, n, colors, names};
     int wr = !strcmp(format, "svg") ? hp_svg_write(mem, res, &st)
                                     : hp_result_write_json(mem, res, unit, n, names);
@@ -140,7 +154,10 @@ static int render_pose(const char *db, const char *pose_text, const char *parts,
     /* roll: the image turns counter-clockwise about the view axis */
     double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
     xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy);
-    if (!xy) goto done;
+    if (!xy) {
+        fprintf(stderr, "handpose render: out of memory\n");
+        goto done;
+    }
     for (uint32_t i = 0; i < res.npoints; i++) {
         double x = res.xy[2 * i], y = res.xy[2 * i + 1];
         xy[2 * i] = c * x - s * y;
@@ -198,11 +215,11 @@ int hp_cmd_render(int argc, char **argv) {
     }
     int code = 1;
     size_t len = 0;
-    char *text = read_all(scene, &len), *buf = NULL, err[1024];
+    char err[1024], *buf = NULL, *text = read_all(scene, &len, err, sizeof err);
     hp_scenefile *sf = NULL;
     hp_renderer *r = NULL;
     if (!text) {
-        fprintf(stderr, "handpose render: cannot read '%s': %s\n", scene, strerror(errno));
+        fprintf(stderr, "handpose render: cannot read '%s': %s\n", scene, err);
         goto done;
     }
     int rc = hp_scenefile_parse(text, len, &sf, err, sizeof err);
@@ -213,7 +230,10 @@ int hp_cmd_render(int argc, char **argv) {
     }
     r = hp_renderer_new();
     hp_result res;
-    if (!r) goto done;
+    if (!r) {
+        fprintf(stderr, "handpose render: out of memory\n");
+        goto done;
+    }
     rc = hp_render(r, hp_scenefile_scene(sf), 0, &res, err, sizeof err);
     if (rc) {
         fprintf(stderr, "handpose render: %s: %s: %s\n", scene, hp_strerror(rc), err);
@@ -222,7 +242,10 @@ int hp_cmd_render(int argc, char **argv) {
     }
     size_t blen = 0;
     FILE *mem = open_memstream(&buf, &blen);
-    if (!mem) goto done;
+    if (!mem) {
+        fprintf(stderr, "handpose render: out of memory\n");
+        goto done;
+    }
     int wr = !strcmp(format, "svg") ? hp_scenefile_write_svg(mem, sf, &res)
                                     : hp_scenefile_write_json(mem, sf, &res);
     if (fclose(mem) || wr) {

@@ -224,15 +224,18 @@ static int handle_metrics(const hp_http_request *req, hp_http_response *resp, vo
 static int handle_healthz(const hp_http_request *req, hp_http_response *resp, void *user) {
     (void)req;
     service *sv = user;
-    char body[512];
-    int n = snprintf(body, sizeof body,
-                     "{\"status\": \"ok\", \"views\": %d, \"database\": ", sv->nviews);
-    char *json = NULL;
+    char *path = NULL, *body = NULL;
     size_t len = 0, cap = 0;
-    hp_http_json_append_string(&json, &len, &cap, sv->db);
-    snprintf(body + n, sizeof body - n, "%s}\n", json ? json : "null");
-    free(json);
-    return hp_http_set_body_copy(resp, "application/json", body, strlen(body));
+    /* the database path may be of any length: the body is sized for it */
+    if (!hp_http_json_append_string(&path, &len, &cap, sv->db)) body = malloc(len + 96);
+    if (!body) {
+        free(path);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    int n = snprintf(body, len + 96, "{\"status\": \"ok\", \"views\": %d, \"database\": %s}\n",
+                     sv->nviews, path);
+    free(path);
+    return hp_http_set_body(resp, "application/json", body, (size_t)n);
 }
 
 static int handle_model(const hp_http_request *req, hp_http_response *resp, void *user) {
@@ -367,6 +370,13 @@ int hp_cmd_serve(int argc, char **argv) {
     sv.nviews = store_nviews(sv.st);
     sv.cache = store_cache_new((size_t)cache);
     sv.metrics = hp_metrics_new();
+    if (!sv.cache || !sv.metrics) {
+        fprintf(stderr, "handpose serve: out of memory\n");
+        store_cache_free(sv.cache);
+        hp_metrics_free(sv.metrics);
+        store_close(sv.st);
+        return 1;
+    }
     pthread_mutex_init(&sv.lock, NULL);
     hp_serve_estimate *se = hp_serve_estimate_new(sv.st, (size_t)vp_cache, (uint32_t)budget,
                                                   sv.metrics, err, sizeof err);
@@ -400,9 +410,9 @@ int hp_cmd_serve(int argc, char **argv) {
                           .nroutes = nroutes,
                           .metrics = sv.metrics};
     int code = 1;
-    hp_http_server *srv = sv.cache && sv.metrics ? hp_http_start(&cfg, err, sizeof err) : NULL;
+    hp_http_server *srv = hp_http_start(&cfg, err, sizeof err);
     if (!srv) {
-        fprintf(stderr, "handpose serve: %s\n", sv.cache ? err : "out of memory");
+        fprintf(stderr, "handpose serve: %s\n", err);
     } else {
         fprintf(stderr, "handpose serve: listening on http://%s (port %u), database %s\n", listen,
                 hp_http_port(srv), db);

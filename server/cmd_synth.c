@@ -26,12 +26,15 @@ static int bad(const char *fmt, const char *a) {
     return 2;
 }
 
-/* A finite decimal number in [lo, hi], the whole text. */
+/* A finite decimal number in [lo, hi], the whole text (hexadecimal, "inf" and blanks refused;
+ * an underflow is the tiny number it is). */
 static int parse_num(const char *s, double lo, double hi, double *out) {
     char *end;
     errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v) || v < lo || v > hi) return -1;
+    int range = errno && !(errno == ERANGE && fabs(v) < 1);
+    if (strspn(s, "0123456789+-.eE") != strlen(s)) return -1;
+    if (end == s || *end || range || !isfinite(v) || v < lo || v > hi) return -1;
     *out = v;
     return 0;
 }

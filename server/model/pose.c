@@ -48,13 +48,14 @@ int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t 
         if (klen == 4 && !strncmp(s, "roll", 4)) {
             double r = strtod(val, &stop);
             int chars = strspn(val, "0123456789+-.eE") == vlen;
-            if (!chars || *stop || errno || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
+            int range = errno && !(errno == ERANGE && fabs(r) < 1); /* underflow: a tiny roll */
+            if (!chars || *stop || range || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
                 return fail(err, errlen, "pose: %s must be a number of degrees in [%d, %d], once",
                             "roll", -360, 360);
             out->roll_deg = r;
         } else {
             long v = strtol(val, &stop, 10);
-            int bad = strspn(val, "0123456789") != vlen || *stop || errno || v > 1000;
+            int bad = strspn(val, "0123456789") != vlen || *stop || errno || v > INT32_MAX;
             if (klen == 4 && !strncmp(s, "view", 4)) {
                 if (bad || v >= nviews || seen_view++)
                     return fail(err, errlen, "pose: %s must be an integer in [%d, %d], once",

@@ -575,14 +575,18 @@ static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **o
             }
             c.visited[h] = 1;
             if (n + 1 > c.loop_cap) {
-                c.loop_cap = c.loop_cap ? 2 * c.loop_cap : 256;
-                c.loop_v = realloc(c.loop_v, c.loop_cap * sizeof *c.loop_v);
-                c.loop_cin = realloc(c.loop_cin, c.loop_cap);
-                c.loop_cout = realloc(c.loop_cout, c.loop_cap);
-                if (!c.loop_v || !c.loop_cin || !c.loop_cout) {
+                size_t cap = c.loop_cap ? 2 * c.loop_cap : 256;
+                uint32_t *lv = realloc(c.loop_v, cap * sizeof *c.loop_v);
+                if (lv) c.loop_v = lv; /* each kept as soon as it moved, so cleanup frees it */
+                int8_t *ci = lv ? realloc(c.loop_cin, cap) : NULL;
+                if (ci) c.loop_cin = ci;
+                int8_t *co = ci ? realloc(c.loop_cout, cap) : NULL;
+                if (!co) {
                     rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
                     goto loops_done;
                 }
+                c.loop_cout = co;
+                c.loop_cap = cap;
             }
             c.loop_v[n] = tv(&c, h / 3, h % 3 + 1); /* the far vertex of h */
             c.loop_cin[n] = ecin[h];
@@ -613,7 +617,7 @@ static int preprocess_once(const hp_pre_input *in, int32_t tol, hp_component **o
                 anc_cap = anc_cap ? 2 * anc_cap : 256;
                 hp_pre_anchor *na = realloc(anc, anc_cap * sizeof *anc);
                 if (!na) {
-                    rc = HP_ENOMEM;
+                    rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
                     break;
                 }
                 anc = na;

@@ -43,5 +43,9 @@ check scene-invalid 2 'does not close' "$hp" render --scene "$dir/bad.json"
 check mesh 0 '^g pinky' "$hp" mesh --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check mesh-impossible 2 'index-middle' "$hp" mesh --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check usage 2 'unknown command' "$hp" frobnicate
+# endless or huge input ends with a message, not in the OOM killer
+check scene-endless 1 'larger than the 256 MiB a scene may have' "$hp" render --scene /dev/zero
+truncate -s 65M "$dir/big.png"
+check image-too-large 2 'larger than the 64 MiB an image may have' "$hp" estimate --db "$dir/h.db" "$dir/big.png"
 echo "test_cli: $pass passed, $fail failed"
 [[ $fail == 0 ]]

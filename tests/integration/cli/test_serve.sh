@@ -15,7 +15,10 @@ bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
 "$hp" build --out "$dir/h.db" --views 4 --no-index >/dev/null 2>&1 || bad build
 "$hp" serve --db "$dir/none.db" --listen 127.0.0.1:0 >"$dir/no.log" 2>&1
 [[ $? == 1 ]] && grep -q 'handpose build' "$dir/no.log" && ok || bad "missing database"
-"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &
+# served from a path of about 480 bytes: /healthz names it whole, in valid JSON
+long=$dir/$(printf '%0200d' 0)/$(printf '%0250d' 0)
+mkdir -p "$long" && cp "$dir/h.db" "$long/h.db"
+"$hp" serve --db "$long/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &
 pid=$!
 for _ in $(seq 50); do grep -q 'port [0-9]' "$dir/log" && break; sleep 0.1; done
 port=$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log" | head -1)
@@ -48,6 +51,7 @@ done
 [[ $(get "/nowhere") == 404* ]] && grep -q '"error"' "$dir/body" && ok || bad 404
 [[ $(curl -s -o /dev/null -w '%{http_code}' -X POST "$url/render") == 405 ]] && ok || bad 405
 [[ $(get /healthz) == "200 application/json" ]] && grep -q '"status": "ok"' "$dir/body" && ok || bad healthz
+grep -qF "\"database\": \"$long/h.db\"}" "$dir/body" && ok || bad "healthz with a long path: $(head -c 120 "$dir/body")"
 [[ $(get /model) == 200* ]] && grep -q '"valid_combinations"' "$dir/body" && ok || bad model
 [[ $(get /views) == 200* ]] && [[ $(grep -o '"index"' "$dir/body" | wc -l) == 4 ]] && ok || bad views
 [[ $(get /metrics) == 200* ]] && grep -q '^renders_total [1-9]' "$dir/body" && ok || bad metrics

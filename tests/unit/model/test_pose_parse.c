@@ -77,6 +77,19 @@ static void test_bad(void) {
     bad("view=0,thumb," FINGERS, "'thumb' is not key=value");
 }
 
+/* Databases of up to 10,000 views (handpose build --views), and rolls too small for a double. */
+static void test_wide(void) {
+    hp_pose ps;
+    char err[256] = "";
+    CHECKF(hp_pose_parse("view=9999," FINGERS, 10000, &ps, err, sizeof err) == 0 && ps.view == 9999,
+           "%s", err);
+    CHECK(hp_pose_parse("view=10000," FINGERS, 10000, &ps, err, sizeof err) == -1 &&
+          strstr(err, "[0, 9999]"));
+    CHECKF(hp_pose_parse("view=1001,roll=1e-320," FINGERS, 10000, &ps, err, sizeof err) == 0 &&
+               ps.view == 1001 && ps.roll_deg >= 0 && ps.roll_deg < 1e-300,
+           "%s", err);
+}
+
 static void test_parts(void) {
     unsigned mask = 0;
     char err[256] = "";
@@ -96,6 +109,7 @@ int main(void) {
     REQUIRE(hp_hand_nsettings(1) == 7 && hp_hand_nsettings(2) == 9);
     test_good();
     test_bad();
+    test_wide();
     test_parts();
     return hp_test_report("model_test_pose_parse");
 }

@@ -54,6 +54,9 @@ check jpeg-zero 2 '--jpeg must be' "$hp" synth --random 1 --jpeg 0 -o "$dir/x.jp
 check jpeg-big 2 '--jpeg must be' "$hp" synth --random 1 --jpeg 101 -o "$dir/x.jpg"
 check roll-range 2 '--roll must be' "$hp" synth --random 1 --roll 400 -o "$dir/x.png"
 check roll-inf 2 '--roll must be' "$hp" synth --random 1 --roll inf -o "$dir/x.png"
+check roll-hex 2 '--roll must be' "$hp" synth --random 1 --roll 0x10 -o "$dir/x.png"
+check roll-blank 2 '--roll must be' "$hp" synth --random 1 --roll " 5" -o "$dir/x.png"
+check roll-tiny 0 '"roll":' "$hp" synth --pose view=3,thumb=1,index=1,middle=0,ring=4,pinky=4 --roll 1e-320 --size 64 -o "$dir/tiny.png"
 check distance 2 '--distance must be' "$hp" synth --random 1 --distance 10 -o "$dir/x.png"
 check repeated 2 'repeated option' "$hp" synth --random 1 --size 64 --size 64 -o "$dir/x.png"
 check unknown 2 "unexpected argument '--frobnicate'" "$hp" synth --random 1 --frobnicate
