@@ -217,8 +217,8 @@ static int sink_view(void *ctx, int v, const store_pool_entry *e, int n, char *e
 
 /* Removes the temporary files of earlier builds of `path`: PATH.build-PID.tmp and
  * PATH.vacuum-PID.tmp. Under the build lock every one is stale (its builder let go of the lock,
- * so it is gone); without it (a file system that has no locks) only those whose process is
- * gone, which a builder in another PID namespace cannot be judged by, so they stay. */
+ * so it is gone). Without it (a file system that has no locks) only those whose pid is not a
+ * live process here: the best guess left, blind to other PID namespaces. */
 static void remove_stale(const char *path, int locked) {
     const char *slash = strrchr(path, '/');
     const char *base = slash ? slash + 1 : path;
