@@ -19,6 +19,7 @@
 #include "hp_hand.h"
 #include "hp_pose.h"
 #include "hp_estimate.h"
+#include "hp_estimate_image.h"
 #include "hp_preprocess.h"
 #include "http.h"
 #include "metrics.h"
@@ -218,6 +219,8 @@ static int handle_metrics(const hp_http_request *req, hp_http_response *resp, vo
     hp_metrics_gauge_set(sv->metrics, "component_cache_hits", (double)hits);
     hp_metrics_gauge_set(sv->metrics, "component_cache_misses", (double)misses);
     hp_metrics_gauge_set(sv->metrics, "component_cache_entries", (double)size);
+    hp_metrics_gauge_set(sv->metrics, "image_decode_pixels_peak",
+                         (double)hp_estimate_decode_peak());
     return hp_metrics_handler(req, resp, sv->metrics);
 }
 

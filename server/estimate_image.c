@@ -1,6 +1,7 @@
 /* estimate_image.c - decode, segment, estimate and answer as JSON (hp_estimate_image.h). */
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,6 +36,68 @@ static const char *vision_code(int rc) {
            : rc == HP_VISION_ERR_TOO_LARGE ? "too_large"
            : rc == HP_VISION_ERR_CORRUPT   ? "bad_image"
                                            : "internal";
+}
+
+/*
+ * The decode gate. From decoding until the shrink to the work size, an image holds several
+ * bytes per pixel of its full size (the decoder's own buffers, up to 8 for a progressive CMYK
+ * JPEG, then two RGB copies), and a file of 171 bytes may declare 40 MP. So across all threads
+ * at most HP_ESTIMATE_DECODE_BUDGET pixels are in that state at once; a request waits its turn.
+ * An image above the budget on its own (a caller's larger max_pixels) goes through alone.
+ */
+static pthread_mutex_t gate_mu = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t gate_cv = PTHREAD_COND_INITIALIZER;
+static uint64_t gate_used, gate_peak;
+
+static void gate_enter(uint64_t px) {
+    pthread_mutex_lock(&gate_mu);
+    while (gate_used && gate_used + px > HP_ESTIMATE_DECODE_BUDGET)
+        pthread_cond_wait(&gate_cv, &gate_mu);
+    gate_used += px;
+    if (gate_used > gate_peak) gate_peak = gate_used;
+    pthread_mutex_unlock(&gate_mu);
+}
+
+static void gate_leave(uint64_t px) {
+    pthread_mutex_lock(&gate_mu);
+    gate_used -= px;
+    pthread_cond_broadcast(&gate_cv);
+    pthread_mutex_unlock(&gate_mu);
+}
+
+uint64_t hp_estimate_decode_peak(void) {
+    pthread_mutex_lock(&gate_mu);
+    uint64_t p = gate_peak;
+    pthread_mutex_unlock(&gate_mu);
+    return p;
+}
+
+/* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. */
+static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **work,
+                       int *width, int *height, double *px_scale) {
+    int fmt, w = 0, h = 0;
+    uint64_t px = 0;
+    if (hp_vision_probe(bytes, n, &fmt, &w, &h) == HP_VISION_OK &&
+        (uint64_t)w * (uint64_t)h <= max_pixels)
+        px = (uint64_t)w * (uint64_t)h; /* else the decoder refuses before allocating */
+    if (px) gate_enter(px);
+    hp_vision_image *img = NULL;
+    int rc = hp_vision_decode(bytes, n, max_pixels, &img);
+    *px_scale = 1; /* original pixels per work pixel */
+    if (!rc) {
+        *width = img->width, *height = img->height;
+        int side = img->width > img->height ? img->width : img->height;
+        if (side > HP_ESTIMATE_WORK_SIDE) {
+            *px_scale = (double)side / HP_ESTIMATE_WORK_SIDE;
+            int ww = (int)lround(img->width / *px_scale), wh = (int)lround(img->height / *px_scale);
+            rc = hp_vision_resize(img, ww > 0 ? ww : 1, wh > 0 ? wh : 1, work);
+            hp_vision_image_free(img); /* the full image is done with: out of the gate */
+        } else {
+            *work = img;
+        }
+    }
+    if (px) gate_leave(px);
+    return rc;
 }
 
 static cJSON *pose_json(const hp_estimator *e, const hp_pose *p) {
@@ -117,7 +180,7 @@ static char *answer_json(const hp_estimator *e, const hp_estimate *est, const hp
 int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *bytes, size_t n,
                            const hp_estimate_opts *o, uint64_t max_pixels, char **json, char *code,
                            size_t codelen, char *msg, size_t msglen) {
-    hp_vision_image *img = NULL, *work = NULL;
+    hp_vision_image *work = NULL;
     hp_vision_segmentation *seg = NULL;
     hp_vision_rgb colours[HP_NPARTS];
     struct timespec t0;
@@ -126,25 +189,21 @@ int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *by
     int status = 200;
     *json = NULL;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    int rc = hp_vision_decode(bytes, n, max_pixels ? max_pixels : HP_ESTIMATE_MAX_PIXELS, &img);
-    if (rc) {
+    int width = 0, height = 0;
+    double px_scale = 1;
+    int rc = decode_work(bytes, n, max_pixels ? max_pixels : HP_ESTIMATE_MAX_PIXELS, &work, &width,
+                         &height, &px_scale);
+    if (rc && !work && !width) {
         snprintf(err, sizeof err, "the image could not be read: %s", hp_vision_strerror(rc));
         status = answer(vision_status(rc), vision_code(rc), code, codelen, msg, msglen, err);
         goto done;
     }
     t[0] = ms_since(&t0);
-    int side = img->width > img->height ? img->width : img->height;
-    double px_scale = 1; /* original pixels per work pixel */
-    if (side > HP_ESTIMATE_WORK_SIDE) {
-        px_scale = (double)side / HP_ESTIMATE_WORK_SIDE;
-        int w = (int)lround(img->width / px_scale), h = (int)lround(img->height / px_scale);
-        rc = hp_vision_resize(img, w > 0 ? w : 1, h > 0 ? h : 1, &work);
-    }
     for (int p = 0; p < HP_NPARTS && !rc; p++) {
         unsigned v = (unsigned)strtoul(hp_hand_part_color(p) + 1, NULL, 16);
         colours[p] = (hp_vision_rgb){(uint8_t)(v >> 16), (uint8_t)(v >> 8), (uint8_t)v};
     }
-    if (!rc) rc = hp_vision_segment(work ? work : img, colours, HP_NPARTS, NULL, &seg);
+    if (!rc) rc = hp_vision_segment(work, colours, HP_NPARTS, NULL, &seg);
     if (rc) {
         status = answer(500, "internal", code, codelen, msg, msglen, hp_vision_strerror(rc));
         goto done;
@@ -165,11 +224,10 @@ int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *by
     }
     t[3] = ms_since(&t0);
     t[2] = t[3] - t[0] - t[1];
-    *json = answer_json(e, &est, o, seg, px_scale, img->width, img->height, t);
+    *json = answer_json(e, &est, o, seg, px_scale, width, height, t);
     if (!*json) status = answer(500, "internal", code, codelen, msg, msglen, "out of memory");
 done:
     hp_vision_segmentation_free(seg);
     hp_vision_image_free(work);
-    hp_vision_image_free(img);
     return status;
 }

@@ -26,6 +26,11 @@
 
 #define HP_ESTIMATE_MAX_PIXELS (40u * 1000u * 1000u)
 #define HP_ESTIMATE_WORK_SIDE 640 /* larger images are shrunk to this before segmentation */
+/* Pixels of full-size images being decoded at once, across threads (see estimate_image.c). */
+#define HP_ESTIMATE_DECODE_BUDGET (48u * 1000u * 1000u)
+
+/* The most pixels that were being decoded at once in this process (for tests and metrics). */
+uint64_t hp_estimate_decode_peak(void);
 
 int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *bytes, size_t n,
                            const hp_estimate_opts *o, uint64_t max_pixels, char **json, char *code,

@@ -78,6 +78,19 @@ row 400 bad_parameter image/png "$dir/q.png" "?budget=-1"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=99999999999"
 row 400 bad_parameter image/png "$dir/q.png" "?strategy=fast"
 row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
+# four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
+# header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time
+big=$(dirname "$0")/../../fixtures/vision/progressive-cmyk-jpeg-of-171-bytes-declaring-40-megapixels.jpg
+for i in 1 2 3 4; do
+  curl -s -o "$dir/big$i" -w '%{http_code}' -H "Content-Type: image/jpeg" --data-binary "@$big" "$url/estimate" >"$dir/bigcode$i" &
+done
+wait $(jobs -p | grep -v "^$pid$")
+for i in 1 2 3 4; do
+  [[ $(cat "$dir/bigcode$i") == 422 ]] && ok || bad "40 MP file $i: $(cat "$dir/bigcode$i") $(cat "$dir/big$i")"
+done
+peak=$(curl -s "$url/metrics" | sed -n 's/^image_decode_pixels_peak \([0-9.e+]*\)$/\1/p')
+awk -v p="$peak" 'BEGIN { exit !(p >= 39000000 && p <= 48000000) }' && ok || bad "decode peak: '$peak' pixels"
+alive "four 40 MP files at once"
 curl -s -o "$dir/body" -w '%{http_code}' -F "other=@$dir/q.png" "$url/estimate" >"$dir/code"
 [[ $(cat "$dir/code") == 400 ]] && grep -q missing_image "$dir/body" && ok || bad "multipart without image"
 [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/estimate") == 405 ]] && ok || bad "GET /estimate"
