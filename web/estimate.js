@@ -82,20 +82,26 @@ export function setupEstimate(model, views, onUsePose) {
   }
 
   // Shows candidate i (0 = the answer): its SVG, its silhouette on the photograph, its table.
+  // Resolves true when drawn (or overtaken by another candidate), false when a request failed.
   async function show(i) {
     const my = gen, ans = answer, pose = i ? ans.candidates[i].pose : ans.pose;
     shown = i;
     for (const b of el.candidates.querySelectorAll("button"))
       b.setAttribute("aria-pressed", String(b.dataset.index === String(i)));
     fillPoseTable(el.table, pose, model, views);
+    fillFacts(ans, i, answer.roundTrip);
     el.svg.setAttribute("aria-busy", "true");
     try {
-      const [svgText, polys] = await Promise.all([
+      const [svgText, polys, answerPolys] = await Promise.all([
         request(renderURL(pose)).then((r) => r.text()),
         i === 0 && best ? best : getJSON(renderURL(pose, { format: "json" })),
+        // a candidate is placed by the answer's centroid: if the answer's own drawing has not
+        // arrived (a candidate clicked at once), its polygons are fetched here too
+        i && !best ? getJSON(renderURL(ans.pose, { format: "json" })) : best,
       ]);
-      if (my !== gen || shown !== i) return;
-      if (i === 0) best = polys;
+      if (my !== gen) return false;
+      if (!best) best = i === 0 ? polys : answerPolys;
+      if (shown !== i) return true;
       const label = `${i ? `Candidate ${i + 1}` : "Reconstructed pose"}: ${settingsText(pose, model)}`;
       el.svg.replaceChildren(inlineSVG(svgText, label));
       el.caption.textContent =
@@ -111,9 +117,16 @@ export function setupEstimate(model, views, onUsePose) {
       const seg = ans.segmentation;
       drawOverlay(el.overlay, polys, m, seg.width, seg.height, colors);
       el.overlay.dataset.aligned = i && best ? "centroid" : "matrix";
-      fillFacts(ans, i, answer.roundTrip);
+      return true;
     } catch (err) {
-      if (my === gen) showError(err);
+      if (my !== gen) return false;
+      showError(err);
+      if (shown === i) { // no drawing of the last one shown stays beside this one's table
+        el.svg.replaceChildren();
+        el.overlay.replaceChildren();
+        el.caption.textContent = "";
+      }
+      return false;
     } finally {
       el.svg.removeAttribute("aria-busy");
     }
@@ -140,10 +153,12 @@ export function setupEstimate(model, views, onUsePose) {
       best = null;
       fillCandidates(ans);
       el.result.hidden = false;
-      await show(0);
+      const drawn = await show(0);
       if (my !== gen) return;
-      el.status.textContent =
-        `Estimated ${label}: ${settingsText(ans.pose, model)} (distance ${ans.distance.toFixed(4)}).`;
+      const what = `${settingsText(ans.pose, model)} (distance ${ans.distance.toFixed(4)})`;
+      el.status.textContent = drawn
+        ? `Estimated ${label}: ${what}.`
+        : `The pose of ${label} is ${what}, but its drawing could not be loaded.`;
     } catch (err) {
       if (err && err.name === "AbortError") return;
       if (my !== gen) return;

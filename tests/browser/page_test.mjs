@@ -1,6 +1,7 @@
 // page_test.mjs - the page (web/) in headless Chromium against the real `handpose serve` over a
 // small database. Checks what a person sees against what the API answers for the same input:
-// the pose table and overlay after an upload (file picker and drop), a candidate click, a slider
+// the pose table and overlay after an upload (file picker and drop), a candidate click (also
+// before the answer's own drawing arrived), the answer's drawing failing, a slider
 // moved by keyboard, the 422 of an impossible combination, the message for a non-image upload,
 // the sample button, labels on every control and no sideways scrolling at phone width.
 // Screenshots go to $HP_OUT.
@@ -202,6 +203,46 @@ async function main() {
     assert.ok(Math.hypot(p0[0] - p1[0], p0[1] - p1[1]) < 1e-6, `centroids meet: ${p0} vs ${p1}`);
     assert.equal(Number(await page.getAttribute("#est-facts", "data-distance")), c1.distance);
     assert.match(await page.textContent("#est-caption"), /Candidate 2/);
+
+    // 3b. a candidate clicked while the answer's own drawing is still on its way is laid over
+    // by the answer's centroid all the same (it had fallen back to the bare matrix)
+    const answerJSON = (u) => u.pathname === "/render" && u.search === `?${renderQuery(api.body.pose)}&format=json`;
+    let release;
+    const held = new Promise((r) => (release = r));
+    await page.route(answerJSON, async (route) => {
+      await held;
+      await route.continue();
+    });
+    // step 3's list goes first, so that only the new answer's buttons can be clicked
+    await page.evaluate(() => document.getElementById("candidates").replaceChildren());
+    await page.setInputFiles("#file", img);
+    // candidate 3, so that nothing step 3 left on the page can pass for its drawing
+    await page.waitForSelector("#candidates button[data-index='2'][aria-pressed=false]");
+    await page.click("#candidates button[data-index='2']");
+    release();
+    await waitStatus(page, "Estimated ").catch(async (e) => {
+      throw new Error(`${e.message}; status: ${await page.textContent("#est-status")}`);
+    });
+    await page.waitForFunction(() => /Candidate 3/.test(document.getElementById("est-caption").textContent));
+    await page.unroute(answerJSON);
+    assert.equal(await page.getAttribute("#overlay", "data-aligned"), "centroid", "clicked at once");
+    const c2Polys = await (await fetch(`${base}/render?${renderQuery(api.body.candidates[2].pose)}&format=json`)).json();
+    const m2 = (await page.getAttribute("#overlay g", "transform")).slice(7, -1).split(" ").map(Number);
+    const p2 = apply(m2, centroid(c2Polys));
+    assert.ok(Math.hypot(p0[0] - p2[0], p0[1] - p2[1]) < 1e-6, `centroids meet at once: ${p0} vs ${p2}`);
+
+    // 3c. the answer's drawing failing leaves no earlier drawing beside its table, and says so
+    const answerSVG = (u) => u.pathname === "/render" && u.search === `?${renderQuery(api.body.pose)}`;
+    await page.route(answerSVG, (route) => route.fulfill({
+      status: 500, contentType: "application/json",
+      body: JSON.stringify({ error: { code: "internal", message: "the drawing failed" } }) }));
+    await page.setInputFiles("#file", img);
+    await waitStatus(page, "The pose of ");
+    await page.unroute(answerSVG);
+    assert.match(await page.textContent("#est-status"), /but its drawing could not be loaded/);
+    assert.equal(await page.locator("#est-svg svg").count(), 0, "no stale drawing");
+    assert.equal(await page.locator("#overlay path").count(), 0, "no stale overlay");
+    assert.match(await page.textContent("#est-error"), /the drawing failed/);
 
     // 4. a slider moved with the keyboard redraws from /render
     const before = await page.innerHTML("#explore-svg");
