@@ -6,8 +6,10 @@ services:
       context: ..
       dockerfile: docker/Dockerfile
     image: handpose:latest
+    # The service has no authentication: published on this host only. For other machines of
+    # the lab, write "8080:8080".
     ports:
-      - "8080:8080"
+      - "127.0.0.1:8080:8080"
     # The service writes nothing: read-only root, a small tmpfs for anything a library might put
     # in /tmp, no capabilities, no privilege escalation.
     read_only: true
@@ -20,6 +22,6 @@ services:
     # The image's own command, spelled out to tune it. Settings to add inside the list:
     #   "--threads", "4"    worker threads (default: the online cores the container sees; match
     #                       it to a CPU limit, which does not change that count)
-    #   "--budget", "300"   renders one POST /estimate may spend unless its query asks for fewer
-    #                       or more (the service's default is 600)
+    #   "--budget", "600"   renders one POST /estimate may spend unless its query asks for fewer
+    #                       or more (the service's default is 300)
     command: ["serve", "--db", "/var/lib/handpose/hand.db", "--listen", "0.0.0.0:8080", "--web", "/usr/share/handpose/web"]
