@@ -20,6 +20,11 @@ int hp_cmd_bench(int argc, char **argv);
  * failed run never leaves a partial file. 0 or -1 with a message on stderr. */
 int hp_cli_write_file(const char *path, const char *data, size_t len);
 
+/* The whole file at `path` ("-" = stdin), malloc'd, at most `max` bytes (a power of two times
+ * 64 KiB); NULL with a message in err ("larger than the N MiB WHAT may have" past the limit). */
+char *hp_cli_read_file(const char *path, size_t max, const char *what, size_t *len, char *err,
+                       size_t errlen);
+
 /* Option values (cli.c): a whole decimal number in lo..hi, no sign, no trailing characters, no
  * overflow. 0, or -1 after printing "handpose CMD: NAME wants an integer in LO..HI" to stderr
  * (*out untouched). */

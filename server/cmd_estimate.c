@@ -21,38 +21,6 @@ static const char usage[] =
 
 #define MAX_IMAGE ((size_t)64 << 20)
 
-/* The file's bytes (malloc'd), or NULL with a message in err. */
-static unsigned char *slurp(const char *path, size_t *len, char *err, size_t errlen) {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        snprintf(err, errlen, "%s", strerror(errno));
-        return NULL;
-    }
-    size_t cap = 1 << 16, n = 0;
-    unsigned char *buf = malloc(cap);
-    snprintf(err, errlen, "out of memory");
-    while (buf) {
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (n < cap) break;
-        unsigned char *nb = NULL;
-        if (cap >= MAX_IMAGE && fgetc(f) == EOF && !ferror(f)) break; /* exactly the limit */
-        if (cap >= MAX_IMAGE)
-            snprintf(err, errlen, "larger than the %zu MiB an image may have", MAX_IMAGE >> 20);
-        else
-            nb = realloc(buf, cap *= 2);
-        if (!nb) free(buf);
-        buf = nb;
-    }
-    if (buf && ferror(f)) {
-        snprintf(err, errlen, "read error");
-        free(buf), buf = NULL;
-    }
-    fclose(f);
-    *len = n;
-    return buf;
-}
-
 int hp_cmd_estimate(int argc, char **argv) {
     const char *db = "hand.db", *image = NULL;
     uint64_t k = 5, budget = HP_ESTIMATE_DEFAULT_BUDGET, cache = HP_ESTIMATE_DEFAULT_CACHE;
@@ -98,7 +66,7 @@ int hp_cmd_estimate(int argc, char **argv) {
     }
     size_t len = 0;
     char err[512], code[64], *json = NULL;
-    unsigned char *bytes = slurp(image, &len, err, sizeof err);
+    char *bytes = hp_cli_read_file(image, MAX_IMAGE, "an image", &len, err, sizeof err);
     if (!bytes) {
         fprintf(stderr, "handpose estimate: %s: %s\n", image, err);
         return 2;

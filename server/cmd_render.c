@@ -47,38 +47,6 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
 
 #define MAX_SCENE ((size_t)256 << 20)
 
-/* The whole file (or stdin for "-"), malloc'd, or NULL with a message in err. */
-static char *read_all(const char *path, size_t *len, char *err, size_t errlen) {
-    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
-    if (!f) {
-        snprintf(err, errlen, "%s", strerror(errno));
-        return NULL;
-    }
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    snprintf(err, errlen, "out of memory");
-    while (buf) {
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (n < cap) break;
-        char *nb = NULL;
-        if (cap >= MAX_SCENE && fgetc(f) == EOF && !ferror(f)) break; /* exactly the limit */
-        if (cap >= MAX_SCENE) /* an endless stream (/dev/zero) ends here, not in the OOM killer */
-            snprintf(err, errlen, "larger than the %zu MiB a scene may have", MAX_SCENE >> 20);
-        else
-            nb = realloc(buf, cap *= 2);
-        if (!nb) free(buf);
-        buf = nb;
-    }
-    if (buf && ferror(f)) {
-        snprintf(err, errlen, "read error");
-        free(buf), buf = NULL;
-    }
-    if (f != stdin) fclose(f);
-    *len = n;
-    return buf;
-}
-
 /* Writes a result to `out` as JSON or SVG through a memory stream (one write, renamed into
  * place). */
 static int write_result(const char *out, const char *format, const hp_result *res, double unit,
@@ -215,7 +183,8 @@ int hp_cmd_render(int argc, char **argv) {
     }
     int code = 1;
     size_t len = 0;
-    char err[1024], *buf = NULL, *text = read_all(scene, &len, err, sizeof err);
+    char err[1024], *buf = NULL,
+                    *text = hp_cli_read_file(scene, MAX_SCENE, "a scene", &len, err, sizeof err);
     hp_scenefile *sf = NULL;
     hp_renderer *r = NULL;
     if (!text) {
