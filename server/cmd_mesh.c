@@ -71,20 +71,22 @@ int hp_mesh_obj(const hp_pose *pose, const double dir[3], const double up[3], ch
     return 0;
 }
 
+#define MESH_USAGE "usage: handpose mesh [--db hand.db] --pose POSE [-o pose.obj]\n"
+
 int hp_cmd_mesh(int argc, char **argv) {
     const char *db = "hand.db", *pose_text = NULL, *out = "-";
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--db") && i + 1 < argc)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(MESH_USAGE, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--db") && i + 1 < argc)
             db = argv[++i];
         else if (!strcmp(argv[i], "--pose") && i + 1 < argc)
             pose_text = argv[++i];
         else if (!strcmp(argv[i], "-o") && i + 1 < argc)
             out = argv[++i];
         else {
-            fprintf(stderr,
-                    "handpose mesh: unexpected argument '%s'\n"
-                    "usage: handpose mesh [--db hand.db] --pose POSE [-o pose.obj]\n",
-                    argv[i]);
+            fprintf(stderr, "handpose mesh: unexpected argument '%s'\n" MESH_USAGE, argv[i]);
             return 2;
         }
     }

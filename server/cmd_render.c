@@ -147,10 +147,18 @@ done:
     return code;
 }
 
+#define RENDER_USAGE                                                                               \
+    "usage: handpose render --scene FILE.json [--format json|svg] [-o OUT]\n"                      \
+    "       handpose render [--db hand.db] --pose POSE [--parts palm,...] [--format json|svg] "    \
+    "[-o OUT]\n"
+
 int hp_cmd_render(int argc, char **argv) {
     const char *scene = NULL, *format = "json", *out = "-", *db = NULL, *pose = NULL, *parts = NULL;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--scene") && i + 1 < argc)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(RENDER_USAGE, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--scene") && i + 1 < argc)
             scene = argv[++i];
         else if (!strcmp(argv[i], "--format") && i + 1 < argc)
             format = argv[++i];
@@ -163,12 +171,7 @@ int hp_cmd_render(int argc, char **argv) {
         else if (!strcmp(argv[i], "--parts") && i + 1 < argc)
             parts = argv[++i];
         else {
-            fprintf(stderr,
-                    "handpose render: unexpected argument '%s'\n"
-                    "usage: handpose render --scene FILE.json [--format json|svg] [-o OUT]\n"
-                    "       handpose render [--db hand.db] --pose POSE [--parts palm,...] "
-                    "[--format json|svg] [-o OUT]\n",
-                    argv[i]);
+            fprintf(stderr, "handpose render: unexpected argument '%s'\n" RENDER_USAGE, argv[i]);
             return 2;
         }
     }

@@ -65,6 +65,7 @@ typedef struct args {
     hp_synth_options opt;
 } args;
 
+/* 0, 1 for --help, or 2 after a message on a bad argument. */
 static int parse_args(int argc, char **argv, args *a) {
     memset(a, 0, sizeof *a);
     hp_synth_options_default(&a->opt);
@@ -73,6 +74,7 @@ static int parse_args(int argc, char **argv, args *a) {
         const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         double d;
         uint64_t u;
+        if (!strcmp(k, "--help") || !strcmp(k, "-h")) return 1;
         if (!strcmp(k, "--no-clutter")) {
             a->opt.clutter = 0;
             continue;
@@ -158,6 +160,10 @@ static int make_truth(const args *a, hp_synth_truth *t) {
 int hp_cmd_synth(int argc, char **argv) {
     args a;
     int code = parse_args(argc, argv, &a);
+    if (code == 1) { /* --help */
+        fputs(USAGE, stdout);
+        return 0;
+    }
     if (code) return code;
     hp_synth_truth t;
     code = make_truth(&a, &t);

@@ -40,6 +40,17 @@ printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0
 check scene 0 '"rings"' "$hp" render --scene "$dir/ok.json"
 printf '%s' '{"components":[{"name":"A","boundaries":[{"points":[[0,0,0],[10,0,0],[10,10,0]],"closed":false,"left":"A"}]}]}' >"$dir/bad.json"
 check scene-invalid 2 'does not close' "$hp" render --scene "$dir/bad.json"
+check scene-svg-file 0 '' "$hp" render --scene "$dir/ok.json" --format svg -o "$dir/ok.svg"
+grep -q '<path fill=.*d="M0 0 L10 0 L10 -10 Z"' "$dir/ok.svg" && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL scene-svg-file: $(head -c 300 "$dir/ok.svg")" >&2; }
+check scene-format 2 'must be json or svg' "$hp" render --scene "$dir/ok.json" --format xml
+check scene-unwritable 1 'cannot write' "$hp" render --scene "$dir/ok.json" -o "$dir/none/x.svg"
+# every command's --help: its usage on stdout, exit 0
+for c in build stats render mesh synth estimate serve bench healthcheck; do
+  out=$("$hp" $c --help 2>/dev/null)
+  rc=$?
+  [[ $rc == 0 && $out == *"usage: handpose $c"* ]] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL $c --help: exit $rc, '${out:0:100}'" >&2; }
+done
+check help 0 'commands:' "$hp" --help
 check mesh 0 '^g pinky' "$hp" mesh --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check mesh-impossible 2 'index-middle' "$hp" mesh --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check usage 2 'unknown command' "$hp" frobnicate
