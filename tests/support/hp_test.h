@@ -51,9 +51,11 @@ static inline int hp_test_scaled(int n) {
     return n * pct / 100 > 0 ? n * pct / 100 : 1;
 }
 
+/* A test that checked nothing fails: it would pass whatever the code did. */
 static inline int hp_test_report(const char *name) {
     printf("%s: %d passed, %d failed\n", name, hp_test_pass, hp_test_fail);
-    return hp_test_fail ? 1 : 0;
+    if (hp_test_pass + hp_test_fail == 0) printf("%s: FAIL no check ran\n", name);
+    return hp_test_fail || hp_test_pass == 0 ? 1 : 0;
 }
 
 #endif

@@ -194,7 +194,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     if (!server) start();
     if (size > 2 * MAX_BODY) return 0;
     check_answer(answer, exchange(data, size, answer, sizeof answer));
-    if (++runs % 64 == 0) { /* still serving? */
+    /* Still serving? An input may rightly get no answer, so a server that answers nothing would
+     * pass check_answer: replaying the corpus asks after every file, fuzzing every 64th. */
+#ifdef HP_FUZZ_REPLAY
+    const unsigned long ping_every = 1;
+#else
+    const unsigned long ping_every = 64;
+#endif
+    if (++runs % ping_every == 0) {
         static const char ping[] = "GET /q?x=1 HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n";
         size_t n = 0;
         for (int tries = 0; tries < 25 && n == 0; tries++) /* 25 x 300 ms: a hang is a finding */

@@ -16,7 +16,8 @@ for j in 1 2 3; do
     "$hp" build --out "$dir/j$j.db" --views 4 --jobs "$j" --no-index 2>"$dir/j$j.log" || bad "build --jobs $j: $(cat "$dir/j$j.log")"
 done
 [[ -s $dir/j1.db ]] && cmp -s "$dir/j1.db" "$dir/j2.db" && cmp -s "$dir/j1.db" "$dir/j3.db" && ok || bad "--jobs 1, 2, 3 differ"
-grep -q '172 entries' "$dir/j2.log" && ok || bad "entries: $(cat "$dir/j2.log")"
+# per view: a palm entry and one per finger setting (thumb 7, index 9, middle 8, ring 9, pinky 9)
+grep -q "$((4 * (1 + 7 + 9 + 8 + 9 + 9))) entries" "$dir/j2.log" && ok || bad "entries: $(cat "$dir/j2.log")"
 
 # kill_midway OUT: starts a long build of OUT, kills it -9 once its temporary file exists.
 kill_midway() {
@@ -38,7 +39,8 @@ cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "the previous database changed aft
 compgen -G "$dir/h.db.*.tmp" >/dev/null && ok || bad "no temporary file of the killed build (killed too late?)"
 kill_midway "$dir/new.db"
 [[ ! -e $dir/new.db ]] && ok || bad "a killed first build left a database"
-[[ -e $dir/h.db.lock ]] && ok || bad "a killed build left no lock file (killed too late?)"
+compgen -G "$dir/new.db.build-*.tmp" >/dev/null && ok || bad "no temporary file of the killed first build (killed too late, or it never ran?)"
+[[ -e $dir/h.db.lock && -e $dir/new.db.lock ]] && ok || bad "a killed build left no lock file (killed too late?)"
 "$hp" build --out "$dir/h.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "rebuild after kill"
 "$hp" build --out "$dir/new.db" --views 4 --jobs 2 --no-index 2>/dev/null || bad "first build after kill"
 cmp -s "$dir/h.db" "$dir/ref.db" && cmp -s "$dir/new.db" "$dir/ref.db" && ok || bad "rebuilt databases differ"

@@ -7,6 +7,7 @@
 # field, bad k/budget/strategy. The server answers /healthz after every row.
 set -u
 hp=$1
+fx=$(dirname "$0")/../../fixtures/vision
 dir=$(mktemp -d)
 pid=
 trap '[[ -n $pid ]] && kill $pid 2>/dev/null; rm -rf "$dir"' EXIT
@@ -32,7 +33,10 @@ alive() { [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/healthz") == 200 ]] 
   --no-clutter -o "$dir/q.png" >"$dir/truth.json" 2>/dev/null || bad synth
 "$hp" synth --random 7 --jpeg 85 -o "$dir/r.jpg" >/dev/null 2>&1 || bad "synth jpeg"
 "$hp" estimate --db "$dir/h.db" "$dir/q.png" >"$dir/cli.json" 2>"$dir/cli.err" && ok || bad "cli: $(cat "$dir/cli.err")"
-grep -q '"pose":{"view":1,' "$dir/cli.json" && ok || bad "cli view: $(head -c 200 "$dir/cli.json")"
+# the answer is the truth's nearest database pose (view and every setting), the roll within 1 degree
+want=$(sed -n 's/.*"nearest":{"view":\([0-9]*\),"view_angle_deg":[^,]*,"thumb":\([0-9]*\),"index":\([0-9]*\),"middle":\([0-9]*\),"ring":\([0-9]*\),"pinky":\([0-9]*\)}.*/\1 \2 \3 \4 \5 \6/p' "$dir/truth.json")
+got=$(sed -n 's/^{"pose":{"view":\([0-9]*\),"roll":\([-0-9.e+]*\),"direction":\[[^]]*\],"thumb":\([0-9]*\),"index":\([0-9]*\),"middle":\([0-9]*\),"ring":\([0-9]*\),"pinky":\([0-9]*\)}.*/\1 \3 \4 \5 \6 \7 \2/p' "$dir/cli.json")
+[[ $want == "1 0 3 3 3 3" && ${got% *} == "$want" ]] && awk -v r="${got##* }" 'BEGIN { exit !(r > 29 && r < 31) }' && ok || bad "cli pose '$got', truth '$want': $(head -c 200 "$dir/cli.json")"
 grep -q '"parts_found":\["palm"' "$dir/cli.json" && grep -q '"renders":[1-9]' "$dir/cli.json" && ok || bad "cli fields"
 for f in candidates joints distance segmentation overlay timings_ms exact strategy; do
   grep -q "\"$f\":" "$dir/cli.json" || bad "cli lacks $f"
@@ -66,12 +70,12 @@ row() { # row STATUS CODE TYPE FILE QUERY
 printf 'hello, not an image\n' >"$dir/text"
 head -c 300 "$dir/q.png" >"$dir/trunc.png"
 printf '\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x01\x86\xa0\x00\x01\x86\xa0\x08\x02\x00\x00\x00\x00\x00\x00\x00' >"$dir/huge.png"
-"$hp" synth --pose view=0,thumb=0,index=0,middle=0,ring=0,pinky=0 --size 64 -o "$dir/tiny.png" >/dev/null 2>&1
 row 400 missing_image image/png "$dir/empty" ""
 row 415 unsupported_media_type image/png "$dir/text" ""
 row 415 unsupported_media_type text/plain "$dir/text" ""
 row 413 too_large image/png "$dir/huge.png" ""
 row 422 bad_image image/png "$dir/trunc.png" ""
+row 422 no_hand image/png "$fx/grey-96-pixels-square-without-a-glove.png" ""
 row 400 bad_parameter image/png "$dir/q.png" "?k=0"
 row 400 bad_parameter image/png "$dir/q.png" "?k=17"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=-1"
@@ -80,7 +84,7 @@ row 400 bad_parameter image/png "$dir/q.png" "?strategy=fast"
 row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
 # four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
 # header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time
-big=$(dirname "$0")/../../fixtures/vision/progressive-cmyk-jpeg-of-171-bytes-declaring-40-megapixels.jpg
+big=$fx/progressive-cmyk-jpeg-of-171-bytes-declaring-40-megapixels.jpg
 for i in 1 2 3 4; do
   curl -s -o "$dir/big$i" -w '%{http_code}' -H "Content-Type: image/jpeg" --data-binary "@$big" "$url/estimate" >"$dir/bigcode$i" &
 done
@@ -96,6 +100,8 @@ curl -s -o "$dir/body" -w '%{http_code}' -F "other=@$dir/q.png" "$url/estimate" 
 [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/estimate") == 405 ]] && ok || bad "GET /estimate"
 "$hp" estimate --db "$dir/h.db" "$dir/text" >/dev/null 2>"$dir/err"
 [[ $? == 2 ]] && grep -q 'PNG or JPEG' "$dir/err" && ok || bad "cli text exit"
+"$hp" estimate --db "$dir/h.db" "$fx/grey-96-pixels-square-without-a-glove.png" >/dev/null 2>"$dir/err"
+[[ $? == 2 ]] && grep -q 'no hand found' "$dir/err" && ok || bad "cli no hand: $(cat "$dir/err")"
 "$hp" estimate --db "$dir/h.db" --k 0 "$dir/q.png" >/dev/null 2>&1
 [[ $? == 2 ]] && ok || bad "cli k=0"
 "$hp" estimate --db "$dir/none.db" "$dir/q.png" >/dev/null 2>"$dir/err"

@@ -44,6 +44,22 @@ static UNUSED void sleep_ms(unsigned ms) {
     }
 }
 
+/* The sum of every http_requests_total sample of m, polled until it reaches want or 5 s pass:
+ * the server counts a request in its completion callback, which may run after the client has
+ * read the whole response, so a fixed sleep would race on a loaded machine. */
+static UNUSED double wait_requests_total(hp_metrics *m, double want) {
+    double total = 0;
+    for (double t0 = now_s(); now_s() - t0 < 5.0; sleep_ms(5)) {
+        char *text = hp_metrics_render(m, NULL);
+        total = 0;
+        for (const char *p = text; p && (p = strstr(p, "\nhttp_requests_total{")); p++)
+            total += strtod(strchr(p, '}') + 2, NULL);
+        free(text);
+        if (total >= want) break;
+    }
+    return total;
+}
+
 /* ---- test routes ----------------------------------------------------------------------- */
 
 static UNUSED int h_hello(const hp_http_request *req, hp_http_response *resp, void *user) {

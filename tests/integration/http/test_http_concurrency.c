@@ -93,13 +93,8 @@ int main(void) {
            "ms\n",
            ok + bad, NTHREADS, dt, (ok + bad) / dt, maxlat * 1000);
     CHECKF(ok == NTHREADS * PER_THREAD && bad == 0, "ok %d bad %d", ok, bad);
-    sleep_ms(50);
-    char *text = hp_metrics_render(m, NULL);
-    double total = 0;
-    for (const char *p = text; (p = strstr(p, "\nhttp_requests_total{")); p++)
-        total += strtod(strchr(p, '}') + 2, NULL);
+    double total = wait_requests_total(m, NTHREADS * PER_THREAD);
     CHECKF(total == NTHREADS * PER_THREAD, "metrics counted %.0f", total);
-    free(text);
     hp_http_stop(srv);
     hp_metrics_free(m);
     curl_global_cleanup();

@@ -302,7 +302,7 @@ static void test_endpoint(void) {
     req_opts post = {.method = "POST", .body = "x", .len = 1};
     http_req(port, "/hello", &post, &r);
     resp_free(&r);
-    sleep_ms(50); /* completion callbacks run after the response is sent */
+    CHECK(wait_requests_total(m, 7 + 3 + 1 + 1) == 12);
 
     char h[128];
     http_get(port, "/metrics", &r);

@@ -120,7 +120,7 @@ static void *load(void *arg) {
         if (r.cc != CURLE_OK)
             l->nconn++;
         else if (r.status == 200)
-            l->n200++;
+            __atomic_add_fetch(&l->n200, 1, __ATOMIC_RELAXED); /* the test waits on it */
         else if (r.status == 503 && is_json_error(r.body, r.len, "unavailable"))
             l->n503++;
         else
@@ -156,7 +156,14 @@ static void test_under_load(int sig, int second_signal) {
         fd = raw_connect(hp_http_port(srv));
         raw_sends(fd, "POST /echo HTTP/1.1\r\nHost: x\r\nContent-Length: 10\r\n\r\n01234");
     }
+    /* the signal comes under load: once the loaders have had answers (however slow the
+     * machine), not after a fixed time */
     sleep_ms(300);
+    for (double w0 = now_s(); now_s() - w0 < 10.0; sleep_ms(10)) {
+        int got = 0;
+        for (int i = 0; i < 8; i++) got += __atomic_load_n(&l[i].n200, __ATOMIC_RELAXED);
+        if (got > 50) break;
+    }
     double t0 = now_s();
     kill(getpid(), sig);
     if (second_signal) {

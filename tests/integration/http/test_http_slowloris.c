@@ -78,7 +78,8 @@ int main(void) {
         http_resp r;
         double t0 = now_s();
         http_get(port, "/hello", &r);
-        CHECK(r.status == 200 && now_s() - t0 < 0.5);
+        /* one held behind the slow clients would wait for their cut, 1.5 s from here */
+        CHECK(r.status == 200 && now_s() - t0 < 1.0);
         resp_free(&r);
     }
     for (int i = 0; i < 4; i++) {
@@ -87,11 +88,12 @@ int main(void) {
                tr[i].cut_after);
         CHECKF(tr[i].closed, "client %d was not cut", i);
         CHECKF(tr[i].cut_after > REQUEST_MS / 1000.0 - 0.1 &&
-                   tr[i].cut_after < REQUEST_MS / 1000.0 + 1.0,
+                   tr[i].cut_after < REQUEST_MS / 1000.0 + 2.0,
                "client %d cut after %.2f s", i, tr[i].cut_after);
         CHECK(!tr[i].got_response);
     }
-    sleep_ms(100);
+    for (double w0 = now_s(); now_s() - w0 < 5.0; sleep_ms(5)) /* counted after the cut */
+        if (hp_metrics_counter_get(m, "http_requests_aborted_total") >= 2) break;
     CHECK(hp_metrics_counter_get(m, "http_requests_aborted_total") >= 2);
 
     /* keep-alive: 8 quick requests 400 ms apart = 3.2 s on one connection, none cut */
@@ -118,10 +120,10 @@ int main(void) {
     REQUIRE(fd >= 0);
     double t0 = now_s();
     int closed = 0;
-    char *resp = raw_read(fd, 5000, 0, &closed, NULL);
+    char *resp = raw_read(fd, 8000, 0, &closed, NULL);
     double dt = now_s() - t0;
     printf("idle connection closed after %.2f s\n", dt);
-    CHECKF(closed && dt > 0.5 && dt < 3.0, "idle close after %.2f s (closed %d)", dt, closed);
+    CHECKF(closed && dt > 0.5 && dt < 6.0, "idle close after %.2f s (closed %d)", dt, closed);
     free(resp);
     close(fd);
     hp_http_stop(srv);

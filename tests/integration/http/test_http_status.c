@@ -139,7 +139,7 @@ static void test_bodies(unsigned port) {
     double t0 = now_s();
     char *raw = raw_read(fd, 3000, 1, NULL, NULL);
     CHECKF(raw_status(raw) == 413, "%.80s", raw);
-    CHECK(now_s() - t0 < 1.0);
+    CHECK(now_s() - t0 < 2.5); /* not after raw_read's 3 s wait for a body never sent */
     CHECK(strstr(raw, "payload_too_large") != NULL);
     free(raw);
     close(fd);
@@ -244,13 +244,17 @@ static void test_log_line(unsigned port) {
     req_opts forged = {.method = "G\x1b[2J\rET"}; /* a method with a terminal escape and a CR */
     http_req(port, "/hello", &forged, &r);
     resp_free(&r);
-    sleep_ms(50); /* the completion callback runs right after the response is sent */
+    /* The completion callback logs each line after its response is sent: wait for all three. */
+    char buf[4096] = "";
+    for (double t0 = now_s(); now_s() - t0 < 5.0; sleep_ms(5)) {
+        ssize_t n = pread(tfd, buf, sizeof buf - 1, 0);
+        buf[n > 0 ? n : 0] = '\0';
+        if (strstr(buf, "GET /hello ") && strstr(buf, " 404 ") && strstr(buf, " /hello 405 "))
+            break;
+    }
     fflush(stderr);
     dup2(saved, 2);
     close(saved);
-    char buf[4096] = "";
-    ssize_t n = pread(tfd, buf, sizeof buf - 1, 0);
-    buf[n > 0 ? n : 0] = '\0';
     close(tfd);
     unlink(tmpl);
     unsigned long long us = 0;

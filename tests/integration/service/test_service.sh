@@ -114,7 +114,11 @@ for route in render mesh; do
         lo=0
         [[ $k == roll ]] && lo=-360
         for v in "$lo" "$hi"; do
-            row "$(cli_status "$k" "$v")" '' "$url/$route?$(query "$k" "$v")"
+            # in range: a pose (200) or an impossible combination (422), never a parse error; the
+            # CLI, which shares the parser, only tells which of the two
+            want=$(cli_status "$k" "$v")
+            [[ $want != 400 ]] && ok || bad "$k=$v is in range, yet refused: $(cat "$dir/clierr")"
+            row "$want" '' "$url/$route?$(query "$k" "$v")"
         done
         for v in $((lo - 1)) $((hi + 1)) 99999999999999999999 abc '' 1.5x 0x1 '%20' '1%2Cview%3D0' \
             '0%00' '0%2C' 1e999 nan inf; do

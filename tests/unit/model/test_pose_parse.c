@@ -36,6 +36,7 @@ static void test_good(void) {
     good("pinky=5,ring=4,middle=3,index=2,thumb=1,view=129", 129, 0, 1, 2, 3, 4, 5);
     good("view=0,roll=-12.5," FINGERS, 0, -12.5, 1, 2, 3, 4, 5);
     good("view=0,roll=360," FINGERS, 0, 360, 1, 2, 3, 4, 5);
+    good("view=0,roll=-360," FINGERS, 0, -360, 1, 2, 3, 4, 5);
     good("view=0,roll=1e2," FINGERS, 0, 100, 1, 2, 3, 4, 5);
     good("view=0,roll=.5," FINGERS, 0, 0.5, 1, 2, 3, 4, 5);
     good("view=0,thumb=6,index=8,middle=7,ring=8,pinky=8", 0, 0, 6, 8, 7, 8, 8);
@@ -64,6 +65,7 @@ static void test_bad(void) {
     bad("view=0,roll=0x10," FINGERS, "roll must be a number of degrees");
     bad("view=0,roll= 5," FINGERS, "roll must be a number of degrees");
     bad("view=0,roll=360.5," FINGERS, "roll must be a number of degrees");
+    bad("view=0,roll=-360.5," FINGERS, "roll must be a number of degrees");
     bad("view=0,roll=1e400," FINGERS, "roll must be a number of degrees");
     bad("view=0,roll=1-2," FINGERS, "roll must be a number of degrees");
     bad("view=0,roll=," FINGERS, "'roll=' has no usable value");

@@ -34,10 +34,9 @@ typedef struct expected_invalid {
 } expected_invalid;
 
 /*
- * Cases that are not valid surfaces for the renderer (as quantised), each with why. Not listed
- * although GEOS calls them invalid: rings that touch themselves at a vertex without crossing
- * (self-intersects-but-doesnt-cross-1/2, issue-111): their even-odd region is well defined and
- * the renderer must draw it.
+ * Cases that are not valid surfaces for the renderer (as quantised), each with why. They must be
+ * refused. A case not listed here that GEOS also calls invalid may be refused (with a message):
+ * so a fixture folder that grows by such a case stays green. Not so the cases of must_draw.
  */
 static const expected_invalid expected_invalid_cases[] = {
     {"polyclip-ts/clean-degenerate-polygon", "a ring of fewer than 3 distinct points (no area)"},
@@ -89,6 +88,21 @@ static const expected_invalid expected_invalid_cases[] = {
     {"martinez/issue76.geojson", "a ring is not closed"},
     {NULL, NULL},
 };
+/* GEOS calls these invalid, but their rings touch themselves at a vertex without crossing: their
+ * even-odd region is well defined and the renderer must draw it. */
+static const char *const must_draw[] = {
+    "polyclip-ts/self-intersects-but-doesnt-cross-1",
+    "polyclip-ts/self-intersects-but-doesnt-cross-2",
+    "polyclip-ts/issue-111",
+    NULL,
+};
+
+static int is_must_draw(const char *name) {
+    for (size_t i = 0; must_draw[i]; i++)
+        if (strcmp(must_draw[i], name) == 0) return 1;
+    return 0;
+}
+
 #define NINVALID (sizeof expected_invalid_cases / sizeof expected_invalid_cases[0] - 1)
 
 static const char *invalid_reason(const char *name) {
@@ -218,8 +232,11 @@ static void run_case(const char *name, const rt_gfile *in, size_t ninputs, const
                rt_stage_name(st));
         if (rejected) CHECKF(cr.msg[0] != 0, "%s: rejected without a message", name);
     } else {
-        CHECKF(!rejected || origin0, "%s: a valid case was rejected: %s%s%s", name, cr.msg,
+        int may_refuse = origin0 || (gv != 1 && !is_must_draw(name));
+        CHECKF(!rejected || may_refuse, "%s: a valid case was rejected: %s%s%s", name, cr.msg,
                gv != 1 ? " [the quantised input is not a valid surface: " : "", gv != 1 ? why : "");
+        if (rejected && may_refuse && !origin0)
+            CHECKF(cr.msg[0] != 0, "%s: rejected without a message", name);
         if (rejected && gv == 1) save_failure(name, &s, st);
     }
     if (rejected) {

@@ -166,6 +166,7 @@ int main(int argc, char **argv) {
         }
         free(names);
         printf("%zu scene files replayed\n", n);
+        CHECKF(n > 0, "no scene files in %s", RT_SCENES);
     }
     hp_renderer_free(r);
     rt_geos_free(g);
