@@ -301,12 +301,6 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
     k->nfolds = nf;
     k->flags = flags;
     hp_component_bbox(k);
-    /* the sweep trusts the flag and skips the component's own pairs: verify it */
-    if ((flags & HP_COMP_PRESPLIT) && !hp_component_presplit(k)) {
-        rc = store_fail(err, errlen, STORE_ECORRUPT,
-                        "%s: blob says its curves do not cross, but two of them do", name);
-        goto cleanup;
-    }
     *out = k;
     blk = NULL;
 cleanup:

@@ -46,7 +46,8 @@ uint32_t store_crc32(uint32_t crc, const void *data, size_t n);
  * message: the code says it all) or STORE_ENOMEM. */
 int store_blob_encode(const hp_component *c, uint8_t **out, size_t *len);
 
-/* Decodes a blob; `name` (NULL = "") is copied into the component. */
+/* Decodes a blob; `name` (NULL = "") is copied into the component. Only the bytes are checked:
+ * its flags (HP_COMP_PRESPLIT, which the sweep trusts) and geometry are as stored. */
 int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_component **out,
                       char *err, size_t errlen);
 

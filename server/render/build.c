@@ -178,6 +178,7 @@ static int lexdir(const hp_vertex *a, const hp_vertex *b) {
 static int add_walk(hp_builder *b, size_t m, int closed, int32_t left, int32_t right,
                     uint32_t flags) {
     size_t start = 0, nseg = closed ? m : m - 1;
+    size_t ncurves = b->ncurves, nverts = b->nverts, nfolds = b->nfolds;
     if (closed) { /* start at a turning point so that no run wraps around */
         for (size_t i = 0; i < m; i++) {
             int din = lexdir(&b->walk[(i + m - 1) % m], &b->walk[i]);
@@ -196,7 +197,10 @@ static int add_walk(hp_builder *b, size_t m, int closed, int32_t left, int32_t r
             j++;
         /* segments i .. j-1 form a run of points i .. j */
         int rc = emit_run(b, m, (start + i) % m, j - i + 1, d > 0, left, right, flags);
-        if (rc) return rc;
+        if (rc) { /* none of the walk stays: a later finish must not see half a boundary */
+            b->ncurves = ncurves, b->nverts = nverts, b->nfolds = nfolds;
+            return rc;
+        }
         i = j;
     }
     return 0;
@@ -349,7 +353,8 @@ static int pair_meets(void *ctx, uint32_t ci, uint32_t si, uint32_t cj, uint32_t
 
 int hp_component_presplit(const hp_component *k) {
     if (!monotone_on_grid(k)) return 0;
-    return hp_component_segment_pairs(k, pair_meets, (void *)k) == 0;
+    int rc = hp_component_segment_pairs(k, pair_meets, (void *)k);
+    return rc == HP_ENOMEM ? rc : rc == 0;
 }
 
 int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errlen) {
@@ -401,7 +406,7 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     k->nverts = (uint32_t)nv;
     k->nfolds = (uint32_t)nf;
     hp_component_bbox(k);
-    k->flags = hp_component_presplit(k) ? HP_COMP_PRESPLIT : 0;
+    k->flags = hp_component_presplit(k) == 1 ? HP_COMP_PRESPLIT : 0; /* unsure: tested */
     *out = k;
     return 0;
 }

@@ -60,8 +60,8 @@ void hp_component_free(hp_component *c);
 
 /* 1 when the component's boundary curves cross only at shared points (then it may carry
  * HP_COMP_PRESPLIT and the sweep skips tests between them; auxiliary curves are always tested),
- * 0 otherwise: also when a curve leaves the grid or is not x-monotone, or out of memory. Any
- * component may be asked; decoders must not take the flag on trust. */
+ * 0 otherwise: also when a curve leaves the grid or is not x-monotone; HP_ENOMEM when out of
+ * memory. Any component may be asked; decoders must not take the flag on trust. */
 int hp_component_presplit(const hp_component *k);
 
 /* Calls fn for every two segments of different boundary curves of k whose x ranges overlap (by

@@ -102,10 +102,10 @@ typedef struct hp_component {
     const hp_fold *folds;
     uint32_t ncurves, nverts, nfolds;
     uint32_t flags;  /* HP_COMP_* */
-    int32_t bbox[4]; /* xmin, ymin, xmax, ymax of all vertices; filled by hp_component_bbox */
+    int32_t bbox[4]; /* xmin, ymin, xmax, ymax of its curves' vertices (hp_component_bbox) */
 } hp_component;
 
-/* Fills c->bbox from the vertices. */
+/* Fills c->bbox from the vertices of its curves: the validator wants exactly that box. */
 void hp_component_bbox(hp_component *c);
 
 /*

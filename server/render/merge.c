@@ -112,20 +112,22 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
     if (hp_grow(&r->merge_tmp, &r->merge_tmp_cap, n * sizeof(xspan), 1))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     xspan *s = r->merge_tmp;
-    for (uint32_t i = 0; i < n; i++) s[i] = (xspan){r->comps[i]->bbox[0], i};
-    if (n > 16) {
-        qsort(s, n, sizeof *s, xspan_cmp);
+    uint32_t ns = 0;
+    for (uint32_t i = 0; i < n; i++) /* an empty component joins nothing (its box is empty) */
+        if (r->comps[i]->ncurves) s[ns++] = (xspan){r->comps[i]->bbox[0], i};
+    if (ns > 16) {
+        qsort(s, ns, sizeof *s, xspan_cmp);
     } else { /* a hand pose has six components: insertion sort */
-        for (uint32_t i = 1; i < n; i++) {
+        for (uint32_t i = 1; i < ns; i++) {
             xspan x = s[i];
             uint32_t j = i;
             for (; j > 0 && xspan_cmp(&s[j - 1], &x) > 0; j--) s[j] = s[j - 1];
             s[j] = x;
         }
     }
-    for (uint32_t i = 0; i < n; i++) {
+    for (uint32_t i = 0; i < ns; i++) {
         const int32_t *a = r->comps[s[i].comp]->bbox;
-        for (uint32_t j = i + 1; j < n && s[j].xmin <= a[2]; j++) {
+        for (uint32_t j = i + 1; j < ns && s[j].xmin <= a[2]; j++) {
             const int32_t *b = r->comps[s[j].comp]->bbox;
             if (!bbox_overlap(a, b)) continue;
             uint32_t x = find(uf, s[i].comp), y = find(uf, s[j].comp);
@@ -137,7 +139,8 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
 }
 
 int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
-    uint32_t n = scene->ncomponents, total = 0;
+    uint32_t n = scene->ncomponents;
+    uint64_t total = 0; /* components may share curve arrays: the sum can pass 2^32 */
     r->scene = scene;
     size_t m = n ? n : 1;
     if (hp_grow(&r->comps, &r->comps_cap, m, sizeof *r->comps) ||
@@ -150,6 +153,9 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         r->comps[i] = scene->components[i];
         total += r->comps[i]->ncurves;
     }
+    if (total > UINT32_MAX)
+        return hp_fail(r, HP_EINVAL, "the scene has %llu curves, more than 2^32 - 1",
+                       (unsigned long long)total);
     prefetch_components(r->comps, n);
     if (n > 16) {
         qsort(r->comps, n, sizeof *r->comps, comp_name_cmp);

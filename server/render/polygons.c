@@ -23,6 +23,7 @@
  * visible surface on both sides (union-find); each has one counter-clockwise ring and its holes.
  */
 #define _GNU_SOURCE /* qsort_r */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -73,13 +74,15 @@ typedef struct poly_ws {
     uint32_t nrings;
     uint32_t *order;
     size_t order_cap;
-    int resort; /* emit: a repaired outer ring lost its smallest point */
+    int resort; /* emit: an outer ring was rounded, so polygons are sorted again by doubles */
     struct poly_key *keys;
     size_t keys_cap;
     struct op *ops; /* cross_edge: a bundle's removals and insertions */
     size_t ops_cap;
     uint32_t *comp_mark; /* flat_once: per component, the last face (+1) that holds it */
     size_t comp_mark_cap;
+    uint32_t *rounded; /* emit_ring: positions of the ring's rounded points */
+    size_t rounded_cap;
 } poly_ws;
 
 /* ---- half-edges ---- */
@@ -349,7 +352,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
         uint32_t v = r->seed_nodes[s];
         uint32_t f = w->face[he_out(r, v, r->nodes[v].deg - 1)];
         if (w->list_len[f] == UINT32_MAX) {
-            set_list(w, f, NULL, 0);
+            if (set_list(w, f, NULL, 0)) return HP_ENOMEM;
             w->queue[qt++] = f;
         } else if (w->list_len[f] != 0) {
             return bad_list(r, he_out(r, v, r->nodes[v].deg - 1), "the outside is covered");
@@ -582,6 +585,20 @@ static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
     return 0;
 }
 
+/* Whether an edge at one of the ring's rounded points is shorter than HP_ROUND_SHORT_EDGE: only
+ * then can rounding have swapped two points (between grid points, edges are 1 or longer). */
+static int short_rounded_edge(const poly_ws *w, const double *xy, uint32_t m, uint32_t nrounded) {
+    for (uint32_t q = 0; q < nrounded; q++) {
+        uint32_t i = w->rounded[q], h = i ? i - 1 : m - 1, j = i + 1 < m ? i + 1 : 0;
+        const double *a = xy + 2 * (size_t)h, *b = xy + 2 * (size_t)i, *c = xy + 2 * (size_t)j;
+        if ((fabs(b[0] - a[0]) <= HP_ROUND_SHORT_EDGE &&
+             fabs(b[1] - a[1]) <= HP_ROUND_SHORT_EDGE) ||
+            (fabs(c[0] - b[0]) <= HP_ROUND_SHORT_EDGE && fabs(c[1] - b[1]) <= HP_ROUND_SHORT_EDGE))
+            return 1;
+    }
+    return 0;
+}
+
 /*
  * Emits one ring, rounded to doubles. A ring with a crossing among its points is repaired after
  * the rounding (round.c); *kept is 0 when it collapsed, and then nothing of it is emitted.
@@ -597,7 +614,7 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     hp_ring *ring = &r->out_rings[r->nout_rings++];
     ring->first = r->nout_xy / 2;
     ring->count = 0;
-    int rounded = 0;
+    uint32_t nrounded = 0; /* the ring's points that are rounded crossings: w->rounded */
     for (uint32_t k = 0; k < n; k++) {
         uint32_t i = start + k < n ? start + k : start + k - n;
         uint32_t v = he_origin(r, he[i]);
@@ -606,7 +623,11 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
             if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2, sizeof *r->out_xy))
                 return HP_ENOMEM;
             const hp_pt *p = &r->nodes[v].p;
-            rounded |= p->w != 1;
+            if (p->w != 1) {
+                if (hp_grow(&w->rounded, &w->rounded_cap, nrounded + 1, sizeof *w->rounded))
+                    return HP_ENOMEM;
+                w->rounded[nrounded++] = ring->count;
+            }
             r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->x, p->w);
             r->out_xy[r->nout_xy++] = hp_ratio_to_double(p->y, p->w);
             ring->count++;
@@ -615,16 +636,17 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     }
     double *xy = r->out_xy + 2 * (size_t)ring->first;
     *kept = 1;
-    if (rounded) {
-        uint32_t before = ring->count;
-        *kept = hp_round_ring(xy, &ring->count, outer);
+    if (nrounded) {
+        *kept = hp_round_ring(xy, &ring->count, outer,
+                              short_rounded_edge(w, xy, ring->count, nrounded));
         r->nout_xy = 2 * (size_t)(ring->first + ring->count);
         if (!*kept) {
             r->nout_xy = 2 * (size_t)ring->first;
             r->nout_rings--;
             return 0;
         }
-        if (ring->count != before && outer) w->resort = 1;
+        /* the exact order of smallest points may not survive rounding (two within an ulp) */
+        if (outer) w->resort = 1;
     }
     /* start at the smallest point, which may be a bend */
     uint32_t m = ring->count, lo = 0;
@@ -759,6 +781,7 @@ void hp_polygons_free(hp_renderer_int *r) {
     free(w->keys);
     free(w->ops);
     free(w->comp_mark);
+    free(w->rounded);
     free(w);
     r->poly = NULL;
 }

@@ -12,7 +12,8 @@
 int hp_grow_slow(void *arr, size_t *cap, size_t need, size_t esz) {
     if (need <= *cap) return 0;
     size_t n = *cap ? *cap : 16;
-    while (n < need) n *= 2;
+    while (n < need) n = n <= SIZE_MAX / 2 ? 2 * n : need;
+    if (esz && n > SIZE_MAX / esz) return HP_ENOMEM;
     void *p = realloc(*(void **)arr, n * esz);
     if (!p) return HP_ENOMEM;
     *(void **)arr = p;
@@ -37,12 +38,16 @@ void hp_curve_name(const hp_renderer_int *r, uint32_t g, char *buf, size_t len) 
 
 void hp_component_bbox(hp_component *c) {
     int32_t b[4] = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
-    for (uint32_t i = 0; i < c->nverts; i++) {
-        const hp_vertex *v = &c->verts[i];
-        if (v->x < b[0]) b[0] = v->x;
-        if (v->y < b[1]) b[1] = v->y;
-        if (v->x > b[2]) b[2] = v->x;
-        if (v->y > b[3]) b[3] = v->y;
+    for (uint32_t i = 0; i < c->ncurves; i++) { /* a vertex no curve uses is not drawn */
+        const hp_curve *k = &c->curves[i];
+        if (k->first > c->nverts || k->count > c->nverts - k->first) continue; /* invalid */
+        for (uint32_t j = 0; j < k->count; j++) {
+            const hp_vertex *v = &c->verts[k->first + j];
+            if (v->x < b[0]) b[0] = v->x;
+            if (v->y < b[1]) b[1] = v->y;
+            if (v->x > b[2]) b[2] = v->x;
+            if (v->y > b[3]) b[3] = v->y;
+        }
     }
     memcpy(c->bbox, b, sizeof b);
 }

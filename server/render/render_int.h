@@ -123,9 +123,11 @@ int hp_sweep(hp_renderer_int *r);                        /* sweep.c */
 int hp_qi(hp_renderer_int *r);                           /* qi.c */
 int hp_polygons(hp_renderer_int *r);                     /* polygons.c */
 /* round.c: repairs an output ring of *count points after rounding (repeats and fold-back
- * spikes removed, *count updated); 1 if it keeps an area of its orientation (counter-clockwise
- * when outer), 0 if it collapsed and must be left out. */
-int hp_round_ring(double *xy, uint32_t *count, int outer);
+ * spikes removed, *count updated; with `tight`, also a pair of points that rounding swapped,
+ * which only an edge shorter than HP_ROUND_SHORT_EDGE can be); 1 if it keeps an area of its
+ * orientation (counter-clockwise when outer), 0 if it collapsed and must be left out. */
+#define HP_ROUND_SHORT_EDGE 0x1p-26
+int hp_round_ring(double *xy, uint32_t *count, int outer, int tight);
 void hp_sweep_free(hp_renderer_int *r);
 void hp_qi_free(hp_renderer_int *r);
 void hp_polygons_free(hp_renderer_int *r);

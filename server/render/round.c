@@ -3,7 +3,8 @@
  *
  * The arrangement is exact and its crossings are rationals; the output carries them rounded to
  * the nearest double (exact.h). A region narrower than that resolution can come out with its
- * points collinear, reversed, or folding back on themselves. hp_round_ring decides such cases
+ * points collinear, reversed, folding back on themselves, or with two neighbouring points in
+ * swapped order, so that the edges beside them cross. hp_round_ring decides such cases
  * exactly on the doubles themselves, with a floating-point filter and exact expansion
  * arithmetic behind it (Shewchuk's adaptive predicates), and repairs the ring in place.
  *
@@ -145,14 +146,80 @@ static uint32_t find_spike(const double *xy, uint32_t m) {
     return m;
 }
 
-int hp_round_ring(double *xy, uint32_t *count, int outer) {
+/* (fmax and fmin are library calls that honour NaN; these run once per output point) */
+static inline double max2(double a, double b) {
+    return a > b ? a : b;
+}
+static inline double min2(double a, double b) {
+    return a < b ? a : b;
+}
+
+/* Whether segments a-b and c-d share a point, given that their boxes overlap; exact. */
+static int segments_meet(const double *a, const double *b, const double *c, const double *d) {
+    int o1 = orient(a, b, c), o2 = orient(a, b, d);
+    if (o1 * o2 > 0) return 0;
+    int o3 = orient(c, d, a), o4 = orient(c, d, b);
+    return o3 * o4 <= 0; /* all four 0: collinear with overlapping boxes, so they overlap */
+}
+
+static int boxes_overlap(const double *a, const double *b, const double *c, const double *d) {
+    return max2(a[0], b[0]) >= min2(c[0], d[0]) && max2(c[0], d[0]) >= min2(a[0], b[0]) &&
+           max2(a[1], b[1]) >= min2(c[1], d[1]) && max2(c[1], d[1]) >= min2(a[1], b[1]);
+}
+
+static double edge_span(const double *xy, uint32_t m, uint32_t i) {
+    const double *b = xy + 2 * (size_t)i, *c = xy + 2 * (size_t)(i + 1 < m ? i + 1 : 0);
+    return max2(fabs(c[0] - b[0]), fabs(c[1] - b[1]));
+}
+
+/*
+ * The first i where the edges on either side of a short edge i -> i+1 meet: two points within a
+ * few ulps of each other that rounding put in the wrong order (the ring then crosses itself
+ * beside them). m if none. Only such edges are asked: rounded points are within half an ulp
+ * (2^-33 below 2^20) of their exact places, so points that rounding swaps are closer than
+ * HP_ROUND_SHORT_EDGE; edges far apart along a ring that rounding brings together are not found,
+ * which would need a sweep over every ring of the output.
+ */
+static uint32_t find_flip(const double *xy, uint32_t m) {
+    if (m < 4) return m;
+    for (uint32_t i = 0; i < m; i++) {
+        uint32_t j = i + 1 < m ? i + 1 : 0;
+        if (edge_span(xy, m, i) > HP_ROUND_SHORT_EDGE) continue;
+        uint32_t h = i ? i - 1 : m - 1, k = j + 1 < m ? j + 1 : 0;
+        const double *a = xy + 2 * (size_t)h, *b = xy + 2 * (size_t)i;
+        const double *c = xy + 2 * (size_t)j, *d = xy + 2 * (size_t)k;
+        if (!boxes_overlap(a, b, c, d) || !segments_meet(a, b, c, d)) continue;
+        /* in a quadrilateral the two edges lie on either side of edge i + 2 too: the swapped
+         * points are the ends of the shorter of the two */
+        if (m == 4 && edge_span(xy, m, k) < edge_span(xy, m, i)) return k;
+        return i;
+    }
+    return m;
+}
+
+static int on_grid(const double *p) { /* |p| < 2^20: the conversions are exact */
+    return p[0] == (double)(int64_t)p[0] && p[1] == (double)(int64_t)p[1];
+}
+
+/* Drops repeats and fold-back spikes until there are none. */
+static void drop_spikes(double *xy, uint32_t *m) {
+    if (has_repeat(xy, *m)) drop_repeats(xy, m);
+    while (*m >= 3) {
+        uint32_t i = find_spike(xy, *m);
+        if (i == *m) break;
+        remove_point(xy, m, i);
+        drop_repeats(xy, m); /* a, b, a leaves a repeated a */
+    }
+}
+
+int hp_round_ring(double *xy, uint32_t *count, int outer, int tight) {
     uint32_t m = *count;
-    if (has_repeat(xy, m)) drop_repeats(xy, &m);
-    while (m >= 3) {
-        uint32_t i = find_spike(xy, m);
-        if (i == m) break;
-        remove_point(xy, &m, i);
-        drop_repeats(xy, &m); /* a, b, a leaves a repeated a */
+    drop_spikes(xy, &m);
+    for (uint32_t i; tight && (i = find_flip(xy, m)) < m;) {
+        /* one of the two points goes, a rounded one rather than an input vertex */
+        uint32_t j = i + 1 < m ? i + 1 : 0;
+        remove_point(xy, &m, on_grid(xy + 2 * (size_t)j) && !on_grid(xy + 2 * (size_t)i) ? i : j);
+        drop_spikes(xy, &m);
     }
     *count = m;
     if (m < 3) return 0;

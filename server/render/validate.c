@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "exact.h"
+#include "hp_build.h"
 #include "hp_render.h"
 
 #define FAIL(...)                                                                                  \
@@ -136,6 +137,7 @@ static int check_component(const hp_component *k, uint32_t nsurf, char *err, siz
     int rc = 0;
     if (!k->name || !k->name[0]) FAIL("a component has no name");
     if (k->ncurves && (!k->curves || !k->verts)) FAIL("component '%s': no curve data", k->name);
+    if (k->nfolds && !k->folds) FAIL("component '%s': no fold data", k->name);
     for (uint32_t i = 0; i < k->ncurves; i++) {
         rc = check_curve(k, i, nsurf, err, errlen);
         if (rc) goto done;
@@ -153,10 +155,22 @@ static int check_component(const hp_component *k, uint32_t nsurf, char *err, siz
             if (v->y > b[3]) b[3] = v->y;
         }
     }
-    if (k->ncurves &&
-        (b[0] < k->bbox[0] || b[1] < k->bbox[1] || b[2] > k->bbox[2] || b[3] > k->bbox[3]))
-        FAIL("component '%s': its bounding box does not contain its curves (hp_component_bbox)",
+    /* Exactly the curves' box: components whose boxes overlap must be joined by crossings (merge.c
+     * gives each group one seed), so a wider box could only turn a good scene into an error. */
+    if (k->ncurves && memcmp(b, k->bbox, sizeof b))
+        FAIL("component '%s': its bounding box is not that of its curves (hp_component_bbox)",
              k->name);
+    /* The sweep never tests two boundaries of a presplit component against each other. */
+    if (k->flags & HP_COMP_PRESPLIT) {
+        int presplit = hp_component_presplit(k);
+        if (presplit < 0) {
+            if (err && errlen) snprintf(err, errlen, "out of memory");
+            rc = presplit;
+            goto done;
+        }
+        if (!presplit)
+            FAIL("component '%s': marked presplit, but two of its boundary curves cross", k->name);
+    }
     rc = check_closure(k, err, errlen);
 done:
     return rc;
@@ -175,7 +189,7 @@ int hp_validate(const hp_scene *scene, char *err, size_t errlen) {
         rc = check_component(scene->components[i], scene->nsurfaces, err, errlen);
         if (rc) goto done;
     }
-    names = malloc((scene->ncomponents + 1) * sizeof *names);
+    names = malloc(((size_t)scene->ncomponents + 1) * sizeof *names);
     if (!names) {
         if (err && errlen) snprintf(err, errlen, "out of memory");
         return HP_ENOMEM;

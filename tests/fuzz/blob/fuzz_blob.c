@@ -66,7 +66,7 @@ static void check_component(const hp_component *c, const uint8_t *blob, size_t n
     rc = hp_render(renderer, &sk, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
     hp_component_free(k);
     /* corpus/presplit-flag-false-curves-cross.fuzzblob: a false HP_COMP_PRESPLIT used to pass
-     * to the sweep and end in HP_EINTERNAL; the decoder now refuses it */
+     * to the sweep and end in HP_EINTERNAL; the checked decoder (the validator) refuses it */
     EXPECT(rc == 0 || (rc < 0 && rc != HP_EINTERNAL && err[0]));
 }
 

@@ -10,6 +10,11 @@ add_executable(test_round test_round.c)
 target_link_libraries(test_round hp_render hp_testsupport)
 add_test(NAME render_round COMMAND test_round)
 
+# What the validator demands beyond well-formed curves: presplit flag, exact box, fold data.
+add_executable(test_validate test_validate.c)
+target_link_libraries(test_validate hp_render hp_testsupport)
+add_test(NAME render_validate COMMAND test_validate)
+
 add_executable(test_zbuf test_zbuf.c)
 target_link_libraries(test_zbuf rt_support_base)
 add_test(NAME render_zbuf COMMAND test_zbuf)
@@ -18,6 +23,12 @@ if(TARGET hp_scenefile)
   add_executable(test_scenefile test_scenefile.c)
   target_link_libraries(test_scenefile hp_scenefile rt_support_base)
   add_test(NAME render_scenefile COMMAND test_scenefile)
+  # Every allocation of the render library made to fail in turn (the allocator wrapped).
+  add_executable(test_render_oom test_render_oom.c)
+  target_link_libraries(test_render_oom hp_scenefile hp_render hp_testsupport)
+  target_compile_definitions(test_render_oom PRIVATE RT_SCENES="${rt_scenes}")
+  target_link_options(test_render_oom PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+  add_test(NAME render_oom COMMAND test_render_oom)
 endif()
 
 if((NOT DEFINED HP_GEOS_TESTS OR HP_GEOS_TESTS) AND TARGET hp_scenefile)

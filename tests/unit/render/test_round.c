@@ -77,6 +77,22 @@ static const round_case cases[] = {
      1,
      3,
      {X0 - 2 * U, -X0 + 2 * U, X0, -X0, X0 - U, -X0 + 2 * U}},
+    /* two points within 2^-40 whose order rounding reversed: the edges either side of them
+     * cross near the origin; the rounded point goes, the input vertex (0, 0) stays */
+    {"swapped points of a quadrilateral",
+     1,
+     4,
+     {0, 0, 10, 5, 10, 6, 0x1p-40, 0},
+     1,
+     3,
+     {0, 0, 10, 5, 10, 6}},
+    {"swapped points of a pentagon",
+     1,
+     5,
+     {0, 0, 10, 5, 12, 5.5, 10, 6, 0x1p-40, 0},
+     1,
+     4,
+     {0, 0, 10, 5, 12, 5.5, 10, 6}},
 };
 
 static int same_points(const double *a, const double *b, uint32_t n) {
@@ -90,7 +106,7 @@ int main(void) {
         double xy[16];
         memcpy(xy, c->xy, sizeof xy);
         uint32_t n = c->n;
-        int kept = hp_round_ring(xy, &n, c->outer);
+        int kept = hp_round_ring(xy, &n, c->outer, 1);
         CHECKF(kept == c->kept, "%s: kept %d, want %d", c->name, kept, c->kept);
         if (kept && c->kept)
             CHECKF(n == c->n_after && same_points(xy, c->after, n), "%s: %u points after, want %u",

@@ -289,25 +289,36 @@ static void test_real(void) {
     hp_hand_meshes_free(&hm);
 }
 
-/* Two boundary curves, crossing at (5, 5) or (with `apart`) one above the other. */
+/* Two squares of surfaces 0 and 1 in one component, overlapping or (with `apart`) side by side,
+ * claiming `flags`, through the encoder and the checked decoder. */
 static int decode_pair(int apart, uint32_t flags, char *err, size_t errlen) {
-    hp_vertex vs[4] = {{0, 0, 0}, {10, 10, 0}, {0, 10 + 20 * apart, 0}, {10, 20 * apart, 0}};
-    hp_curve cv[2] = {{0, 2, 0, HP_NONE, 0, 0, 0}, {2, 2, HP_NONE, 0, 0, 0, 0}};
-    hp_component k = {"pair", cv, vs, NULL, 2, 4, 0, flags, {0}};
-    hp_component_bbox(&k);
+    int32_t x1 = apart ? 20 : 5, y1 = apart ? 0 : 5;
+    hp_vertex sa[4] = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}};
+    hp_vertex sb[4] = {{x1, y1, 1}, {x1 + 10, y1, 1}, {x1 + 10, y1 + 10, 1}, {x1, y1 + 10, 1}};
+    hp_builder *bl = hp_builder_new("pair");
+    REQUIRE(bl);
+    REQUIRE(hp_builder_boundary(bl, sa, 4, 1, 0, HP_NONE, NULL, err, errlen) == 0);
+    REQUIRE(hp_builder_boundary(bl, sb, 4, 1, 1, HP_NONE, NULL, err, errlen) == 0);
+    hp_component *k = NULL;
+    REQUIRE(hp_builder_finish(bl, &k, err, errlen) == 0);
+    hp_builder_free(bl);
+    CHECK((k->flags == HP_COMP_PRESPLIT) == apart); /* the builder's own flag is honest */
+    k->flags = flags;
     uint8_t *b = NULL;
     size_t n = 0;
     hp_component *d = NULL;
-    REQUIRE(store_blob_encode(&k, &b, &n) == 0);
-    int rc = store_blob_decode(b, n, "pair", &d, err, errlen);
+    REQUIRE(store_blob_encode(k, &b, &n) == 0);
+    int rc = store_blob_decode_checked(b, n, "pair", 2, &d, err, errlen);
     CHECK(rc ? !d : d && d->flags == flags);
     hp_component_free(d);
+    hp_component_free(k);
     free(b);
     return rc;
 }
 
 /* The sweep skips a HP_COMP_PRESPLIT component's own pairs, so a blob claiming the flag falsely
- * (found by fuzz_blob: the render then ended in HP_EINTERNAL) is refused at decode. */
+ * (found by fuzz_blob: the render then ended in HP_EINTERNAL) is refused by the checked decoder
+ * (the renderer's validator proves the flag). */
 static void test_presplit(void) {
     char err[256] = "";
     CHECK(decode_pair(1, HP_COMP_PRESPLIT, err, sizeof err) == 0);

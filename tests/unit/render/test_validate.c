@@ -1,0 +1,126 @@
+/*
+ * test_validate.c - what the renderer's validator demands of a component beyond well-formed
+ * curves: a presplit flag that holds, a bounding box that is exactly its curves' box (the seeds of
+ * QI come from groups of overlapping boxes), and fold data where folds are counted. Each case
+ * also renders, so a scene the validator passes must render and one it refuses must not.
+ */
+#include <string.h>
+
+#include "hp_build.h"
+#include "hp_render.h"
+#include "hp_test.h"
+
+/* A square of `surf` with its lower left corner at (x0, y0), at depth z. */
+static hp_component *square(const char *name, int32_t surf, int32_t x0, int32_t y0, int32_t z) {
+    hp_builder *b = hp_builder_new(name);
+    REQUIRE(b);
+    char err[256] = "";
+    hp_vertex p[4] = {{x0, y0, z}, {x0 + 100, y0, z}, {x0 + 100, y0 + 100, z}, {x0, y0 + 100, z}};
+    REQUIRE(hp_builder_boundary(b, p, 4, 1, surf, HP_NONE, NULL, err, sizeof err) == 0);
+    hp_component *k = NULL;
+    REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
+    hp_builder_free(b);
+    return k;
+}
+
+/* The validator's and the renderer's answers for the scene, with the message of the first. */
+static int check_scene(const hp_component **cs, uint32_t n, uint32_t nsurf, int *render_rc,
+                       uint32_t *npolygons, char *err, size_t errlen) {
+    hp_scene sc = {cs, n, nsurf, NULL};
+    int vrc = hp_validate(&sc, err, errlen);
+    hp_renderer *r = hp_renderer_new();
+    REQUIRE(r);
+    hp_result res;
+    char rerr[256] = "";
+    *render_rc = hp_render(r, &sc, 0, &res, rerr, sizeof rerr);
+    *npolygons = *render_rc ? 0 : res.npolygons;
+    hp_renderer_free(r);
+    return vrc;
+}
+
+/* Two squares of one component that overlap: honest, it renders both; flagged presplit (so the
+ * sweep would skip their crossings) it is refused, not drawn wrong. */
+static void false_presplit_flag(void) {
+    hp_builder *b = hp_builder_new("K");
+    REQUIRE(b);
+    char err[256] = "";
+    hp_vertex s1[4] = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0}};
+    hp_vertex s2[4] = {{50, 50, 4}, {150, 50, 4}, {150, 150, 4}, {50, 150, 4}};
+    hp_vertex a1[2] = {{-10, -10, 0}, {0, 0, 0}}, a2[2] = {{-10, -10, 0}, {50, 50, 4}};
+    REQUIRE(hp_builder_boundary(b, s1, 4, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_boundary(b, s2, 4, 1, 1, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_aux(b, a1, 2, err, sizeof err) == 0);
+    REQUIRE(hp_builder_aux(b, a2, 2, err, sizeof err) == 0);
+    hp_component *k = NULL;
+    REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
+    hp_builder_free(b);
+    CHECK(!(k->flags & HP_COMP_PRESPLIT));
+    const hp_component *cs[1] = {k};
+    int rrc;
+    uint32_t np;
+    CHECK(check_scene(cs, 1, 2, &rrc, &np, err, sizeof err) == 0);
+    CHECKF(rrc == 0 && np == 2, "honest flag: render %d, %u polygons", rrc, np);
+    k->flags |= HP_COMP_PRESPLIT;
+    int vrc = check_scene(cs, 1, 2, &rrc, &np, err, sizeof err);
+    CHECKF(vrc == HP_EINVAL && strstr(err, "marked presplit"), "false flag: %d '%s'", vrc, err);
+    CHECKF(rrc == HP_EINVAL, "false flag rendered: %d, %u polygons", rrc, np);
+    hp_component_free(k);
+}
+
+/* Two squares far apart render; an empty component, or a box wider than a square's curves that
+ * reaches the other, must not join them into one group that then lacks a seed. */
+static void boxes(void) {
+    hp_component *a = square("A", 0, 0, 0, 0), *b = square("B", 1, 1000, 0, 0);
+    const hp_component *cs[3] = {a, b, NULL};
+    char err[256] = "";
+    int rrc;
+    uint32_t np;
+    CHECK(check_scene(cs, 2, 2, &rrc, &np, err, sizeof err) == 0);
+    CHECKF(rrc == 0 && np == 2, "two squares: render %d, %u polygons", rrc, np);
+
+    hp_component e = {.name = "E", .bbox = {0, 0, 1000, 100}}; /* empty, its box never filled */
+    cs[2] = &e;
+    CHECK(check_scene(cs, 3, 2, &rrc, &np, err, sizeof err) == 0);
+    CHECKF(rrc == 0 && np == 2, "with an empty component: render %d, %u polygons", rrc, np);
+
+    int32_t keep = a->bbox[2];
+    a->bbox[2] = 1000; /* still holds A's curves, but is not their box */
+    int vrc = check_scene(cs, 2, 2, &rrc, &np, err, sizeof err);
+    CHECKF(vrc == HP_EINVAL && strstr(err, "bounding box"), "wide box: %d '%s'", vrc, err);
+    CHECK(rrc == HP_EINVAL);
+    a->bbox[2] = keep;
+
+    /* hp_component_bbox: the curves' vertices only (a spare vertex far away is not drawn) */
+    hp_vertex v[5];
+    memcpy(v, a->verts, 4 * sizeof *v);
+    v[4] = (hp_vertex){5000, 5000, 0};
+    hp_component spare = *a;
+    spare.verts = v;
+    spare.nverts = 5;
+    hp_component_bbox(&spare);
+    CHECK(memcmp(spare.bbox, a->bbox, sizeof a->bbox) == 0);
+    CHECK(a->bbox[0] == 0 && a->bbox[1] == 0 && a->bbox[2] == 100 && a->bbox[3] == 100);
+    hp_component_free(a);
+    hp_component_free(b);
+}
+
+/* Folds counted without fold data: refused with a message, not read through NULL. */
+static void folds_without_data(void) {
+    hp_component *a = square("A", 0, 0, 0, 0);
+    hp_component k = *a;
+    k.nfolds = 1;
+    k.folds = NULL;
+    const hp_component *cs[1] = {&k};
+    char err[256] = "";
+    hp_scene sc = {cs, 1, 1, NULL};
+    int vrc = hp_validate(&sc, err, sizeof err);
+    CHECKF(vrc == HP_EINVAL && strstr(err, "no fold data"), "%d '%s'", vrc, err);
+    hp_component_free(a);
+}
+
+int main(void) {
+    false_presplit_flag();
+    boxes();
+    folds_without_data();
+    return hp_test_report("render_validate");
+}
