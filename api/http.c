@@ -984,6 +984,11 @@ bad:
     return -1;
 }
 
+int hp_http_listen_check(const char *spec, char *err, size_t errlen) {
+    struct sockaddr_storage ss;
+    return parse_listen(spec, &ss, err, errlen);
+}
+
 static void free_server(hp_http_server *srv) {
     for (size_t i = 0; i < srv->nroutes; i++) {
         free(srv->routes[i].method);

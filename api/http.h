@@ -91,6 +91,10 @@ typedef struct hp_http_config {
 } hp_http_config;
 
 hp_http_server *hp_http_start(const hp_http_config *cfg, char *err, size_t errlen);
+
+/* 0 if spec is a HOST:PORT that hp_http_start can listen on (resolved, not bound), else -1 with
+ * a message: lets a command refuse a bad address before its slow start. */
+int hp_http_listen_check(const char *spec, char *err, size_t errlen);
 /* The bound TCP port (useful with port 0). */
 unsigned hp_http_port(const hp_http_server *srv);
 /* Serve until SIGINT or SIGTERM, then drain (as hp_http_shutdown) and return 0; a second signal

@@ -363,6 +363,10 @@ int hp_cmd_serve(int argc, char **argv) {
         i++;
     }
     char err[512];
+    if (hp_http_listen_check(listen, err, sizeof err)) {
+        fprintf(stderr, "handpose serve: %s\n%s", err, serve_usage);
+        return 2;
+    }
     service sv = {0};
     sv.db = db;
     sv.st = store_open(db, err, sizeof err);

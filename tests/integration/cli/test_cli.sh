@@ -51,6 +51,13 @@ for c in build stats render mesh synth estimate serve bench healthcheck; do
   [[ $rc == 0 && $out == *"usage: handpose $c"* ]] && pass=$((pass + 1)) || { fail=$((fail + 1)); echo "FAIL $c --help: exit $rc, '${out:0:100}'" >&2; }
 done
 check help 0 'commands:' "$hp" --help
+# serve refuses bad options before it opens the database (exit 2, the option named)
+check serve-threads 2 'threads wants an integer in 1..256' "$hp" serve --db "$dir/h.db" --threads 0
+check serve-budget 2 'budget wants an integer in 1..200000' "$hp" serve --db "$dir/h.db" --budget 200001
+check serve-cache 2 'cache wants an integer' "$hp" serve --db "$dir/h.db" --cache -1
+check serve-listen 2 "listen address 'nowhere': expected HOST:PORT" "$hp" serve --db "$dir/h.db" --listen nowhere
+check serve-listen-port 2 'expected HOST:PORT' "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:65536
+check serve-unknown 2 "unexpected or incomplete argument '--frob'" "$hp" serve --db "$dir/h.db" --frob 1
 check mesh 0 '^g pinky' "$hp" mesh --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check mesh-impossible 2 'index-middle' "$hp" mesh --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check usage 2 'unknown command' "$hp" frobnicate

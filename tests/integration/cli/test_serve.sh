@@ -38,6 +38,17 @@ cmp -s "$dir/a" "$dir/b" && ok || bad "json differs from the CLI"
 [[ $(get "/render?view=0") == 400* ]] && grep -q 'is required' "$dir/body" && ok || bad missing
 [[ $(get "/render?view=0&thumb=0&index=2&middle=0&ring=0&pinky=0") == 422* ]] && grep -q 'index-middle' "$dir/body" && ok || bad impossible
 [[ $(get "/render?$pose&format=png") == 400* ]] && ok || bad format
+# a database built without the tree: /estimate answers with the greedy strategy, even if asked
+"$hp" synth --random 5 --size 160 -o "$dir/q.png" >/dev/null 2>&1 || bad synth
+for q in "" "?strategy=vptree"; do
+  code=$(curl -s -o "$dir/body" -w '%{http_code}' -H 'Content-Type: image/png' --data-binary "@$dir/q.png" "$url/estimate$q")
+  [[ $code == 200 ]] && grep -q '"strategy":"greedy"' "$dir/body" && ok || bad "estimate$q without a tree: $code $(head -c 200 "$dir/body")"
+done
+# /sample: JPEG, the size bounds, a bad format
+[[ $(get "/sample?seed=3&format=jpeg") == "200 image/jpeg" ]] && [[ $(head -c 2 "$dir/body" | od -An -tx1 | tr -d ' ') == ffd8 ]] && ok || bad "sample jpeg"
+for s in 32 1024; do [[ $(get "/sample?seed=3&size=$s") == "200 image/png" ]] && ok || bad "sample size $s"; done
+for s in 31 1025 abc; do [[ $(get "/sample?seed=3&size=$s") == 400* ]] && grep -q '"bad_parameter"' "$dir/body" && ok || bad "sample size $s"; done
+[[ $(get "/sample?seed=3&format=gif") == 400* ]] && grep -q 'png, jpeg or json' "$dir/body" && ok || bad "sample format"
 [[ $(get "/mesh?$pose") == "200 model/obj" ]] && ok || bad "mesh status"
 "$hp" mesh --db "$dir/h.db" --pose "view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0" >"$dir/obj"
 [[ -s "$dir/obj" ]] && cmp -s "$dir/body" "$dir/obj" && ok || bad "mesh differs from the CLI"
