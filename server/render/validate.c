@@ -144,20 +144,11 @@ static int check_component(const hp_component *k, uint32_t nsurf, char *err, siz
         if (i && hp_vert_cmp(&k->verts[k->curves[i - 1].first], &k->verts[k->curves[i].first]) > 0)
             FAIL("component '%s' curve %u: curves are not sorted by first vertex", k->name, i);
     }
-    int32_t b[4] = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
-    for (uint32_t i = 0; i < k->ncurves; i++) {
-        const hp_curve *c = &k->curves[i];
-        for (uint32_t j = 0; j < c->count; j++) {
-            const hp_vertex *v = &k->verts[c->first + j];
-            if (v->x < b[0]) b[0] = v->x;
-            if (v->y < b[1]) b[1] = v->y;
-            if (v->x > b[2]) b[2] = v->x;
-            if (v->y > b[3]) b[3] = v->y;
-        }
-    }
+    hp_component box = *k; /* its curves were checked: hp_component_bbox reads them all */
+    hp_component_bbox(&box);
     /* Exactly the curves' box: components whose boxes overlap must be joined by crossings (merge.c
      * gives each group one seed), so a wider box could only turn a good scene into an error. */
-    if (k->ncurves && memcmp(b, k->bbox, sizeof b))
+    if (k->ncurves && memcmp(box.bbox, k->bbox, sizeof k->bbox))
         FAIL("component '%s': its bounding box is not that of its curves (hp_component_bbox)",
              k->name);
     /* The sweep never tests two boundaries of a presplit component against each other. */
