@@ -96,6 +96,17 @@ static void render_failing(const char *name, const hp_scene *scene, const hp_sce
     hp_renderer_free(r0);
 }
 
+/* Field by field: an hp_fold has padding, which memcmp would read uninitialised. */
+static int same_folds(const hp_component *a, const hp_component *b) {
+    for (uint32_t i = 0; i < a->nfolds; i++) {
+        const hp_fold *x = &a->folds[i], *y = &b->folds[i];
+        if (x->curve != y->curve || x->vertex != y->vertex || x->cover_before != y->cover_before ||
+            x->cover_after != y->cover_after)
+            return 0;
+    }
+    return 1;
+}
+
 /* A boundary whose curves or folds could not all be stored leaves the builder as it was. */
 static void builder_failing(void) {
     hp_vertex sq[4] = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}};
@@ -129,12 +140,11 @@ static void builder_failing(void) {
         REQUIRE(hp_builder_boundary(b, tri, 3, 1, 0, HP_NONE, step, err, sizeof err) == 0);
         hp_component *k = NULL;
         REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
-        CHECKF(k->ncurves == want->ncurves && k->nverts == want->nverts &&
-                   k->nfolds == want->nfolds &&
-                   !memcmp(k->verts, want->verts, k->nverts * sizeof *k->verts) &&
-                   !memcmp(k->folds, want->folds, k->nfolds * sizeof *k->folds),
-               "allocation %ld: the retried boundary gave %u curves, %u folds (want %u, %u)", n,
-               k->ncurves, k->nfolds, want->ncurves, want->nfolds);
+        CHECKF(
+            k->ncurves == want->ncurves && k->nverts == want->nverts && k->nfolds == want->nfolds &&
+                !memcmp(k->verts, want->verts, k->nverts * sizeof *k->verts) && same_folds(k, want),
+            "allocation %ld: the retried boundary gave %u curves, %u folds (want %u, %u)", n,
+            k->ncurves, k->nfolds, want->ncurves, want->nfolds);
         hp_component_free(k);
         hp_builder_free(b);
     }
