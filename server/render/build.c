@@ -406,7 +406,8 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     k->nverts = (uint32_t)nv;
     k->nfolds = (uint32_t)nf;
     hp_component_bbox(k);
-    k->flags = hp_component_presplit(k) == 1 ? HP_COMP_PRESPLIT : 0; /* unsure: tested */
+    /* out of memory (HP_ENOMEM) gives no flag: the sweep then tests every pair */
+    k->flags = hp_component_presplit(k) == 1 ? HP_COMP_PRESPLIT : 0;
     *out = k;
     return 0;
 }

@@ -196,7 +196,8 @@ static hp_component *apply_cuts(const hp_component *k, const cut *c, size_t nc) 
     o->nverts = w;
     o->nfolds = k->nfolds;
     hp_component_bbox(o);
-    o->flags = hp_component_presplit(o) == 1 ? HP_COMP_PRESPLIT : 0; /* unsure: tested */
+    /* out of memory (HP_ENOMEM) gives no flag: the sweep then tests every pair */
+    o->flags = hp_component_presplit(o) == 1 ? HP_COMP_PRESPLIT : 0;
     return o;
 }
 
