@@ -23,7 +23,6 @@
  * visible surface on both sides (union-find); each has one counter-clockwise ring and its holes.
  */
 #define _GNU_SOURCE /* qsort_r */
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -585,20 +584,6 @@ static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
     return 0;
 }
 
-/* Whether an edge at one of the ring's rounded points is shorter than HP_ROUND_SHORT_EDGE: only
- * then can rounding have swapped two points (between grid points, edges are 1 or longer). */
-static int short_rounded_edge(const poly_ws *w, const double *xy, uint32_t m, uint32_t nrounded) {
-    for (uint32_t q = 0; q < nrounded; q++) {
-        uint32_t i = w->rounded[q], h = i ? i - 1 : m - 1, j = i + 1 < m ? i + 1 : 0;
-        const double *a = xy + 2 * (size_t)h, *b = xy + 2 * (size_t)i, *c = xy + 2 * (size_t)j;
-        if ((fabs(b[0] - a[0]) <= HP_ROUND_SHORT_EDGE &&
-             fabs(b[1] - a[1]) <= HP_ROUND_SHORT_EDGE) ||
-            (fabs(c[0] - b[0]) <= HP_ROUND_SHORT_EDGE && fabs(c[1] - b[1]) <= HP_ROUND_SHORT_EDGE))
-            return 1;
-    }
-    return 0;
-}
-
 /*
  * Emits one ring, rounded to doubles. A ring with a crossing among its points is repaired after
  * the rounding (round.c); *kept is 0 when it collapsed, and then nothing of it is emitted.
@@ -638,7 +623,7 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     *kept = 1;
     if (nrounded) {
         *kept = hp_round_ring(xy, &ring->count, outer,
-                              short_rounded_edge(w, xy, ring->count, nrounded));
+                              hp_round_tight(xy, ring->count, w->rounded, nrounded));
         r->nout_xy = 2 * (size_t)(ring->first + ring->count);
         if (!*kept) {
             r->nout_xy = 2 * (size_t)ring->first;

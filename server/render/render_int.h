@@ -123,11 +123,14 @@ int hp_sweep(hp_renderer_int *r);                        /* sweep.c */
 int hp_qi(hp_renderer_int *r);                           /* qi.c */
 int hp_polygons(hp_renderer_int *r);                     /* polygons.c */
 /* round.c: repairs an output ring of *count points after rounding (repeats and fold-back
- * spikes removed, *count updated; with `tight`, also a pair of points that rounding swapped,
- * which only an edge shorter than HP_ROUND_SHORT_EDGE can be); 1 if it keeps an area of its
- * orientation (counter-clockwise when outer), 0 if it collapsed and must be left out. */
-#define HP_ROUND_SHORT_EDGE 0x1p-26
+ * spikes removed, *count updated; with `tight`, also a pair of points that rounding swapped);
+ * 1 if it keeps an area of its orientation (counter-clockwise when outer), 0 if it collapsed and
+ * must be left out. */
 int hp_round_ring(double *xy, uint32_t *count, int outer, int tight);
+/* Whether rounding can have swapped two points of a ring of m points: an edge at one of its
+ * rounded points (positions at[0 .. n)) is short enough (between grid points, edges are 1 or
+ * longer). The `tight` of hp_round_ring. */
+int hp_round_tight(const double *xy, uint32_t m, const uint32_t *at, uint32_t n);
 void hp_sweep_free(hp_renderer_int *r);
 void hp_qi_free(hp_renderer_int *r);
 void hp_polygons_free(hp_renderer_int *r);

@@ -167,24 +167,35 @@ static int boxes_overlap(const double *a, const double *b, const double *c, cons
            max2(a[1], b[1]) >= min2(c[1], d[1]) && max2(c[1], d[1]) >= min2(a[1], b[1]);
 }
 
+/* Rounded points are within half an ulp (2^-33 below 2^20) of their exact places, so points that
+ * rounding swaps are closer than this. */
+#define SHORT_EDGE 0x1p-26
+
 static double edge_span(const double *xy, uint32_t m, uint32_t i) {
     const double *b = xy + 2 * (size_t)i, *c = xy + 2 * (size_t)(i + 1 < m ? i + 1 : 0);
     return max2(fabs(c[0] - b[0]), fabs(c[1] - b[1]));
 }
 
+int hp_round_tight(const double *xy, uint32_t m, const uint32_t *at, uint32_t n) {
+    for (uint32_t q = 0; q < n; q++)
+        if (edge_span(xy, m, at[q] ? at[q] - 1 : m - 1) <= SHORT_EDGE ||
+            edge_span(xy, m, at[q]) <= SHORT_EDGE)
+            return 1;
+    return 0;
+}
+
 /*
  * The first i where the edges on either side of a short edge i -> i+1 meet: two points within a
  * few ulps of each other that rounding put in the wrong order (the ring then crosses itself
- * beside them). m if none. Only such edges are asked: rounded points are within half an ulp
- * (2^-33 below 2^20) of their exact places, so points that rounding swaps are closer than
- * HP_ROUND_SHORT_EDGE; edges far apart along a ring that rounding brings together are not found,
- * which would need a sweep over every ring of the output.
+ * beside them). m if none. Only edges shorter than SHORT_EDGE are asked; edges far apart along
+ * a ring that rounding brings together are not found, which would need a sweep over every ring
+ * of the output.
  */
 static uint32_t find_flip(const double *xy, uint32_t m) {
     if (m < 4) return m;
     for (uint32_t i = 0; i < m; i++) {
         uint32_t j = i + 1 < m ? i + 1 : 0;
-        if (edge_span(xy, m, i) > HP_ROUND_SHORT_EDGE) continue;
+        if (edge_span(xy, m, i) > SHORT_EDGE) continue;
         uint32_t h = i ? i - 1 : m - 1, k = j + 1 < m ? j + 1 : 0;
         const double *a = xy + 2 * (size_t)h, *b = xy + 2 * (size_t)i;
         const double *c = xy + 2 * (size_t)j, *d = xy + 2 * (size_t)k;
