@@ -305,7 +305,7 @@ static const char serve_usage[] =
     "N] [--web DIR]\n"
     "                      [--max-body BYTES] [--timeout SEC] "
     "[--max-connections N] [--cache N]\n"
-    "                      [--budget N] [--vp-cache N]\n"
+    "                      [--budget N] [--max-budget N] [--vp-cache N]\n"
     "  --threads          worker threads (default: the online cores)\n"
     "  --max-body         largest request body, larger ones get 413 (default "
     "16777216)\n"
@@ -316,6 +316,8 @@ static const char serve_usage[] =
     "all of a 130-view database)\n"
     "  --budget           renders per POST /estimate unless the query says "
     "(default 300)\n"
+    "  --max-budget       the largest budget a query may ask for; more is a 400 "
+    "(default 200000; a lower one also caps the default --budget)\n"
     "  --vp-cache         vantage-point features kept in memory (default "
     "4096)\n";
 
@@ -323,6 +325,8 @@ int hp_cmd_serve(int argc, char **argv) {
     const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
     uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 8192;
     uint64_t budget = HP_ESTIMATE_DEFAULT_BUDGET, vp_cache = HP_ESTIMATE_DEFAULT_CACHE;
+    uint64_t max_budget = HP_SERVE_MAX_BUDGET;
+    int budget_given = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
@@ -346,7 +350,10 @@ int hp_cmd_serve(int argc, char **argv) {
         } else if (!strcmp(a, "--max-connections")) {
             bad = hp_cli_uint("serve", a, v, 1, 65536, &max_conn);
         } else if (!strcmp(a, "--budget")) {
-            bad = hp_cli_uint("serve", a, v, 1, 200000, &budget);
+            bad = hp_cli_uint("serve", a, v, 1, HP_SERVE_MAX_BUDGET, &budget);
+            budget_given = 1;
+        } else if (!strcmp(a, "--max-budget")) {
+            bad = hp_cli_uint("serve", a, v, 1, HP_SERVE_MAX_BUDGET, &max_budget);
         } else if (!strcmp(a, "--vp-cache")) {
             bad = hp_cli_uint("serve", a, v, 0, (uint64_t)1 << 24, &vp_cache);
         } else if (!strcmp(a, "--cache")) {
@@ -361,6 +368,13 @@ int hp_cmd_serve(int argc, char **argv) {
             return 2;
         }
         i++;
+    }
+    if (!budget_given && budget > max_budget)
+        budget = max_budget; /* a low cap lowers the default */
+    if (budget > max_budget) {
+        fprintf(stderr, "handpose serve: --budget %llu is above --max-budget %llu\n%s",
+                (unsigned long long)budget, (unsigned long long)max_budget, serve_usage);
+        return 2;
     }
     char err[512];
     if (hp_http_listen_check(listen, err, sizeof err)) {
@@ -385,8 +399,9 @@ int hp_cmd_serve(int argc, char **argv) {
         return 1;
     }
     pthread_mutex_init(&sv.lock, NULL);
-    hp_serve_estimate *se = hp_serve_estimate_new(sv.st, (size_t)vp_cache, (uint32_t)budget,
-                                                  sv.metrics, err, sizeof err);
+    hp_serve_estimate *se =
+        hp_serve_estimate_new(sv.st, (size_t)vp_cache, (uint32_t)budget, (uint32_t)max_budget,
+                              sv.metrics, err, sizeof err);
     if (!se) {
         fprintf(stderr, "handpose serve: %s\n", err);
         store_cache_free(sv.cache);

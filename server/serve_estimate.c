@@ -11,18 +11,27 @@
 
 struct hp_serve_estimate {
     hp_estimator *est;
-    uint32_t budget;
+    uint32_t budget, max_budget;
     hp_metrics *metrics;
 };
 
 hp_serve_estimate *hp_serve_estimate_new(store *st, size_t vp_cache, uint32_t budget,
-                                         hp_metrics *metrics, char *err, size_t errlen) {
+                                         uint32_t max_budget, hp_metrics *metrics, char *err,
+                                         size_t errlen) {
+    budget = budget ? budget : HP_ESTIMATE_DEFAULT_BUDGET;
+    max_budget = max_budget ? max_budget : HP_SERVE_MAX_BUDGET;
+    if (max_budget > HP_SERVE_MAX_BUDGET || budget > max_budget) {
+        snprintf(err, errlen, "budget %u and maximum %u: want 1 <= budget <= maximum <= %u", budget,
+                 max_budget, HP_SERVE_MAX_BUDGET);
+        return NULL;
+    }
     hp_serve_estimate *se = calloc(1, sizeof *se);
     if (!se) {
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
-    se->budget = budget ? budget : HP_ESTIMATE_DEFAULT_BUDGET;
+    se->budget = budget;
+    se->max_budget = max_budget;
     se->metrics = metrics;
     if (hp_estimator_open(st, vp_cache, &se->est, err, errlen)) {
         free(se);
@@ -68,7 +77,7 @@ static int estimate_opts(const hp_serve_estimate *se, const hp_http_request *req
     o->budget = se->budget;
     if ((rc = query_uint(req, resp, "k", 1, HP_ESTIMATE_RERANK, &v)) < 0) return rc;
     if (!rc) o->k = (int)v;
-    if ((rc = query_uint(req, resp, "budget", 1, 200000, &v)) < 0) return rc;
+    if ((rc = query_uint(req, resp, "budget", 1, se->max_budget, &v)) < 0) return rc;
     if (!rc) o->budget = (uint32_t)v;
     size_t count = 0;
     const char *s = hp_http_query(req, "strategy", &count);

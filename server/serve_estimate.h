@@ -4,7 +4,8 @@
  *
  * POST /estimate takes the image as the raw body (image/png, image/jpeg) or as the form field
  * `image` of a multipart/form-data body; query parameters k (1..16, default 5), budget (renders,
- * 1..200000, default the service's), strategy (vptree | greedy). GET /sample?seed=N[&size=S]
+ * 1..the service's maximum, at most HP_SERVE_MAX_BUDGET; default the service's), strategy
+ * (vptree | greedy). GET /sample?seed=N[&size=S]
  * [&format=png|jpeg|json] answers the picture with its truth JSON in the X-Handpose-Truth header,
  * or with format=json {"truth": {...}, "image": "data:image/png;base64,..."}.
  *
@@ -21,10 +22,16 @@
 #include "http.h"
 #include "store.h"
 
+/* The largest render budget a service may allow a query. */
+#define HP_SERVE_MAX_BUDGET 200000
+
 typedef struct hp_serve_estimate hp_serve_estimate;
 
+/* budget: the default per query (0: HP_ESTIMATE_DEFAULT_BUDGET); max_budget: the most a query
+ * may ask for (0: HP_SERVE_MAX_BUDGET), at least budget. */
 hp_serve_estimate *hp_serve_estimate_new(store *st, size_t vp_cache, uint32_t budget,
-                                         hp_metrics *metrics, char *err, size_t errlen);
+                                         uint32_t max_budget, hp_metrics *metrics, char *err,
+                                         size_t errlen);
 void hp_serve_estimate_free(hp_serve_estimate *se);
 
 /* Writes the routes (at most 2) into out; returns how many. */

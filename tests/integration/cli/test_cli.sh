@@ -54,6 +54,8 @@ check help 0 'commands:' "$hp" --help
 # serve refuses bad options before it opens the database (exit 2, the option named)
 check serve-threads 2 'threads wants an integer in 1..256' "$hp" serve --db "$dir/h.db" --threads 0
 check serve-budget 2 'budget wants an integer in 1..200000' "$hp" serve --db "$dir/h.db" --budget 200001
+check serve-max-budget 2 'max-budget wants an integer in 1..200000' "$hp" serve --db "$dir/h.db" --max-budget 0
+check serve-budget-above-max 2 '--budget 600 is above --max-budget 500' "$hp" serve --db "$dir/h.db" --budget 600 --max-budget 500
 check serve-cache 2 'cache wants an integer' "$hp" serve --db "$dir/h.db" --cache -1
 check serve-listen 2 "listen address 'nowhere': expected HOST:PORT" "$hp" serve --db "$dir/h.db" --listen nowhere
 check serve-listen-port 2 'expected HOST:PORT' "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:65536

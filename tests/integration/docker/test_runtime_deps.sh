@@ -147,8 +147,8 @@ stop_serve() {
 # The commented settings of compose.yaml ("--flag", "value" pairs), added to its command.
 { cat "$dir/compose_cmd"; grep -oE '^ *#   "--[a-z-]+", "[^"]*"' "$cf" | grep -o '"[^"]*"' | tr -d '"'; } \
     >"$dir/compose_tuned"
-check "compose.yaml comments --threads and --budget settings" \
-    test "$(grep -cxE -- '--threads|--budget' "$dir/compose_tuned")" == 2
+check "compose.yaml comments --threads, --budget and --max-budget settings" \
+    test "$(grep -cxE -- '--threads|--budget|--max-budget' "$dir/compose_tuned")" == 3
 for form in cmd compose_cmd compose_tuned; do
     tail -n +2 "$dir/$form" >"$dir/args" # the binary comes from $hp, not the image's path
     [[ $form == compose_* ]] && cp "$dir/$form" "$dir/args"

@@ -4,7 +4,8 @@
 # answer for a database pose drawn orthographically names that pose; GET /sample with its truth
 # header and as JSON; and the error rows: empty body, text as image/png, wrong content type, a
 # PNG header claiming 100000 x 100000 pixels, a truncated PNG, no hand, multipart without the
-# field, bad k/budget/strategy. The server answers /healthz after every row.
+# field, bad k/budget/strategy, a budget above the service's maximum (and a maximum below the
+# default budget, which then is the default). The server answers /healthz after every row.
 set -u
 hp=$1
 fx=$(dirname "$0")/../../fixtures/vision
@@ -16,7 +17,7 @@ ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
 # the 130 views (synth draws them), a tree over two of them and every 20th combination
 "$hp" build --out "$dir/h.db" --index-views 2 --index-stride 20 >/dev/null 2>&1 || bad build
-"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log" &
+"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 --max-budget 5000 2>"$dir/log" &
 pid=$!
 for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log" && break; sleep 0.1; done
 port=$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log" | head -1)
@@ -80,6 +81,10 @@ row 400 bad_parameter image/png "$dir/q.png" "?k=0"
 row 400 bad_parameter image/png "$dir/q.png" "?k=17"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=-1"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=99999999999"
+# the service's --max-budget bounds a query's budget: at it answers, above it is refused
+row 400 bad_parameter image/png "$dir/q.png" "?budget=5001"
+grep -q "budget' must be an integer in \[1, 5000\]" "$dir/body" && ok || bad "max budget message: $(cat "$dir/body")"
+[[ $(post image/png "$dir/q.png" "?budget=5000") == 200 ]] && grep -q '"budget":5000' "$dir/body" && ok || bad "budget at the maximum: $(head -c 300 "$dir/body")"
 row 400 bad_parameter image/png "$dir/q.png" "?strategy=fast"
 row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
 # four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
@@ -109,6 +114,15 @@ curl -s -o "$dir/body" -w '%{http_code}' -F "other=@$dir/q.png" "$url/estimate" 
 kill -TERM $pid
 wait $pid
 [[ $? == 0 ]] && ok || bad "exit status after SIGTERM"
+pid=
+# a --max-budget below the default budget (300) is the default as well
+"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 1 --max-budget 100 2>"$dir/log2" &
+pid=$!
+for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log2" && break; sleep 0.1; done
+url=http://127.0.0.1:$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log2" | head -1)
+[[ $(post image/png "$dir/q.png" "") == 200 ]] && grep -q '"budget":100,' "$dir/body" && ok || bad "capped default budget: $(head -c 300 "$dir/body")"
+kill -TERM $pid
+wait $pid
 pid=
 echo "estimate_api: $pass passed, $fail failed"
 [[ $fail == 0 ]]
