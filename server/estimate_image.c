@@ -72,9 +72,23 @@ uint64_t hp_estimate_decode_peak(void) {
     return p;
 }
 
+void hp_estimate_work_size(int w, int h, int *ww, int *wh, double *sx, double *sy) {
+    int side = w > h ? w : h;
+    *ww = w, *wh = h;
+    if (side > HP_ESTIMATE_WORK_SIDE) {
+        double s = (double)side / HP_ESTIMATE_WORK_SIDE;
+        *ww = (int)lround(w / s), *wh = (int)lround(h / s);
+        if (*ww < 1) *ww = 1;
+        if (*wh < 1) *wh = 1;
+    }
+    /* per axis: each side is rounded on its own, so the two scales differ slightly (and much for
+     * a side rounded up to one pixel) */
+    *sx = (double)w / *ww, *sy = (double)h / *wh;
+}
+
 /* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. */
 static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **work,
-                       int *width, int *height, double *px_scale) {
+                       int *width, int *height, double scale[2]) {
     int fmt, w = 0, h = 0;
     uint64_t px = 0;
     if (hp_vision_probe(bytes, n, &fmt, &w, &h) == HP_VISION_OK &&
@@ -83,14 +97,13 @@ static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_visi
     if (px) gate_enter(px);
     hp_vision_image *img = NULL;
     int rc = hp_vision_decode(bytes, n, max_pixels, &img);
-    *px_scale = 1; /* original pixels per work pixel */
+    scale[0] = scale[1] = 1; /* original pixels per work pixel */
     if (!rc) {
         *width = img->width, *height = img->height;
-        int side = img->width > img->height ? img->width : img->height;
-        if (side > HP_ESTIMATE_WORK_SIDE) {
-            *px_scale = (double)side / HP_ESTIMATE_WORK_SIDE;
-            int ww = (int)lround(img->width / *px_scale), wh = (int)lround(img->height / *px_scale);
-            rc = hp_vision_resize(img, ww > 0 ? ww : 1, wh > 0 ? wh : 1, work);
+        int ww, wh;
+        hp_estimate_work_size(img->width, img->height, &ww, &wh, &scale[0], &scale[1]);
+        if (ww != img->width || wh != img->height) {
+            rc = hp_vision_resize(img, ww, wh, work);
             hp_vision_image_free(img); /* the full image is done with: out of the gate */
         } else {
             *work = img;
@@ -125,7 +138,7 @@ static cJSON *joints_json(const hp_pose *p) {
 }
 
 /* The SVG matrix taking the answer's rolled view space (mm, y up) onto the image (px, y down). */
-static cJSON *overlay_json(const hp_estimate *est, double px_scale, int height) {
+static cJSON *overlay_json(const hp_estimate *est, const double scale[2], int height) {
     const hp_candidate *c = &est->cand[0];
     const hp_feature_frame *q = &est->query;
     /* the candidate's frame at roll 0 came with the search; turn its centroid by the roll */
@@ -135,15 +148,15 @@ static cJSON *overlay_json(const hp_estimate *est, double px_scale, int height) 
     double s = q->rg / b->rg;               /* work-image pixels per mm */
     double qx = q->cx, qy = height - q->cy; /* y down */
     double m[6] = {
-        s * px_scale, 0, 0, -s * px_scale, (qx - s * bx) * px_scale, (qy + s * by) * px_scale};
+        s * scale[0], 0, 0, -s * scale[1], (qx - s * bx) * scale[0], (qy + s * by) * scale[1]};
     cJSON *o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "matrix", cJSON_CreateDoubleArray(m, 6));
     return o;
 }
 
 static char *answer_json(const hp_estimator *e, const hp_estimate *est, const hp_estimate_opts *o,
-                         const hp_vision_segmentation *seg, double px_scale, int width, int height,
-                         const double t[4]) {
+                         const hp_vision_segmentation *seg, const double scale[2], int width,
+                         int height, const double t[4]) {
     cJSON *root = cJSON_CreateObject();
     const hp_candidate *best = &est->cand[0];
     cJSON_AddItemToObject(root, "pose", pose_json(e, &best->pose));
@@ -164,7 +177,7 @@ static char *answer_json(const hp_estimator *e, const hp_estimate *est, const hp
     cJSON_AddNumberToObject(sg, "hand_pixels", (double)seg->hand_pixels);
     cJSON_AddNumberToObject(sg, "width", width);
     cJSON_AddNumberToObject(sg, "height", height);
-    cJSON_AddItemToObject(root, "overlay", overlay_json(est, px_scale, seg->height));
+    cJSON_AddItemToObject(root, "overlay", overlay_json(est, scale, seg->height));
     cJSON_AddStringToObject(root, "strategy", hp_strategy_name(o->strategy));
     cJSON_AddNumberToObject(root, "budget", o->budget);
     cJSON_AddBoolToObject(root, "exact", est->search.exact);
@@ -190,9 +203,9 @@ int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *by
     *json = NULL;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int width = 0, height = 0;
-    double px_scale = 1;
+    double scale[2] = {1, 1};
     int rc = decode_work(bytes, n, max_pixels ? max_pixels : HP_ESTIMATE_MAX_PIXELS, &work, &width,
-                         &height, &px_scale);
+                         &height, scale);
     if (rc && !work && !width) {
         snprintf(err, sizeof err, "the image could not be read: %s", hp_vision_strerror(rc));
         status = answer(vision_status(rc), vision_code(rc), code, codelen, msg, msglen, err);
@@ -224,7 +237,7 @@ int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *by
     }
     t[3] = ms_since(&t0);
     t[2] = t[3] - t[0] - t[1];
-    *json = answer_json(e, &est, o, seg, px_scale, width, height, t);
+    *json = answer_json(e, &est, o, seg, scale, width, height, t);
     if (!*json) status = answer(500, "internal", code, codelen, msg, msglen, "out of memory");
 done:
     hp_vision_segmentation_free(seg);

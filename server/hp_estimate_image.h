@@ -29,6 +29,11 @@
 /* Pixels of full-size images being decoded at once, across threads (see estimate_image.c). */
 #define HP_ESTIMATE_DECODE_BUDGET (48u * 1000u * 1000u)
 
+/* The work image of a w x h image: the longer side shrunk to HP_ESTIMATE_WORK_SIDE if longer,
+ * each side rounded on its own and at least 1 px; *sx, *sy are original pixels per work pixel
+ * along x and y (w / *ww and h / *wh), the scales overlay.matrix applies. */
+void hp_estimate_work_size(int w, int h, int *ww, int *wh, double *sx, double *sy);
+
 /* The most pixels that were being decoded at once in this process (for tests and metrics). */
 uint64_t hp_estimate_decode_peak(void);
 
