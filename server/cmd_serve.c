@@ -36,6 +36,7 @@ typedef struct service {
     hp_metrics *metrics;
     const char *db;
     int nviews;
+    int64_t valid_combinations; /* read at start: handlers reach the store only under lock */
 } service;
 
 /* 0 if the first value of `key` holds a NUL byte (its decoded length is longer
@@ -262,9 +263,8 @@ static int handle_model(const hp_http_request *req, hp_http_response *resp, void
         }
         fputs("]}", f);
     }
-    int64_t valid = -1;
-    store_meta_int(sv->st, "valid_combinations", &valid, NULL, 0);
-    fprintf(f, "], \"views\": %d, \"valid_combinations\": %lld}\n", sv->nviews, (long long)valid);
+    fprintf(f, "], \"views\": %d, \"valid_combinations\": %lld}\n", sv->nviews,
+            (long long)sv->valid_combinations);
     if (fclose(f)) {
         free(buf);
         return hp_http_error(resp, 500, "internal", "out of memory");
@@ -389,6 +389,8 @@ int hp_cmd_serve(int argc, char **argv) {
         return 1;
     }
     sv.nviews = store_nviews(sv.st);
+    sv.valid_combinations = -1; /* -1 in /model: a database that does not record it */
+    store_meta_int(sv.st, "valid_combinations", &sv.valid_combinations, NULL, 0);
     sv.cache = store_cache_new((size_t)cache);
     sv.metrics = hp_metrics_new();
     if (!sv.cache || !sv.metrics) {

@@ -5,7 +5,8 @@
 # paths on the static files) with /healthz checked after every row; the pose rows' at-bound
 # statuses come from the CLI (exit 0 -> 200, impossible -> 422). Then slow clients cut by
 # --timeout while others are served, several concurrent clients whose answers equal the CLI's
-# byte for byte, and SIGTERM under load: in-flight requests finish intact, exit 0.
+# byte for byte, /model and /views under load beside /render, and SIGTERM under load: in-flight
+# requests finish intact, exit 0.
 set -u
 hp=$1
 dir=$(mktemp -d)
@@ -237,6 +238,34 @@ wait $pid
 rc=$?
 pid=
 [[ $rc == 0 ]] && ok || bad "exit $rc after SIGTERM"
+
+# /model and /views read the database beside renders, over the one SQLite connection the
+# workers share. On a fresh service, 8 s of wrk on /model and on /render at once, then 3 s on
+# /views and /render (when /model read it unlocked, that hung or crashed the service within seconds);
+# every answer a 200, the service alive and its answers unchanged after.
+start_server "$dir/log3" --threads 2
+curl -s -m 10 -o "$dir/model.ref" "$url/model" && curl -s -m 10 -o "$dir/views.ref" "$url/views" || bad "reference /model"
+q=${poses[0]//,/\&}
+for f in model views; do
+    secs=$([[ $f == model ]] && echo 8 || echo 3)
+    wrk -t1 -c4 -d${secs}s --timeout 2s "$url/$f" >"$dir/wrk.$f" 2>&1 &
+    w=$!
+    wrk -t1 -c4 -d${secs}s --timeout 2s "$url/render?$q" >"$dir/wrk.render.$f" 2>&1
+    wait $w
+    for g in "$f" "render.$f"; do
+        n=$(sed -n 's/^ *\([0-9]*\) requests in.*/\1/p' "$dir/wrk.$g")
+        [[ ${n:-0} -gt 10 ]] && ! grep -q 'Non-2xx\|Socket errors' "$dir/wrk.$g" && ok ||
+            bad "wrk $g: $(tr '\n' ' ' <"$dir/wrk.$g")"
+    done
+done
+alive && ok || bad "not answering after /model and /views beside /render"
+curl -s -m 10 "$url/model" | cmp -s - "$dir/model.ref" && curl -s -m 10 "$url/views" | cmp -s - "$dir/views.ref" && ok ||
+    bad "/model or /views changed after the load"
+kill -TERM $pid
+for _ in $(seq 100); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+kill -9 $pid 2>/dev/null && bad "no exit within 10 s of SIGTERM after /model beside /render"
+wait $pid
+pid=
 
 # SIGTERM under load: 8 clients loop over the poses; every 200 must be complete and equal the
 # CLI's; other answers may only be 503 (draining) or refused connections (000); exit 0.
