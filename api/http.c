@@ -37,6 +37,9 @@
 #define DEFAULT_REQUEST_MS 60000u
 #define DEFAULT_GRACE_MS 10000u
 #define DEFAULT_MAX_FIELDS 64u
+/* Query parameters per request; more is a 400. Far beyond it libmicrohttpd cannot hold their
+ * records in the connection's memory pool and drops the request (see on_uri). */
+#define MAX_PARAMS 256u
 #define JSON_TYPE "application/json"
 
 typedef struct route_i {
@@ -47,11 +50,14 @@ typedef struct route_i {
 } route_i;
 
 /* A live connection, known to the watchdog. */
+typedef struct req_state req_state;
+
 typedef struct conn_node {
     struct conn_node *prev, *next;
     int fd;
     uint64_t start_ns; /* start of the current request (or of the connection) */
     int cut;
+    req_state *pending; /* the request from its URI callback to its completion */
 } conn_node;
 
 struct hp_http_server {
@@ -97,7 +103,7 @@ typedef struct field_buf {
     size_t size, cap;
 } field_buf;
 
-typedef struct req_state {
+struct req_state {
     hp_http_server *srv;
     uint64_t start_ns;
     char *target, *method, *path;
@@ -114,7 +120,8 @@ typedef struct req_state {
     size_t nparams, capparams;
     int status; /* as queued; 0 = none */
     uint64_t resp_bytes;
-} req_state;
+    int too_many_params;
+};
 
 static uint64_t now_ns(void) {
     struct timespec ts;
@@ -424,8 +431,29 @@ static void req_free(req_state *r) {
     free(r);
 }
 
+static conn_node *conn_of(struct MHD_Connection *conn) {
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    return ci ? ci->socket_context : NULL;
+}
+
+static size_t count_params(const char *target) {
+    const char *q = strchr(target, '?');
+    size_t n = q ? 1 : 0;
+    for (; q && *q; q++) n += *q == '&';
+    return n;
+}
+
+/* A request whose handler and completion callback never run (libmicrohttpd 0.9.75 drops a
+ * request whose query records overflow the connection's pool: no handler, no completion, and
+ * its 431 never leaves) would keep its state and count as active: freed here. */
+static void drop_pending(hp_http_server *srv, req_state *r) {
+    if (!r) return;
+    req_free(r);
+    atomic_fetch_sub(&srv->active, 1);
+}
+
 static void *on_uri(void *cls, const char *uri, struct MHD_Connection *conn) {
-    (void)conn;
     hp_http_server *srv = cls;
     req_state *r = calloc(1, sizeof *r);
     if (!r) return NULL;
@@ -436,7 +464,23 @@ static void *on_uri(void *cls, const char *uri, struct MHD_Connection *conn) {
         free(r);
         return NULL;
     }
+    r->too_many_params = count_params(r->target) > MAX_PARAMS;
     atomic_fetch_add(&srv->active, 1);
+    conn_node *n = conn_of(conn);
+    req_state *dropped = NULL;
+    if (n) {
+        /* A fresh time budget from the request line on (idle time before it is MHD's). A request
+         * with too many parameters gets a second: answered with a 400 when MHD can parse it, cut
+         * soon when it cannot, instead of waiting out the whole budget. */
+        uint64_t budget = srv->request_timeout_ns, short_budget = 1000000000u;
+        pthread_mutex_lock(&srv->lock);
+        dropped = n->pending;
+        n->pending = r;
+        n->start_ns = r->start_ns;
+        if (r->too_many_params && budget > short_budget) n->start_ns -= budget - short_budget;
+        pthread_mutex_unlock(&srv->lock);
+    }
+    drop_pending(srv, dropped);
     return r;
 }
 
@@ -478,12 +522,11 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **req_cls,
                                        r->method ? r->method : "-", r->status, secs);
         if (!ok) hp_metrics_counter_add(srv->metrics, "http_requests_aborted_total", 1);
     }
-    /* The next request on this connection gets a fresh time budget. */
-    const union MHD_ConnectionInfo *ci =
-        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
-    if (ci && ci->socket_context) {
-        conn_node *n = ci->socket_context;
+    /* The gap to the next request line is bounded from here; that request gets its own. */
+    conn_node *n = conn_of(conn);
+    if (n) {
         pthread_mutex_lock(&srv->lock);
+        if (n->pending == r) n->pending = NULL;
         n->start_ns = end;
         pthread_mutex_unlock(&srv->lock);
     }
@@ -517,7 +560,9 @@ static void on_connection(void *cls, struct MHD_Connection *conn, void **socket_
         else
             srv->conns = n->next;
         if (n->next) n->next->prev = n->prev;
+        req_state *left = n->pending; /* completion runs before this when it runs at all */
         pthread_mutex_unlock(&srv->lock);
+        drop_pending(srv, left);
         free(n);
         *socket_context = NULL;
     }
@@ -774,6 +819,9 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
     if (!r->method || !r->path) return MHD_NO;
     if (atomic_load(&srv->draining))
         return queue_error(conn, r, 503, "unavailable", NULL, "the server is shutting down");
+    if (r->too_many_params)
+        return queue_error(conn, r, 400, "bad_request", NULL, "more than %u query parameters",
+                           MAX_PARAMS);
 
     char allow[256];
     const route_i *known = NULL;

@@ -2,7 +2,8 @@
  * test_http_slowloris.c - slow clients. With request_timeout_ms = 2000 and a 10 s idle timeout:
  * a client trickling header bytes, or body bytes, is cut off close to 2 s (the inactivity
  * timeout alone would never fire); other clients are served meanwhile; a keep-alive client
- * making quick requests for longer than 2 s in total is not cut (the budget is per request);
+ * making quick requests for longer than 2 s in total is not cut (the budget is per request,
+ * from its request line: idle time before it does not count);
  * an idle connection is closed by the idle timeout.
  */
 #include "http_test_util.h"
@@ -108,6 +109,20 @@ int main(void) {
         sleep_ms(400);
     }
     CHECKF(served == 8, "served %d of 8 on one keep-alive connection", served);
+
+    /* the budget starts at the request line: after 1.5 s idle, a request taking 1 s to arrive
+     * is answered (it had been cut when the idle time counted against it) */
+    raw_sends(fd, "GET /hello HTTP/1.1\r\nHost: x\r\n\r\n");
+    char *first = raw_read(fd, 2000, 1, NULL, NULL);
+    CHECK(raw_status(first) == 200);
+    free(first);
+    sleep_ms(1500);
+    raw_sends(fd, "GET /hello HTTP/1.1\r\n");
+    sleep_ms(1000);
+    raw_sends(fd, "Host: x\r\n\r\n");
+    char *late = raw_read(fd, 3000, 1, NULL, NULL);
+    CHECKF(raw_status(late) == 200, "a slow request after an idle gap: '%.60s'", late);
+    free(late);
     close(fd);
     hp_http_stop(srv);
 

@@ -1,7 +1,8 @@
 /*
  * test_http_status.c - every status the layer produces (200, 400, 404, 405 + Allow, 413 by
  * Content-Length and by chunked body, 415, 418/500 from handlers), the JSON error shape and
- * escaping, query decoding, headers, HEAD, keep-alive, malformed requests and the log line.
+ * escaping, query decoding, headers, HEAD, keep-alive, malformed requests, the log line and
+ * requests with too many query parameters.
  */
 #include "http_test_util.h"
 
@@ -269,6 +270,48 @@ static void test_log_line(unsigned port) {
     fputs(buf, stderr);
 }
 
+/* GET /q?name=x&p1=1&...: n query parameters in all, sent raw. */
+static char *many_params_request(int n) {
+    size_t cap = 64 + 16 * (size_t)n, len = 0;
+    char *req = malloc(cap);
+    len += (size_t)snprintf(req + len, cap - len, "GET /q?name=x");
+    for (int i = 1; i < n; i++) len += (size_t)snprintf(req + len, cap - len, "&p%d=1", i);
+    snprintf(req + len, cap - len, " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    return req;
+}
+
+/* At most 256 query parameters: 257 are a 400. Thousands, which libmicrohttpd cannot hold
+ * in a connection's pool (it drops the request and its 431 never leaves), end the connection
+ * within about a second rather than at the 60 s request limit, and nothing of them stays. */
+static void test_many_params(unsigned port) {
+    static const struct {
+        int n, status;
+    } rows[] = {{256, 200}, {257, 400}, {400, 400}, {1000, 0}, {3000, 0}};
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        int fd = raw_connect(port);
+        REQUIRE(fd >= 0);
+        char *req = many_params_request(rows[i].n);
+        raw_sends(fd, req);
+        double t0 = now_s();
+        int closed = 0;
+        char *resp = raw_read(fd, 10000, rows[i].status != 0, &closed, NULL);
+        double dt = now_s() - t0;
+        int st = raw_status(resp);
+        if (rows[i].status) {
+            CHECKF(st == rows[i].status, "%d parameters: status %d", rows[i].n, st);
+            if (st == 400)
+                CHECKF(strstr(resp, "\"bad_request\"") && strstr(resp, "more than 256 query"),
+                       "%d parameters: %.200s", rows[i].n, resp);
+        } else {
+            CHECKF(closed && dt < 3.0, "%d parameters: closed %d after %.2f s, status %d",
+                   rows[i].n, closed, dt, st);
+        }
+        free(resp);
+        free(req);
+        close(fd);
+    }
+}
+
 int main(void) {
     curl_global_init(CURL_GLOBAL_DEFAULT);
     hp_http_route routes[] = {
@@ -301,8 +344,12 @@ int main(void) {
     test_415(port);
     test_raw(port);
     test_log_line(port);
+    test_many_params(port);
 
+    /* the dropped requests are no longer in flight: stopping does not wait out the grace */
+    double t_stop = now_s();
     hp_http_stop(srv);
+    CHECKF(now_s() - t_stop < 3.0, "stop took %.2f s", now_s() - t_stop);
     hp_http_stop(NULL);
 
     /* start-up errors come back as messages */
