@@ -215,10 +215,33 @@ static int sink_view(void *ctx, int v, const store_pool_entry *e, int n, char *e
     return rc;
 }
 
+/* The suffixes of a build's temporary files after their pid: the files and the journals SQLite
+ * keeps beside them (VACUUM INTO writes one next to its target). */
+static const char *const tmp_suffixes[] = {".tmp", ".tmp-journal", ".tmp-wal", ".tmp-shm"};
+
+static int is_tmp_suffix(const char *s) {
+    for (size_t i = 0; i < sizeof tmp_suffixes / sizeof *tmp_suffixes; i++)
+        if (!strcmp(s, tmp_suffixes[i])) return 1;
+    return 0;
+}
+
+/* Removes name and the journals SQLite may have left beside it (name-journal, -wal, -shm). */
+static void unlink_with_journals(const char *name) {
+    size_t n = strlen(name);
+    char *j = malloc(n + 16);
+    unlink(name);
+    if (!j) return;
+    for (size_t i = 1; i < sizeof tmp_suffixes / sizeof *tmp_suffixes; i++) {
+        snprintf(j, n + 16, "%s%s", name, tmp_suffixes[i] + 4); /* after ".tmp" */
+        unlink(j);
+    }
+    free(j);
+}
+
 /* Removes the temporary files of earlier builds of `path`: PATH.build-PID.tmp and
- * PATH.vacuum-PID.tmp. Under the build lock every one is stale (its builder let go of the lock,
- * so it is gone). Without it (a file system that has no locks) only those whose pid is not a
- * live process here: the best guess left, blind to other PID namespaces. */
+ * PATH.vacuum-PID.tmp, with their journals. Under the build lock every one is stale (its builder
+ * let go of the lock, so it is gone). Without it (a file system that has no locks) only those whose
+ * pid is not a live process here: the best guess left, blind to other PID namespaces. */
 static void remove_stale(const char *path, int locked) {
     const char *slash = strrchr(path, '/');
     const char *base = slash ? slash + 1 : path;
@@ -237,7 +260,7 @@ static void remove_stale(const char *path, int locked) {
             continue;
         char *end;
         long pid = strtol(rest, &end, 10);
-        if (end == rest || strcmp(end, ".tmp") || pid <= 0) continue;
+        if (end == rest || !is_tmp_suffix(end) || pid <= 0) continue;
         if (!locked && (kill((pid_t)pid, 0) == 0 || errno != ESRCH)) continue;
         char *full = malloc(strlen(dname) + strlen(n) + 2);
         if (full) {
@@ -333,13 +356,16 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         dir[1] = 0;
     else
         *slash = 0;
-    snprintf(tmp, pl + 64, "%s.build-%ld.tmp", path, (long)getpid());
-    snprintf(vac, pl + 64, "%s.vacuum-%ld.tmp", path, (long)getpid());
+    /* SQLite opens a name that starts with "file:" as a URI (Debian builds it with URIs on), so
+     * such a relative path is spelt from "./" where SQLite opens it */
+    const char *dot = strncmp(path, "file:", 5) ? "" : "./";
+    snprintf(tmp, pl + 64, "%s%s.build-%ld.tmp", dot, path, (long)getpid());
+    snprintf(vac, pl + 64, "%s%s.vacuum-%ld.tmp", dot, path, (long)getpid());
     snprintf(lock_path, pl + 8, "%s.lock", path);
     if ((rc = lock_build(path, lock_path, &lock_fd, err, errlen))) goto cleanup;
     owns_tmp = 1; /* from here the temporary names are this build's */
-    unlink(tmp);
-    unlink(vac);
+    unlink_with_journals(tmp);
+    unlink_with_journals(vac);
     remove_stale(path, lock_fd >= 0);
 
     double radius = 0;
@@ -457,8 +483,8 @@ cleanup:
     sqlite3_finalize(meta);
     if (db) sqlite3_close(db);
     if (rc && owns_tmp) {
-        unlink(tmp);
-        unlink(vac);
+        unlink_with_journals(tmp);
+        unlink_with_journals(vac);
     }
     unlock_build(lock_path, lock_fd);
     hp_collide_result_free(&col);
@@ -489,13 +515,14 @@ static int pragma_int(sqlite3 *db, const char *sql, int64_t *v) {
     return ok ? 0 : -1;
 }
 
-/* Percent-encodes a path for a file: URI. */
+/* Percent-encodes a path for a file: URI. An absolute path gets an empty authority, so that
+ * one starting with "//" is not read as a host. */
 static char *file_uri(const char *path) {
     size_t n = strlen(path);
     char *u = malloc(3 * n + 32);
     if (!u) return NULL;
     size_t k = 0;
-    k += (size_t)sprintf(u, "file:");
+    k += (size_t)sprintf(u, path[0] == '/' ? "file://" : "file:");
     for (size_t i = 0; i < n; i++) {
         unsigned char c = (unsigned char)path[i];
         if (c == '%' || c == '?' || c == '#' || c <= ' ' || c >= 0x7F)

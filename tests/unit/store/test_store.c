@@ -91,22 +91,50 @@ static void test_build_locked(void) {
     REQUIRE(fd >= 0);
     REQUIRE(flock(fd, LOCK_EX | LOCK_NB) == 0);
     spit(other, (const uint8_t *)"x", 1);
+    /* the journal VACUUM INTO keeps beside its target, as a build killed then leaves it */
+    char journal[340];
+    snprintf(journal, sizeof journal, "%s.vacuum-1.tmp-journal", db2);
+    spit(journal, (const uint8_t *)"j", 1);
     /* a folder in the way is refused before any work, not at the final rename */
     CHECK(store_build(dir, NV, 1, NULL, NULL, NULL, err, sizeof err) == STORE_EINVAL &&
           strstr(err, "not a file"));
     int rc = store_build(db2, NV, 1, NULL, NULL, NULL, err, sizeof err);
     CHECKF(rc == STORE_EBUSY && strstr(err, "another build"), "locked build: %d %s", rc, err);
-    CHECK(access(other, F_OK) == 0 && access(lock, F_OK) == 0);
+    CHECK(access(other, F_OK) == 0 && access(lock, F_OK) == 0 && access(journal, F_OK) == 0);
     uint8_t *after = slurp(db2, &n1);
     CHECK(after && n1 == n0 && !memcmp(before, after, n0));
     free(after);
     close(fd); /* the holder is gone, its lock file stays behind as after a kill -9 */
     CHECKF(store_build(db2, NV, 1, NULL, NULL, NULL, err, sizeof err) == 0, "%s", err);
-    CHECK(access(other, F_OK) != 0 && access(lock, F_OK) != 0);
+    CHECK(access(other, F_OK) != 0 && access(lock, F_OK) != 0 && access(journal, F_OK) != 0);
     after = slurp(db2, &n1);
     CHECK(after && n1 == n0 && !memcmp(before, after, n0));
     free(after);
     free(before);
+}
+
+/* Paths SQLite would take for URIs: a relative one starting with "file:" (SQLite opens such
+ * names as URIs), and an absolute one starting with "//" (a URI's authority). Both build and
+ * open as the plain paths they are, and the build leaves nothing else behind. */
+static void test_uri_like_paths(void) {
+    char err[512], cwd[512], slashed[320];
+    REQUIRE(getcwd(cwd, sizeof cwd));
+    REQUIRE(chdir(dir) == 0);
+    int rc = store_build("file:c.db", NV, 1, NULL, NULL, NULL, err, sizeof err);
+    CHECKF(rc == 0, "build file:c.db: %s", err);
+    store *st = store_open("file:c.db", err, sizeof err);
+    CHECKF(st && store_nviews(st) == NV, "open file:c.db: %s", err);
+    store_close(st);
+    CHECK(system("test \"$(ls -A | grep -c '^file:c\\.db')\" -eq 1") == 0);
+    unlink("file:c.db");
+    REQUIRE(chdir(cwd) == 0);
+    char *abs = realpath(db1, NULL);
+    REQUIRE(abs);
+    snprintf(slashed, sizeof slashed, "/%s", abs);
+    free(abs);
+    st = store_open(slashed, err, sizeof err);
+    CHECKF(st && store_nviews(st) == NV, "open %s: %s", slashed, err);
+    store_close(st);
 }
 
 static void test_entries(void) {
@@ -353,6 +381,7 @@ int main(void) {
     snprintf(bad, sizeof bad, "%s/bad.db", dir);
     test_build_identical();
     test_build_locked();
+    test_uri_like_paths();
     test_entries();
     test_refused();
     test_damaged_tables();
