@@ -40,10 +40,10 @@ hp_serve_estimate *hp_serve_estimate_new(store *st, size_t vp_cache, uint32_t bu
     const char *first = NULL;
     uint32_t broken = hp_complib_broken(hp_estimator_lib(se->est), &first);
     if (broken) /* serve the rest: the poses needing these answer 500 or are skipped */
-        fprintf(
-            stderr,
-            "handpose serve: %u damaged components (first: %s); rebuild with `handpose build`\n",
-            broken, first);
+        fprintf(stderr,
+                "handpose serve: %u damaged or missing components (first: %s); rebuild with "
+                "`handpose build`\n",
+                broken, first);
     return se;
 }
 

@@ -45,11 +45,12 @@ void hp_pose_of_id(uint32_t id, hp_pose *pose); /* roll 0 */
 typedef struct hp_complib hp_complib;
 
 /* Decodes every component of views [0, nviews) (nviews <= the database's). An entry whose blob
- * fails its checksum is left out and counted: rendering a pose that needs it fails with
- * STORE_ECORRUPT, every other pose renders. */
+ * fails its checksum, or that the build recorded as not preprocessed, is left out and counted:
+ * rendering a pose that needs it fails with STORE_ECORRUPT (the message says which), every
+ * other pose renders. */
 int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t errlen);
 void hp_complib_free(hp_complib *lib);
-/* Entries left out as damaged, and the first one's message (NULL when none). */
+/* Entries left out as damaged or missing, and the first one's message (NULL when none). */
 uint32_t hp_complib_broken(const hp_complib *lib, const char **first);
 int hp_complib_nviews(const hp_complib *lib);
 const hp_component *hp_complib_get(const hp_complib *lib, int view, int part, int setting);

@@ -86,6 +86,7 @@ struct hp_complib {
     int nviews;
     hp_component **comp; /* nviews * NSLOTS, NULL where a part has fewer settings or the entry
                             could not be decoded */
+    uint8_t *missing;    /* per slot: 1 when the build recorded the entry as not preprocessed */
     uint32_t nbroken;
     char broken[256]; /* the first decoding failure */
 };
@@ -100,7 +101,8 @@ int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t e
     }
     hp_complib *lib = calloc(1, sizeof *lib);
     if (lib) lib->comp = calloc((size_t)nviews * NSLOTS, sizeof *lib->comp);
-    if (!lib || !lib->comp) {
+    if (lib) lib->missing = calloc((size_t)nviews * NSLOTS, 1);
+    if (!lib || !lib->comp || !lib->missing) {
         hp_complib_free(lib);
         if (err) snprintf(err, errlen, "components: out of memory");
         return STORE_ENOMEM;
@@ -112,7 +114,10 @@ int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t e
                 char msg[256];
                 size_t slot = (size_t)v * NSLOTS + (size_t)(p * HP_HAND_MAX_SETTINGS + s);
                 int rc = store_component(st, v, p, s, &lib->comp[slot], msg, sizeof msg);
-                if (rc == STORE_ECORRUPT) { /* the poses using it fail alone (see header) */
+                /* damaged, or recorded by the build as not preprocessed: the poses using it
+                 * fail alone (see header) */
+                if (rc == STORE_ECORRUPT || rc == STORE_ENOTFOUND) {
+                    lib->missing[slot] = rc == STORE_ENOTFOUND;
                     if (!lib->nbroken++) snprintf(lib->broken, sizeof lib->broken, "%s", msg);
                     continue;
                 }
@@ -136,6 +141,7 @@ void hp_complib_free(hp_complib *lib) {
     if (lib->comp)
         for (size_t i = 0; i < (size_t)lib->nviews * NSLOTS; i++) hp_component_free(lib->comp[i]);
     free(lib->comp);
+    free(lib->missing);
     free(lib);
 }
 
@@ -159,10 +165,14 @@ int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose
         if (!(c[n] = hp_complib_get(lib, pose->view, p, pose->setting[p]))) {
             int in = pose->view >= 0 && pose->view < lib->nviews && pose->setting[p] >= 0 &&
                      pose->setting[p] < hp_hand_nsettings(p);
+            int gone = in && lib->missing[(size_t)pose->view * NSLOTS +
+                                          (size_t)(p * HP_HAND_MAX_SETTINGS + pose->setting[p])];
             if (err)
                 snprintf(err, errlen, "pose: view %d %s setting %d is %s", pose->view,
                          hp_hand_part_name(p), pose->setting[p],
-                         in ? "damaged in the database" : "not loaded");
+                         gone ? "missing from the database (not preprocessed)"
+                         : in ? "damaged in the database"
+                              : "not loaded");
             return in ? STORE_ECORRUPT : STORE_ENOTFOUND;
         }
         n++;

@@ -1,6 +1,7 @@
 /*
- * test_damaged.c - one component blob damaged in the database: the estimator still opens, the
- * poses needing that component fail alone (STORE_ECORRUPT), and searches skip them and answer.
+ * test_damaged.c - one component blob damaged in the database, or one entry the build recorded
+ * as not preprocessed: the estimator still opens, the poses needing that component fail alone
+ * (STORE_ECORRUPT, the message saying which), and searches skip them and answer.
  */
 #include <sqlite3.h>
 
@@ -9,8 +10,9 @@
 #define DB "search_damaged_src.db"
 #define BAD "search_damaged.db"
 
-/* Copies DB to BAD with one byte of entry (view, part, setting) flipped. */
-static int damage(int view, int part, int setting) {
+/* Copies DB to BAD with entry (view, part, setting) damaged: one byte of its blob flipped, or
+ * (missing) the entry moved to the table of entries the build could not preprocess. */
+static int damage(int view, int part, int setting, int missing) {
     sqlite3 *db = NULL;
     sqlite3_stmt *q = NULL;
     int ok = 0;
@@ -21,6 +23,15 @@ static int damage(int view, int part, int setting) {
     if (in) fclose(in);
     if (out) fclose(out);
     if (sqlite3_open(BAD, &db) != SQLITE_OK) goto done;
+    if (missing) {
+        char sql[256];
+        snprintf(sql, sizeof sql,
+                 "INSERT INTO missing VALUES(%d,%d,%d,'test: left out');"
+                 "DELETE FROM components WHERE view=%d AND part=%d AND setting=%d;",
+                 view, part, setting, view, part, setting);
+        ok = sqlite3_exec(db, sql, NULL, NULL, NULL) == SQLITE_OK && sqlite3_changes(db) == 1;
+        goto done;
+    }
     if (sqlite3_prepare_v2(db, "SELECT blob FROM components WHERE view=? AND part=? AND setting=?",
                            -1, &q, NULL) != SQLITE_OK)
         goto done;
@@ -46,10 +57,10 @@ done:
     return ok ? 0 : -1;
 }
 
-int main(void) {
+/* missing: the entry is recorded as not preprocessed instead of damaged */
+static void damaged_entry(int missing) {
     char err[512];
-    REQUIRE(!fixture_db(DB, 53));
-    REQUIRE(!damage(1, HP_PART_INDEX, 3));
+    REQUIRE(!damage(1, HP_PART_INDEX, 3, missing));
     store *st = store_open(BAD, err, sizeof err);
     REQUIRE(st);
     hp_estimator *e = NULL;
@@ -57,14 +68,15 @@ int main(void) {
     store_close(st);
     const hp_complib *lib = hp_estimator_lib(e);
     const char *first = NULL;
-    CHECK(hp_complib_broken(lib, &first) == 1 && first && strstr(first, "checksum"));
+    CHECK(hp_complib_broken(lib, &first) == 1 && first &&
+          strstr(first, missing ? "not preprocessed: test: left out" : "checksum"));
     hp_renderer *r = hp_renderer_new();
     REQUIRE(r);
     hp_pose pose = {.view = 1, .setting = {0, 0, 3, 3, 3, 3}};
     hp_result res;
     CHECK(hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err) ==
           STORE_ECORRUPT);
-    CHECK(strstr(err, "damaged") != NULL);
+    CHECKF(strstr(err, missing ? "missing from the database" : "damaged") != NULL, "%s", err);
     pose.setting[HP_PART_INDEX] = 4;
     CHECK(!hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, sizeof err));
     /* queries near the damaged poses still answer, and never with one of them */
@@ -89,10 +101,16 @@ int main(void) {
                     !(est.cand[c].pose.view == 1 && est.cand[c].pose.setting[HP_PART_INDEX] == 3));
         }
     }
-    printf("damaged: %d damaged poses skipped by the searches\n", skipped);
+    printf("%s: %d poses skipped by the searches\n", missing ? "missing" : "damaged", skipped);
     CHECK(skipped > 0);
     free(lab);
     hp_renderer_free(r);
     hp_estimator_free(e);
+}
+
+int main(void) {
+    REQUIRE(!fixture_db(DB, 53));
+    damaged_entry(0);
+    damaged_entry(1);
     return hp_test_report("search_damaged");
 }
