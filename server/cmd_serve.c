@@ -281,9 +281,10 @@ static int handle_views(const hp_http_request *req, hp_http_response *resp, void
     if (!f) return hp_http_error(resp, 500, "internal", "out of memory");
     fputs("{\"views\": [", f);
     pthread_mutex_lock(&sv->lock);
+    int failed = 0;
     for (int v = 0; v < sv->nviews; v++) {
         double d[3], u[3];
-        if (store_view(sv->st, v, d, u, err, sizeof err)) break;
+        if ((failed = store_view(sv->st, v, d, u, err, sizeof err) != 0)) break;
         fprintf(f,
                 "%s{\"index\": %d, \"direction\": [%.9f, %.9f, %.9f], \"up\": "
                 "[%.9f, %.9f, %.9f]}",
@@ -291,9 +292,11 @@ static int handle_views(const hp_http_request *req, hp_http_response *resp, void
     }
     pthread_mutex_unlock(&sv->lock);
     fputs("]}\n", f);
-    if (fclose(f)) {
+    if (fclose(f) || failed) { /* a list cut short is no answer */
         free(buf);
-        return hp_http_error(resp, 500, "internal", "out of memory");
+        if (failed) fprintf(stderr, "handpose serve: views: %s\n", err);
+        return hp_http_error(resp, 500, "internal",
+                             failed ? "the views could not be read" : "out of memory");
     }
     return hp_http_set_body(resp, "application/json", buf, len);
 }

@@ -87,6 +87,10 @@ grep -q "budget' must be an integer in \[1, 5000\]" "$dir/body" && ok || bad "ma
 [[ $(post image/png "$dir/q.png" "?budget=5000") == 200 ]] && grep -q '"budget":5000' "$dir/body" && ok || bad "budget at the maximum: $(head -c 300 "$dir/body")"
 row 400 bad_parameter image/png "$dir/q.png" "?strategy=fast"
 row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
+# digits only, as the pose parameters: no sign, blank or tail hidden behind a NUL byte
+row 400 bad_parameter image/png "$dir/q.png" "?k=%2B5"
+row 400 bad_parameter image/png "$dir/q.png" "?k=%205"
+row 400 bad_parameter image/png "$dir/q.png" "?budget=300%00junk"
 # four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
 # header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time
 big=$fx/progressive-cmyk-jpeg-of-171-bytes-declaring-40-megapixels.jpg
