@@ -866,6 +866,14 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
         size_t blen = 0;
         const char *b = ct ? strcasestr(ct, "boundary=") : NULL;
         if (b) blen = strcspn(b + 9, "; \t");
+        /* MHD takes everything after "boundary=" (blanks too) for the boundary, so a parameter
+         * after it would make every part unreadable: said plainly instead of finding no field */
+        const char *after = NULL;
+        if (b && !strcmp(mt, "multipart/form-data"))
+            after = b[9] == '"' && strchr(b + 10, '"') ? strchr(b + 10, '"') + 1 : b + 9 + blen;
+        if (after && *after)
+            return queue_error(conn, r, 400, "bad_request", NULL,
+                               "the multipart boundary must be the last parameter of Content-Type");
         size_t bufsize = 2 * blen + 64 > 4096 ? 2 * blen + 64 : 4096;
         r->pp = MHD_create_post_processor(conn, bufsize, on_post_field, r);
         if (!r->pp)

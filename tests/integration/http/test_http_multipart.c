@@ -184,6 +184,34 @@ static void test_urlencoded_and_malformed(unsigned port) {
     CHECKF(r.status == 200 && strstr(r.body, "\"name\":\"long\""), "%ld %s", r.status, r.body);
     resp_free(&r);
 
+    /* a parameter or blanks after the boundary: refused with a message saying why (MHD would
+     * take them for part of the boundary and find no field); a quoted boundary with a blank, and
+     * a parameter before the boundary, read */
+    static const struct {
+        const char *ct, *bnd;
+        long status;
+    } rows[] = {
+        {"multipart/form-data; boundary=qq; charset=utf-8", "qq", 400},
+        {"multipart/form-data; boundary=\"q q\"", "q q", 200},
+        {"multipart/form-data; boundary=qq  ", "qq", 400},
+        {"multipart/form-data; charset=utf-8; boundary=qq", "qq", 200},
+    };
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        n = snprintf(body, sizeof body,
+                     "--%s\r\nContent-Disposition: form-data; name=\"name\"\r\n\r\nv\r\n--%s--\r\n",
+                     rows[i].bnd, rows[i].bnd);
+        req_opts o = {.ctype = rows[i].ct, .body = body, .len = (size_t)n};
+        http_req(port, "/form", &o, &r);
+        if (rows[i].status == 400)
+            CHECKF(r.status == 400 && is_json_error(r.body, r.len, "bad_request") &&
+                       strstr(r.body, "last parameter"),
+                   "%s: %ld %s", rows[i].ct, r.status, r.body);
+        else
+            CHECKF(r.status == 200 && strstr(r.body, "\"name\":\"v\""), "%s: %ld %s", rows[i].ct,
+                   r.status, r.body);
+        resp_free(&r);
+    }
+
     /* truncated multipart over a raw socket: the client closes mid-body (no leak, no crash) */
     int fd = raw_connect(port);
     REQUIRE(fd >= 0);
