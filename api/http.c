@@ -749,6 +749,24 @@ static enum MHD_Result on_param(void *cls, enum MHD_ValueKind kind, const char *
     return MHD_YES;
 }
 
+/* Counts Content-Length headers whose value differs from the first one's. */
+typedef struct length_headers {
+    const char *first;
+    int differ;
+} length_headers;
+
+static enum MHD_Result on_length_header(void *cls, enum MHD_ValueKind kind, const char *key,
+                                        const char *value) {
+    (void)kind;
+    length_headers *l = cls;
+    if (!key || strcasecmp(key, "Content-Length")) return MHD_YES;
+    if (!l->first)
+        l->first = value ? value : "";
+    else if (strcmp(l->first, value ? value : ""))
+        l->differ++;
+    return MHD_YES;
+}
+
 static int same_or_null(const char *a, const char *b) {
     return a && b ? strcmp(a, b) == 0 : a == b;
 }
@@ -834,6 +852,12 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
         return queue_error(conn, r, 404, "not_found", NULL, "no such resource");
     }
 
+    /* Differing lengths make the body's end ambiguous, the ground of request smuggling behind a
+     * proxy that reads the other one (RFC 9112 6.3): refused, where MHD takes the first. */
+    length_headers lh = {NULL, 0};
+    MHD_get_connection_values(conn, MHD_HEADER_KIND, on_length_header, &lh);
+    if (lh.differ)
+        return queue_error(conn, r, 400, "bad_request", NULL, "conflicting Content-Length headers");
     const char *cl = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, "Content-Length");
     const char *te = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, "Transfer-Encoding");
     uint64_t clen = 0;

@@ -102,9 +102,10 @@ unsigned hp_http_port(const hp_http_server *srv);
  * skips the grace period. Returns negative if the signal plumbing cannot be set up. The server
  * still has to be released with hp_http_stop(). */
 int hp_http_run_until_signal(hp_http_server *srv);
-/* Stop accepting, answer 503 to new requests on open connections, wait up to the grace period
- * for in-flight requests, stop the daemon (which still waits for handlers already running: a
- * thread cannot be interrupted safely). Idempotent. */
+/* Stop accepting, wait up to the grace period for in-flight requests (meanwhile new requests on
+ * open connections get 503; with none in flight the daemon stops at once and idle connections are
+ * closed), stop the daemon (which still waits for handlers already running: a thread cannot be
+ * interrupted safely). Idempotent. */
 void hp_http_shutdown(hp_http_server *srv);
 /* hp_http_shutdown() and free. NULL is fine. */
 void hp_http_stop(hp_http_server *srv);

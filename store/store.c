@@ -108,12 +108,21 @@ static int insert_tables(sqlite3 *db, const hp_view *views, int nviews, double r
     for (int p = 0; p < HP_NPARTS; p++)
         for (int i = 0; i < hp_hand_nsettings(p); i++) {
             const hp_hand_setting *hs = hp_hand_setting_get(p, i);
-            size_t n = 0;
-            json[n++] = '{';
-            for (int j = 0; j < hs->njoints && n < sizeof json - 64; j++)
-                n += (size_t)snprintf(json + n, sizeof json - n, "%s\"%s\":%.17g", j ? "," : "",
-                                      hs->joints[j].joint, hs->joints[j].deg);
-            snprintf(json + n, sizeof json - n, "}");
+            size_t n = 1;
+            json[0] = '{';
+            for (int j = 0; j <= hs->njoints; j++) { /* the last round closes the object */
+                int w = j < hs->njoints
+                            ? snprintf(json + n, sizeof json - n, "%s\"%s\":%.17g", j ? "," : "",
+                                       hs->joints[j].joint, hs->joints[j].deg)
+                            : snprintf(json + n, sizeof json - n, "}");
+                if (w < 0 || (size_t)w >= sizeof json - n) {
+                    rc = store_fail(err, errlen, STORE_EINVAL,
+                                    "build: the joints of %s setting %d do not fit %zu bytes",
+                                    hp_hand_part_name(p), i, sizeof json);
+                    goto cleanup;
+                }
+                n += (size_t)w;
+            }
             sqlite3_bind_int(s, 1, p);
             sqlite3_bind_int(s, 2, i);
             sqlite3_bind_text(s, 3, hs->name ? hs->name : "", -1, SQLITE_STATIC);

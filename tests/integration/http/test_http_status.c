@@ -187,6 +187,31 @@ static void test_raw(unsigned port) {
     free(b);
     close(fd);
 
+    /* two Content-Length headers: differing ones are refused (the body's end is ambiguous, where
+     * MHD took the first), the same value twice is read once */
+    static const struct {
+        const char *lengths;
+        int status;
+    } cls[] = {{"Content-Length: 5\r\nContent-Length: 99", 400},
+               {"Content-Length: 99\r\ncontent-length: 5", 400},
+               {"Content-Length: 5\r\nContent-Length: 5", 200}};
+    for (size_t i = 0; i < sizeof cls / sizeof cls[0]; i++) {
+        char req[256];
+        snprintf(req, sizeof req,
+                 "POST /echo HTTP/1.1\r\nHost: x\r\nContent-Type: text/plain\r\n%s\r\n\r\nhello",
+                 cls[i].lengths);
+        fd = raw_connect(port);
+        REQUIRE(fd >= 0);
+        raw_sends(fd, req);
+        char *resp = raw_read(fd, 3000, 1, NULL, NULL);
+        int st = raw_status(resp);
+        CHECKF(st == cls[i].status && (st != 400 || strstr(resp, "conflicting Content-Length")) &&
+                   (st != 200 || strstr(resp, "\r\n\r\nhello")),
+               "%s: %.200s", cls[i].lengths, resp);
+        free(resp);
+        close(fd);
+    }
+
     /* malformed requests: MHD answers or closes; the server must survive and not leak */
     const char *bad[] = {
         "GARBAGE\r\n\r\n",
