@@ -37,9 +37,12 @@
 #define DEFAULT_REQUEST_MS 60000u
 #define DEFAULT_GRACE_MS 10000u
 #define DEFAULT_MAX_FIELDS 64u
-/* Query parameters per request; more is a 400. Far beyond it libmicrohttpd cannot hold their
- * records in the connection's memory pool and drops the request (see on_uri). */
+/* Query parameters per request, more is a 400, and request-target bytes, more is a 414. Within
+ * both, libmicrohttpd always holds a request's target and its parameter records in the
+ * connection's memory pool (32 KiB); beyond them it may not, and then drops the request (see
+ * on_uri). */
 #define MAX_PARAMS 256u
+#define MAX_TARGET 8192u
 #define JSON_TYPE "application/json"
 
 typedef struct route_i {
@@ -120,7 +123,7 @@ struct req_state {
     size_t nparams, capparams;
     int status; /* as queued; 0 = none */
     uint64_t resp_bytes;
-    int too_many_params;
+    int refused; /* 400 for too many query parameters, 414 for a too long target */
 };
 
 static uint64_t now_ns(void) {
@@ -364,6 +367,8 @@ static const char *status_code_name(int status) {
         return "conflict";
     case 413:
         return "payload_too_large";
+    case 414:
+        return "uri_too_long";
     case 415:
         return "unsupported_media_type";
     case 422:
@@ -444,9 +449,9 @@ static size_t count_params(const char *target) {
     return n;
 }
 
-/* A request whose handler and completion callback never run (libmicrohttpd 0.9.75 drops a
- * request whose query records overflow the connection's pool: no handler, no completion, and
- * its 431 never leaves) would keep its state and count as active: freed here. */
+/* A request whose handler never runs (libmicrohttpd 0.9.75 drops a request whose target and
+ * query records overflow the connection's pool: its 431 never leaves, and its completion runs
+ * only if the connection is cut) would keep its state and count as active: freed here. */
 static void drop_pending(hp_http_server *srv, req_state *r) {
     if (!r) return;
     req_free(r);
@@ -464,20 +469,22 @@ static void *on_uri(void *cls, const char *uri, struct MHD_Connection *conn) {
         free(r);
         return NULL;
     }
-    r->too_many_params = count_params(r->target) > MAX_PARAMS;
+    r->refused = count_params(r->target) > MAX_PARAMS ? 400
+                 : strlen(r->target) > MAX_TARGET     ? 414
+                                                      : 0;
     atomic_fetch_add(&srv->active, 1);
     conn_node *n = conn_of(conn);
     req_state *dropped = NULL;
     if (n) {
-        /* A fresh time budget from the request line on (idle time before it is MHD's). A request
-         * with too many parameters gets a second: answered with a 400 when MHD can parse it, cut
-         * soon when it cannot, instead of waiting out the whole budget. */
+        /* A fresh time budget from the request line on (the gap before it was bounded from the
+         * previous request's end). A request to be refused gets a second: answered with its 400
+         * or 414 when MHD can parse it, cut soon when it cannot, not at the end of the budget. */
         uint64_t budget = srv->request_timeout_ns, short_budget = 1000000000u;
         pthread_mutex_lock(&srv->lock);
         dropped = n->pending;
         n->pending = r;
         n->start_ns = r->start_ns;
-        if (r->too_many_params && budget > short_budget) n->start_ns -= budget - short_budget;
+        if (r->refused && budget > short_budget) n->start_ns -= budget - short_budget;
         pthread_mutex_unlock(&srv->lock);
     }
     drop_pending(srv, dropped);
@@ -837,9 +844,12 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
     if (!r->method || !r->path) return MHD_NO;
     if (atomic_load(&srv->draining))
         return queue_error(conn, r, 503, "unavailable", NULL, "the server is shutting down");
-    if (r->too_many_params)
+    if (r->refused == 400)
         return queue_error(conn, r, 400, "bad_request", NULL, "more than %u query parameters",
                            MAX_PARAMS);
+    if (r->refused == 414)
+        return queue_error(conn, r, 414, "uri_too_long", NULL,
+                           "the request target is longer than %u bytes", MAX_TARGET);
 
     char allow[256];
     const route_i *known = NULL;

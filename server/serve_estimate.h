@@ -28,7 +28,8 @@
 typedef struct hp_serve_estimate hp_serve_estimate;
 
 /* budget: the default per query (0: HP_ESTIMATE_DEFAULT_BUDGET); max_budget: the most a query
- * may ask for (0: HP_SERVE_MAX_BUDGET), at least budget. */
+ * may ask for (0: HP_SERVE_MAX_BUDGET). A budget above max_budget is refused (NULL with a
+ * message), not lowered: `handpose serve` lowers its default itself. */
 hp_serve_estimate *hp_serve_estimate_new(store *st, size_t vp_cache, uint32_t budget,
                                          uint32_t max_budget, hp_metrics *metrics, char *err,
                                          size_t errlen);

@@ -742,6 +742,18 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
     return rc;
 }
 
+int store_entry_missing(store *st, int view, int part, int setting, char *err, size_t errlen) {
+    if (!st) return store_fail(err, errlen, STORE_EINVAL, "no store");
+    sqlite3_bind_int(st->why, 1, view);
+    sqlite3_bind_int(st->why, 2, part);
+    sqlite3_bind_int(st->why, 3, setting);
+    int s = sqlite3_step(st->why), rc = s == SQLITE_ROW ? 1 : 0;
+    if (s != SQLITE_ROW && s != SQLITE_DONE)
+        rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
+    sqlite3_reset(st->why);
+    return rc;
+}
+
 int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
                     size_t errlen) {
     *out = NULL;

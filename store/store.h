@@ -106,6 +106,10 @@ int store_view(store *st, int view, double dir[3], double up[3], char *err, size
 int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
                     size_t errlen);
 
+/* 1 if the build recorded the entry in `missing` (it could not be preprocessed), 0 if not (an
+ * entry neither stored nor recorded is a damaged database), or a negative code. */
+int store_entry_missing(store *st, int view, int part, int setting, char *err, size_t errlen);
+
 /* An integer from the meta table (entries, missing, vertices, valid_combinations, ...). */
 int store_meta_int(store *st, const char *key, int64_t *value, char *err, size_t errlen);
 

@@ -115,9 +115,11 @@ int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t e
                 size_t slot = (size_t)v * NSLOTS + (size_t)(p * HP_HAND_MAX_SETTINGS + s);
                 int rc = store_component(st, v, p, s, &lib->comp[slot], msg, sizeof msg);
                 /* damaged, or recorded by the build as not preprocessed: the poses using it
-                 * fail alone (see header) */
-                if (rc == STORE_ECORRUPT || rc == STORE_ENOTFOUND) {
-                    lib->missing[slot] = rc == STORE_ENOTFOUND;
+                 * fail alone (see header); an entry recorded nowhere is a damaged database */
+                int recorded =
+                    rc == STORE_ENOTFOUND ? store_entry_missing(st, v, p, s, NULL, 0) : 0;
+                if (rc == STORE_ECORRUPT || recorded == 1) {
+                    lib->missing[slot] = recorded == 1;
                     if (!lib->nbroken++) snprintf(lib->broken, sizeof lib->broken, "%s", msg);
                     continue;
                 }

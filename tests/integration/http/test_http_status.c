@@ -295,27 +295,30 @@ static void test_log_line(unsigned port) {
     fputs(buf, stderr);
 }
 
-/* GET /q?name=x&p1=1&...: n query parameters in all, sent raw. */
-static char *many_params_request(int n) {
-    size_t cap = 64 + 16 * (size_t)n, len = 0;
+/* GET /q?name=x&p1=V&...: n query parameters in all, each value V of vlen bytes, sent raw. */
+static char *many_params_request(int n, int vlen) {
+    size_t cap = 64 + (16 + (size_t)vlen) * (size_t)n, len = 0;
     char *req = malloc(cap);
     len += (size_t)snprintf(req + len, cap - len, "GET /q?name=x");
-    for (int i = 1; i < n; i++) len += (size_t)snprintf(req + len, cap - len, "&p%d=1", i);
+    for (int i = 1; i < n; i++)
+        len += (size_t)snprintf(req + len, cap - len, "&p%d=%0*d", i, vlen, 0);
     snprintf(req + len, cap - len, " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
     return req;
 }
 
-/* At most 256 query parameters: 257 are a 400. Thousands, which libmicrohttpd cannot hold
- * in a connection's pool (it drops the request and its 431 never leaves), end the connection
- * within about a second rather than at the 60 s request limit, and nothing of them stays. */
+/* At most 256 query parameters (257 are a 400) in a request target of at most 8192 bytes
+ * (longer is a 414). Requests far beyond either, which libmicrohttpd cannot hold in a
+ * connection's pool (it drops them and its 431 never leaves), end the connection within about
+ * a second rather than at the 60 s request limit, and nothing of them stays. */
 static void test_many_params(unsigned port) {
     static const struct {
-        int n, status;
-    } rows[] = {{256, 200}, {257, 400}, {400, 400}, {1000, 0}, {3000, 0}};
+        int n, vlen, status;
+    } rows[] = {{256, 1, 200},  {257, 1, 400},  {400, 1, 400}, {1000, 1, 0}, {3000, 1, 0},
+                {256, 20, 200}, {100, 90, 414}, {240, 80, 0},  {150, 150, 0}};
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
         int fd = raw_connect(port);
         REQUIRE(fd >= 0);
-        char *req = many_params_request(rows[i].n);
+        char *req = many_params_request(rows[i].n, rows[i].vlen);
         raw_sends(fd, req);
         double t0 = now_s();
         int closed = 0;
@@ -323,13 +326,18 @@ static void test_many_params(unsigned port) {
         double dt = now_s() - t0;
         int st = raw_status(resp);
         if (rows[i].status) {
-            CHECKF(st == rows[i].status, "%d parameters: status %d", rows[i].n, st);
+            CHECKF(st == rows[i].status, "%d parameters of %d bytes: status %d", rows[i].n,
+                   rows[i].vlen, st);
             if (st == 400)
                 CHECKF(strstr(resp, "\"bad_request\"") && strstr(resp, "more than 256 query"),
                        "%d parameters: %.200s", rows[i].n, resp);
+            if (st == 414)
+                CHECKF(strstr(resp, "\"uri_too_long\"") && strstr(resp, "longer than 8192"),
+                       "%d parameters of %d bytes: %.200s", rows[i].n, rows[i].vlen, resp);
         } else {
-            CHECKF(closed && dt < 3.0, "%d parameters: closed %d after %.2f s, status %d",
-                   rows[i].n, closed, dt, st);
+            CHECKF(closed && dt < 3.0,
+                   "%d parameters of %d bytes: closed %d after %.2f s, status %d", rows[i].n,
+                   rows[i].vlen, closed, dt, st);
         }
         free(resp);
         free(req);

@@ -11,7 +11,8 @@
 #define BAD "search_damaged.db"
 
 /* Copies DB to BAD with entry (view, part, setting) damaged: one byte of its blob flipped, or
- * (missing) the entry moved to the table of entries the build could not preprocess. */
+ * (missing 1) the entry moved to the table of entries the build could not preprocess, or
+ * (missing 2) the entry deleted. */
 static int damage(int view, int part, int setting, int missing) {
     sqlite3 *db = NULL;
     sqlite3_stmt *q = NULL;
@@ -23,12 +24,14 @@ static int damage(int view, int part, int setting, int missing) {
     if (in) fclose(in);
     if (out) fclose(out);
     if (sqlite3_open(BAD, &db) != SQLITE_OK) goto done;
-    if (missing) {
-        char sql[256];
+    if (missing) { /* 2: deleted and recorded nowhere */
+        char sql[256], rec[128] = "";
+        if (missing == 1)
+            snprintf(rec, sizeof rec, "INSERT INTO missing VALUES(%d,%d,%d,'test: left out');",
+                     view, part, setting);
         snprintf(sql, sizeof sql,
-                 "INSERT INTO missing VALUES(%d,%d,%d,'test: left out');"
-                 "DELETE FROM components WHERE view=%d AND part=%d AND setting=%d;",
-                 view, part, setting, view, part, setting);
+                 "%sDELETE FROM components WHERE view=%d AND part=%d AND setting=%d;", rec, view,
+                 part, setting);
         ok = sqlite3_exec(db, sql, NULL, NULL, NULL) == SQLITE_OK && sqlite3_changes(db) == 1;
         goto done;
     }
@@ -112,5 +115,15 @@ int main(void) {
     REQUIRE(!fixture_db(DB, 53));
     damaged_entry(0);
     damaged_entry(1);
+    /* an entry neither stored nor recorded as missing: the database lost a row, refused */
+    char err[512];
+    REQUIRE(!damage(1, HP_PART_INDEX, 3, 2));
+    store *st = store_open(BAD, err, sizeof err);
+    REQUIRE(st);
+    hp_estimator *e = NULL;
+    int rc = hp_estimator_open(st, 200, &e, err, sizeof err);
+    CHECKF(rc == STORE_ENOTFOUND && !e && strstr(err, "no such entry"), "%d %s", rc, err);
+    hp_estimator_free(e);
+    store_close(st);
     return hp_test_report("search_damaged");
 }
