@@ -38,10 +38,11 @@
 #define DEFAULT_GRACE_MS 10000u
 #define DEFAULT_MAX_FIELDS 64u
 /* Query parameters per request, more is a 400, and request-target bytes, more is a 414. Within
- * both, libmicrohttpd always holds a request's target and its parameter records in the
- * connection's memory pool (32 KiB); beyond them it may not, and then drops the request (see
- * on_uri). */
-#define MAX_PARAMS 256u
+ * both, libmicrohttpd holds a request's target and its parameter records in the connection's
+ * memory pool (32 KiB) even when a large body arrives with the headers and takes half of it
+ * (measured: about 250 parameters fit then); beyond them it may not, and then drops the request
+ * (see on_uri). */
+#define MAX_PARAMS 128u
 #define MAX_TARGET 8192u
 #define JSON_TYPE "application/json"
 

@@ -306,15 +306,15 @@ static char *many_params_request(int n, int vlen) {
     return req;
 }
 
-/* At most 256 query parameters (257 are a 400) in a request target of at most 8192 bytes
+/* At most 128 query parameters (129 are a 400) in a request target of at most 8192 bytes
  * (longer is a 414). Requests far beyond either, which libmicrohttpd cannot hold in a
  * connection's pool (it drops them and its 431 never leaves), end the connection within about
  * a second rather than at the 60 s request limit, and nothing of them stays. */
 static void test_many_params(unsigned port) {
     static const struct {
         int n, vlen, status;
-    } rows[] = {{256, 1, 200},  {257, 1, 400},  {400, 1, 400}, {1000, 1, 0}, {3000, 1, 0},
-                {256, 20, 200}, {100, 90, 414}, {240, 80, 0},  {150, 150, 0}};
+    } rows[] = {{128, 1, 200},  {129, 1, 400},  {400, 1, 400}, {1000, 1, 0}, {3000, 1, 0},
+                {128, 56, 200}, {100, 90, 414}, {240, 80, 0},  {150, 150, 0}};
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
         int fd = raw_connect(port);
         REQUIRE(fd >= 0);
@@ -329,7 +329,7 @@ static void test_many_params(unsigned port) {
             CHECKF(st == rows[i].status, "%d parameters of %d bytes: status %d", rows[i].n,
                    rows[i].vlen, st);
             if (st == 400)
-                CHECKF(strstr(resp, "\"bad_request\"") && strstr(resp, "more than 256 query"),
+                CHECKF(strstr(resp, "\"bad_request\"") && strstr(resp, "more than 128 query"),
                        "%d parameters: %.200s", rows[i].n, resp);
             if (st == 414)
                 CHECKF(strstr(resp, "\"uri_too_long\"") && strstr(resp, "longer than 8192"),
@@ -343,6 +343,31 @@ static void test_many_params(unsigned port) {
         free(req);
         close(fd);
     }
+    /* at the limits, with a 100 kB body sent with the headers (it takes half of the pool) */
+    enum { BODY = 100000 };
+    char *req = many_params_request(128, 56);
+    char *line_end = strstr(req, " HTTP/1.1");
+    REQUIRE(line_end);
+    *line_end = 0;
+    char head[9000];
+    snprintf(head, sizeof head,
+             "POST /echo%s HTTP/1.1\r\nHost: x\r\nContent-Type: application/octet-stream\r\n"
+             "Content-Length: %zu\r\nConnection: close\r\n\r\n",
+             req + 6, (size_t)BODY);
+    size_t hl = strlen(head);
+    char *whole = malloc(hl + BODY);
+    REQUIRE(whole);
+    memcpy(whole, head, hl);
+    memset(whole + hl, 'b', BODY);
+    int fd = raw_connect(port);
+    REQUIRE(fd >= 0);
+    raw_send(fd, whole, hl + BODY);
+    char *resp = raw_read(fd, 10000, 1, NULL, NULL);
+    CHECKF(raw_status(resp) == 200, "a POST at the limits with its body: %.120s", resp);
+    free(resp);
+    close(fd);
+    free(whole);
+    free(req);
 }
 
 int main(void) {
