@@ -36,7 +36,7 @@ pid=$!
 for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log" && break; sleep 0.1; done
 port=$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log" | head -1)
 [[ -n $port ]] && ok || bad "no start with a damaged blob: $(cat "$dir/log")"
-grep -q '1 damaged components' "$dir/log" && ok || bad "no warning: $(cat "$dir/log")"
+grep -q '1 damaged or missing components' "$dir/log" && ok || bad "no warning: $(cat "$dir/log")"
 url=http://127.0.0.1:$port
 code() { curl -s -o "$dir/body" -w '%{http_code}' "$url$1"; }
 [[ $(code "/render?view=1&thumb=0&index=3&middle=3&ring=3&pinky=3") == 500 ]] &&
