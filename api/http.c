@@ -398,6 +398,13 @@ const char *hp_http_query(const hp_http_request *req, const char *name, size_t *
     return first;
 }
 
+int hp_http_query_whole(const hp_http_request *req, const char *name) {
+    for (size_t i = 0; req && name && i < req->nquery; i++)
+        if (strcmp(req->query[i].name, name) == 0)
+            return strlen(req->query[i].value) == req->query[i].value_len;
+    return 1;
+}
+
 const char *hp_http_header(const hp_http_request *req, const char *name) {
     if (!req || !req->conn_ || !name) return NULL;
     return MHD_lookup_connection_value(req->conn_, MHD_HEADER_KIND, name);

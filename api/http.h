@@ -113,6 +113,9 @@ void hp_http_stop(hp_http_server *srv);
 /* Request accessors. */
 /* First value of the query parameter `name` or NULL; *count (if given) = its occurrences. */
 const char *hp_http_query(const hp_http_request *req, const char *name, size_t *count);
+/* 0 if the first value of `name` holds a NUL byte (%00: its decoded length is longer than its
+ * text), else 1 (also when absent). */
+int hp_http_query_whole(const hp_http_request *req, const char *name);
 /* Header value (case-insensitive name) or NULL. */
 const char *hp_http_header(const hp_http_request *req, const char *name);
 /* First form field `name` or NULL; *count (if given) = its occurrences. */

@@ -39,15 +39,6 @@ typedef struct service {
     int64_t valid_combinations; /* read at start: handlers reach the store only under lock */
 } service;
 
-/* 0 if the first value of `key` holds a NUL byte (its decoded length is longer
- * than its text). */
-static int value_whole(const hp_http_request *req, const char *key) {
-    for (size_t i = 0; i < req->nquery; i++)
-        if (!strcmp(req->query[i].name, key))
-            return strlen(req->query[i].value) == req->query[i].value_len;
-    return 1;
-}
-
 /* Reads the pose fields from the query: each at most once (400 otherwise), as
  * POSE text. */
 static int pose_from_query(const hp_http_request *req, hp_http_response *resp, char *out,
@@ -65,7 +56,7 @@ static int pose_from_query(const hp_http_request *req, hp_http_response *resp, c
         /* the POSE text joins fields with ',': a value carrying one (or a NUL, a
          * space, '=') could smuggle in another field, so only number characters
          * pass */
-        if (strspn(v, "0123456789+-.eE") != strlen(v) || !value_whole(req, keys[k]))
+        if (strspn(v, "0123456789+-.eE") != strlen(v) || !hp_http_query_whole(req, keys[k]))
             return hp_http_error(resp, 400, "bad_parameter", "parameter '%s' is not a number",
                                  keys[k]);
         used += (size_t)snprintf(out + used, outlen - used, "%s%s=%s", used ? "," : "", keys[k], v);

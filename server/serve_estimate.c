@@ -57,20 +57,15 @@ void hp_serve_estimate_free(hp_serve_estimate *se) {
 /* An optional unsigned query parameter in [lo, hi], at most once; 1 = absent. */
 static int query_uint(const hp_http_request *req, hp_http_response *resp, const char *name,
                       unsigned long lo, unsigned long hi, unsigned long *out) {
-    size_t count = 0, len = 0;
+    size_t count = 0;
     const char *v = hp_http_query(req, name, &count);
     if (!v) return 1;
-    for (size_t i = 0; i < req->nquery; i++) /* the first value's length: %00 may hide a tail */
-        if (!strcmp(req->query[i].name, name)) {
-            len = req->query[i].value_len;
-            break;
-        }
     char *end;
     errno = 0;
     unsigned long x = strtoul(v, &end, 10);
     /* digits only: strtoul would also take blanks, a sign and a tail after a NUL */
-    if (count > 1 || errno || !isdigit((unsigned char)*v) || *end || len != strlen(v) || x < lo ||
-        x > hi)
+    if (count > 1 || errno || !isdigit((unsigned char)*v) || *end ||
+        !hp_http_query_whole(req, name) || x < lo || x > hi)
         return hp_http_error(resp, 400, "bad_parameter",
                              "parameter '%s' must be an integer in [%lu, %lu], once", name, lo, hi);
     *out = x;
