@@ -230,7 +230,8 @@ static int score_pose(const hp_estimator *e, hp_renderer *r, uint32_t id, const 
     c->fine = polish_roll(qy, &res, &c->frame, &roll, &either);
     if (c->fine == UINT32_MAX) return fail(err, errlen, STORE_ENOMEM, "estimate: out of memory");
     roll = fmod(roll, 360);
-    c->pose.roll_deg = roll < 0 ? roll + 360 : roll;
+    if (roll < 0) roll += 360;
+    c->pose.roll_deg = roll < 360 ? roll : 0; /* -1e-14 + 360 rounds to 360 */
     c->distance = either ? (double)c->fine / either : 0;
     return 0;
 }

@@ -18,6 +18,14 @@ typedef struct greedy {
     size_t errlen;
 } greedy;
 
+static int gcd(int a, int b) {
+    while (b) {
+        int t = a % b;
+        a = b, b = t;
+    }
+    return a;
+}
+
 /* Distance of pose (view, code): 1 when the budget is spent, <0 on error. */
 static int measure(greedy *g, int view, uint32_t code, uint32_t *d) {
     if (g->budget && g->st.renders >= g->budget) return 1;
@@ -36,12 +44,37 @@ static int measure(greedy *g, int view, uint32_t code, uint32_t *d) {
     return 0;
 }
 
+/* Valid in the hand model; a library without one of them starts from its nearest valid code. */
 static const int refs[][HP_NPARTS] = {
     {0, 0, 0, 0, 0, 0}, /* open */
     {0, 2, 4, 4, 4, 4}, /* half closed */
-    {0, 5, 7, 7, 7, 7}, /* fist */
+    {0, 4, 7, 7, 7, 7}, /* fist (thumb 5 would touch the bent index and middle) */
 };
 #define NREFS (int)(sizeof refs / sizeof refs[0])
+
+/* The valid code nearest to ref in summed setting steps (the lowest code of equals); UINT32_MAX
+ * when none is valid. */
+static uint32_t nearest_valid(const hp_poseset *ps, const int *ref) {
+    uint32_t c = hp_pose_code(ref), best = UINT32_MAX;
+    if (ps->valid[c]) return c;
+    int best_d = INT32_MAX;
+    for (uint32_t k = 0; k < HP_POSE_NCODES; k++) {
+        if (!ps->valid[k]) continue;
+        int s[HP_NPARTS], d = 0;
+        hp_pose_of_code(k, s);
+        for (int p = 1; p < HP_NPARTS; p++) d += abs(s[p] - ref[p]);
+        if (d < best_d) best_d = d, best = k;
+    }
+    return best;
+}
+
+/* The i-th view of stage 1: a golden-ratio stride through the indices, so that a stage cut short
+ * by the budget has looked all around the library rather than at its first views only. */
+static int spread_view(int i, int nv) {
+    int stride = (int)(nv * 0.6180339887498949) | 1;
+    while (stride > 1 && gcd(stride, nv) != 1) stride -= 2;
+    return (int)(((long long)i * stride) % nv);
+}
 
 typedef struct view_score {
     uint32_t d, code;
@@ -51,7 +84,8 @@ typedef struct view_score {
 static int score_cmp(const void *a, const void *b) {
     const view_score *x = a, *y = b;
     if (x->d != y->d) return x->d < y->d ? -1 : 1;
-    return x->view - y->view;
+    if (x->view != y->view) return x->view - y->view;
+    return (x->code > y->code) - (x->code < y->code); /* a total order: qsort is not stable */
 }
 
 /* One finger: every valid setting with the others fixed; 1 = budget spent. */
@@ -105,16 +139,28 @@ int hp_greedy_search(const hp_complib *lib, const hp_poseset *ps, hp_renderer *r
         if (err) snprintf(err, errlen, "search: out of memory");
         goto done;
     }
-    /* stage 1: every (view, reference hand); stage 2 descends from them, nearest first, until
-     * the budget is spent */
+    /* stage 1: every (view, reference hand), or as many as half the budget allows when it is
+     * short; stage 2 descends from them, nearest first, until the budget is spent */
+    uint32_t codes[NREFS];
+    int nref = 0;
+    for (int i = 0; i < NREFS; i++) {
+        uint32_t c = nearest_valid(ps, refs[i]);
+        int dup = c == UINT32_MAX;
+        for (int j = 0; j < nref && !dup; j++) dup = codes[j] == c;
+        if (!dup) codes[nref++] = c;
+    }
+    uint64_t stage1 = (uint64_t)nv * (uint64_t)nref;
+    g.budget = budget && budget < 2 * stage1 ? (budget + 1) / 2 : budget;
     size_t nstart = 0;
-    for (int v = 0; v < nv && !rc; v++)
-        for (int i = 0; i < NREFS && !rc; i++) {
-            uint32_t c = hp_pose_code(refs[i]), d;
-            if (!ps->valid[c]) continue;
-            rc = measure(&g, v, c, &d);
-            if (!rc && d != UINT32_MAX) vs[nstart++] = (view_score){d, c, v};
+    for (int j = 0; j < nref && !rc; j++) /* one hand at every view before the next hand */
+        for (int i = 0; i < nv && !rc; i++) {
+            int v = spread_view(i, nv);
+            uint32_t d;
+            rc = measure(&g, v, codes[j], &d);
+            if (!rc && d != UINT32_MAX) vs[nstart++] = (view_score){d, codes[j], v};
         }
+    g.budget = budget;
+    if (rc == 1) rc = 0; /* stage 1 cut short: descend from what it measured */
     if (!rc) {
         qsort(vs, nstart, sizeof *vs, score_cmp);
         for (size_t i = 0; i < nstart && !rc; i++) rc = descend(&g, &vs[i]);

@@ -2,7 +2,9 @@
  * hp_greedy.h - a search that needs no global index: views first, then each finger in turn.
  *
  * Stage 1 renders every view of the library with a few reference hands (open, half closed,
- * fist). Stage 2 descends from those starts, nearest first, until the budget is spent: for each
+ * fist; each the nearest valid combination), or, when the budget is under twice that, as many as
+ * half the budget allows, taking the views in a stride that spreads them over the library. Stage
+ * 2 descends from those starts, nearest first, until the budget is spent: for each
  * finger in turn (index, middle, ring, pinky, thumb) it tries every setting that keeps the
  * combination valid and keeps the best, and repeats until a round improves nothing. With no
  * budget it descends from every start.

@@ -87,6 +87,25 @@ static void test_greedy(void) {
     for (int i = 1; i < n; i++) CHECK(m[i - 1].distance <= m[i].distance);
     REQUIRE(!hp_greedy_search(lib, &ps, r, &f, 5, 0, m, &n, &st, err, sizeof err));
     CHECK(n == 5 && m[0].distance <= 60);
+
+    /* a budget too short for stage 1 (4 views x 3 hands): half of it looks around the views,
+     * not at the first ones only, and the rest descends. The open hand of the last view is one
+     * of the starts it measures (the first 6 renders in view order never reach view 3). */
+    static const int open[HP_NPARTS] = {0}, fist[HP_NPARTS] = {0, 4, 7, 7, 7, 7};
+    id = hp_pose_id(3, hp_pose_code(open));
+    REQUIRE(!hp_complib_feature(lib, r, id, &f, NULL, err, sizeof err));
+    REQUIRE(!hp_greedy_search(lib, &ps, r, &f, 1, 6, m, &n, &st, err, sizeof err));
+    CHECKF(n == 1 && m[0].id == id && m[0].distance == 0, "budget 6: best %u at %u", m[0].id,
+           m[0].distance);
+    CHECK(st.renders == 6);
+    /* the fist is a valid start: stage 1 finds it at once (thumb 5 made it invalid before, and
+     * 16 renders of descent do not bend all five fingers) */
+    REQUIRE(ps.valid[hp_pose_code(fist)]);
+    id = hp_pose_id(1, hp_pose_code(fist));
+    REQUIRE(!hp_complib_feature(lib, r, id, &f, NULL, err, sizeof err));
+    REQUIRE(!hp_greedy_search(lib, &ps, r, &f, 1, 24, m, &n, &st, err, sizeof err));
+    CHECKF(n == 1 && m[0].id == id && m[0].distance == 0, "fist: best %u at %u", m[0].id,
+           m[0].distance);
     hp_renderer_free(r);
 }
 
