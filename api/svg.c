@@ -70,11 +70,17 @@ static void put_xml_escaped(FILE *f, const char *s) {
             fputs("&apos;", f);
             break;
         default:
-            /* XML 1.0 forbids most control characters even as references. */
-            if (ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r')
+            /* XML 1.0 forbids most control characters even as references, and the
+             * noncharacters U+FFFE and U+FFFF (EF BF BE, EF BF BF), which JSON allows */
+            if (ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') {
                 fputc('?', f);
-            else
+            } else if (ch == 0xEF && (unsigned char)s[1] == 0xBF &&
+                       ((unsigned char)s[2] == 0xBE || (unsigned char)s[2] == 0xBF)) {
+                fputc('?', f);
+                s += 2;
+            } else {
                 fputc(ch, f);
+            }
         }
     }
 }

@@ -24,6 +24,7 @@ services:
     #                       it to a CPU limit, which does not change that count)
     #   "--budget", "600"   renders one POST /estimate may spend unless its query asks for fewer
     #                       or more (the service's default is 300)
-    #   "--max-budget", "5000"  the most a query may ask for (default 200000: 10 s or more of
-    #                       a worker, which --timeout may cut); a larger `budget` is a 400
+    #   "--max-budget", "5000"  the most a query may ask for (default 20000, about 1.5 s of a
+    #                       worker; up to 200000, 15 s or more, which --timeout may cut); a
+    #                       larger `budget` is a 400
     command: ["serve", "--db", "/var/lib/handpose/hand.db", "--listen", "0.0.0.0:8080", "--web", "/usr/share/handpose/web"]

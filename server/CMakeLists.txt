@@ -19,8 +19,8 @@ foreach(sub model search vision)
   endif()
 endforeach()
 
-# Option values shared by the subcommands and the benchmarks (cli.h).
-add_library(hp_cli STATIC cli.c)
+# Options and files shared by the subcommands and the benchmarks (cli.h).
+add_library(hp_cli STATIC cli.c cli_file.c)
 target_include_directories(hp_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The handpose binary: main.c dispatches to the subcommands.

@@ -22,43 +22,24 @@ static const char usage[] =
 #define MAX_IMAGE ((size_t)64 << 20)
 
 int hp_cmd_estimate(int argc, char **argv) {
-    const char *db = "hand.db", *image = NULL;
+    const char *db = NULL, *image = NULL, *sk = NULL, *sbudget = NULL, *scache = NULL,
+               *sstrategy = NULL;
+    const hp_cli_opt opts[] = {{"--db", NULL, &db, NULL},
+                               {"--k", NULL, &sk, NULL},
+                               {"--budget", NULL, &sbudget, NULL},
+                               {"--vp-cache", NULL, &scache, NULL},
+                               {"--strategy", NULL, &sstrategy, NULL}};
+    int prc = hp_cli_parse("estimate", argc, argv, opts, sizeof opts / sizeof *opts, usage, &image);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (!db) db = "hand.db";
     uint64_t k = 5, budget = HP_ESTIMATE_DEFAULT_BUDGET, cache = HP_ESTIMATE_DEFAULT_CACHE;
-    int strategy = HP_STRATEGY_VPTREE;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int bad = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return 0;
-        }
-        if (a[0] != '-' && !image) {
-            image = a;
-            continue;
-        }
-        if (!v)
-            bad = 1;
-        else if (!strcmp(a, "--db"))
-            db = v;
-        else if (!strcmp(a, "--k"))
-            bad = hp_cli_uint("estimate", a, v, 1, HP_ESTIMATE_RERANK, &k);
-        else if (!strcmp(a, "--budget"))
-            bad = hp_cli_uint("estimate", a, v, 0, 100000000, &budget);
-        else if (!strcmp(a, "--vp-cache"))
-            bad = hp_cli_uint("estimate", a, v, 0, 1u << 24, &cache);
-        else if (!strcmp(a, "--strategy")) {
-            if ((strategy = hp_strategy_parse(v)) < 0) {
-                fprintf(stderr, "handpose estimate: --strategy wants vptree or greedy\n");
-                bad = -1;
-            }
-        } else
-            bad = 1;
-        if (bad) {
-            if (bad > 0) fprintf(stderr, "handpose estimate: unexpected argument '%s'\n", a);
-            fputs(usage, stderr);
-            return 2;
-        }
-        i++;
+    int strategy = sstrategy ? hp_strategy_parse(sstrategy) : HP_STRATEGY_VPTREE;
+    if (strategy < 0) fprintf(stderr, "handpose estimate: --strategy wants vptree or greedy\n");
+    if (strategy < 0 || (sk && hp_cli_uint("estimate", "--k", sk, 1, HP_ESTIMATE_RERANK, &k)) ||
+        (sbudget && hp_cli_uint("estimate", "--budget", sbudget, 0, 100000000, &budget)) ||
+        (scache && hp_cli_uint("estimate", "--vp-cache", scache, 0, 1u << 24, &cache))) {
+        fputs(usage, stderr);
+        return 2;
     }
     if (!image) {
         fputs(usage, stderr);

@@ -24,6 +24,10 @@ typedef struct health_url {
 } health_url;
 
 /* Splits http://HOST[:PORT][/PATH] (HOST may be [v6]); 0 or -1 with a message. */
+static int is_digit(char c) {
+    return c >= '0' && c <= '9';
+}
+
 static int url_parse(const char *url, health_url *u, char *err, size_t errlen) {
     const char *p = url, *h, *he;
     if (strncmp(p, "http://", 7)) {
@@ -53,8 +57,8 @@ static int url_parse(const char *url, health_url *u, char *err, size_t errlen) {
     u->host[hl] = 0;
     strcpy(u->port, "80");
     if (*p == ':') {
-        char *end;
-        long port = strtol(++p, &end, 10);
+        char *end = (char *)++p;
+        long port = is_digit(*p) ? strtol(p, &end, 10) : 0; /* digits only: no sign, no blank */
         if (end == p || port < 1 || port > 65535 || (*end && *end != '/')) {
             snprintf(err, errlen, "URL port must be 1..65535: '%s'", url);
             return -1;
@@ -127,19 +131,18 @@ static int connect_any(const health_url *u, long long deadline, char *err, size_
     return fd;
 }
 
-static int is_digit(char c) {
-    return c >= '0' && c <= '9';
-}
-
 /* The status code of one GET, or -1 with a message. */
 static int http_status(const health_url *u, long long deadline, char *err, size_t errlen) {
     char req[1400], buf[256];
     int fd = connect_any(u, deadline, err, errlen), status = -1;
     if (fd < 0) return -1;
+    /* RFC 9110 Host: an IPv6 literal in brackets, and the port unless it is the default */
+    int v6 = strchr(u->host, ':') != NULL, dflt = !strcmp(u->port, "80");
     int n = snprintf(req, sizeof req,
-                     "GET %s HTTP/1.0\r\nHost: %s\r\nUser-Agent: handpose-healthcheck\r\n"
+                     "GET %s HTTP/1.0\r\nHost: %s%s%s%s%s\r\nUser-Agent: handpose-healthcheck\r\n"
                      "Connection: close\r\n\r\n",
-                     u->path, u->host);
+                     u->path, v6 ? "[" : "", u->host, v6 ? "]" : "", dflt ? "" : ":",
+                     dflt ? "" : u->port);
     for (int sent = 0; sent < n;) {
         ssize_t w = send(fd, req + sent, (size_t)(n - sent), MSG_NOSIGNAL);
         if (w > 0) {
@@ -182,27 +185,29 @@ out:
     return status;
 }
 
+/* Seconds as plain decimal digits with an optional fraction ("2", "0.5"): strtod alone would
+ * take blanks, signs, hexadecimal and exponents. */
+static int parse_seconds(const char *v, double *out) {
+    size_t d = strspn(v, "0123456789"), f = 0;
+    if (v[d] == '.') f = 1 + strspn(v + d + 1, "0123456789");
+    if (!d || v[d + f] || f == 1) return -1;
+    *out = strtod(v, NULL);
+    return *out > 0 && *out <= 3600 ? 0 : -1;
+}
+
+static const char health_usage[] =
+    "usage: handpose healthcheck [--url http://127.0.0.1:8080/healthz] [--timeout SEC]\n";
+
 int hp_cmd_healthcheck(int argc, char **argv) {
-    const char *url = "http://127.0.0.1:8080/healthz";
+    const char *url = NULL, *stimeout = NULL;
+    const hp_cli_opt opts[] = {{"--url", NULL, &url, NULL}, {"--timeout", NULL, &stimeout, NULL}};
+    int prc = hp_cli_parse("healthcheck", argc, argv, opts, 2, health_usage, NULL);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (!url) url = "http://127.0.0.1:8080/healthz";
     double timeout = 3;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--url") && i + 1 < argc) {
-            url = argv[++i];
-        } else if (!strcmp(argv[i], "--timeout") && i + 1 < argc) {
-            char *end;
-            timeout = strtod(argv[++i], &end);
-            if (*end || !(timeout > 0 && timeout <= 3600)) {
-                fprintf(stderr, "handpose healthcheck: --timeout must be in (0, 3600] seconds\n");
-                return 2;
-            }
-        } else if (!strcmp(argv[i], "--help")) {
-            puts("usage: handpose healthcheck [--url http://127.0.0.1:8080/healthz] "
-                 "[--timeout SEC]");
-            return 0;
-        } else {
-            fprintf(stderr, "handpose healthcheck: unexpected argument '%s'\n", argv[i]);
-            return 2;
-        }
+    if (stimeout && parse_seconds(stimeout, &timeout)) {
+        fprintf(stderr, "handpose healthcheck: --timeout must be in (0, 3600] seconds\n");
+        return 2;
     }
     health_url u;
     char err[512];

@@ -74,21 +74,16 @@ int hp_mesh_obj(const hp_pose *pose, const double dir[3], const double up[3], ch
 #define MESH_USAGE "usage: handpose mesh [--db hand.db] --pose POSE [-o pose.obj]\n"
 
 int hp_cmd_mesh(int argc, char **argv) {
-    const char *db = "hand.db", *pose_text = NULL, *out = "-";
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            fputs(MESH_USAGE, stdout);
-            return 0;
-        } else if (!strcmp(argv[i], "--db") && i + 1 < argc)
-            db = argv[++i];
-        else if (!strcmp(argv[i], "--pose") && i + 1 < argc)
-            pose_text = argv[++i];
-        else if (!strcmp(argv[i], "-o") && i + 1 < argc)
-            out = argv[++i];
-        else {
-            fprintf(stderr, "handpose mesh: unexpected argument '%s'\n" MESH_USAGE, argv[i]);
-            return 2;
-        }
+    const char *db = NULL, *pose_text = NULL, *out = NULL;
+    const hp_cli_opt opts[] = {
+        {"--db", NULL, &db, NULL}, {"--pose", NULL, &pose_text, NULL}, {"-o", NULL, &out, NULL}};
+    int rc = hp_cli_parse("mesh", argc, argv, opts, sizeof opts / sizeof *opts, MESH_USAGE, NULL);
+    if (rc) return rc == 1 ? 0 : 2;
+    if (!db) db = "hand.db";
+    if (!out) out = "-";
+    if (hp_cli_same_file(out, db)) {
+        fprintf(stderr, "handpose mesh: -o '%s' would overwrite the database '%s'\n", out, db);
+        return 2;
     }
     if (!pose_text) {
         fprintf(stderr, "handpose mesh: --pose POSE is required\n");

@@ -16,35 +16,6 @@
 #include "store.h"
 #include "svg.h"
 
-int hp_cli_write_file(const char *path, const char *data, size_t len) {
-    if (!strcmp(path, "-")) {
-        if (fwrite(data, 1, len, stdout) != len || fflush(stdout)) {
-            fprintf(stderr, "handpose: cannot write to stdout\n");
-            return -1;
-        }
-        return 0;
-    }
-    size_t n = strlen(path) + 32;
-    char *tmp = malloc(n);
-    if (!tmp) {
-        fprintf(stderr, "handpose: cannot write '%s': out of memory\n", path);
-        return -1;
-    }
-    snprintf(tmp, n, "%s.tmp.%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    int ok = f && fwrite(data, 1, len, f) == len;
-    if (f && fflush(f)) ok = 0;
-    if (f && fsync(fileno(f))) ok = 0;
-    if (f && fclose(f)) ok = 0;
-    if (ok && rename(tmp, path)) ok = 0;
-    if (!ok) {
-        fprintf(stderr, "handpose: cannot write '%s': %s\n", path, strerror(errno));
-        unlink(tmp);
-    }
-    free(tmp);
-    return ok ? 0 : -1;
-}
-
 #define MAX_SCENE ((size_t)256 << 20)
 
 /* Writes a result to `out` as JSON or SVG through a memory stream (one write, renamed into
@@ -153,48 +124,45 @@ done:
     "[-o OUT]\n"
 
 int hp_cmd_render(int argc, char **argv) {
-    const char *scene = NULL, *format = "json", *out = "-", *db = NULL, *pose = NULL, *parts = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            fputs(RENDER_USAGE, stdout);
-            return 0;
-        } else if (!strcmp(argv[i], "--scene") && i + 1 < argc)
-            scene = argv[++i];
-        else if (!strcmp(argv[i], "--format") && i + 1 < argc)
-            format = argv[++i];
-        else if (!strcmp(argv[i], "-o") && i + 1 < argc)
-            out = argv[++i];
-        else if (!strcmp(argv[i], "--db") && i + 1 < argc)
-            db = argv[++i];
-        else if (!strcmp(argv[i], "--pose") && i + 1 < argc)
-            pose = argv[++i];
-        else if (!strcmp(argv[i], "--parts") && i + 1 < argc)
-            parts = argv[++i];
-        else {
-            fprintf(stderr, "handpose render: unexpected argument '%s'\n" RENDER_USAGE, argv[i]);
-            return 2;
-        }
-    }
+    const char *scene = NULL, *format = NULL, *out = NULL, *db = NULL, *pose = NULL, *parts = NULL;
+    const hp_cli_opt opts[] = {{"--scene", NULL, &scene, NULL}, {"--format", NULL, &format, NULL},
+                               {"-o", NULL, &out, NULL},        {"--db", NULL, &db, NULL},
+                               {"--pose", NULL, &pose, NULL},   {"--parts", NULL, &parts, NULL}};
+    int rc =
+        hp_cli_parse("render", argc, argv, opts, sizeof opts / sizeof *opts, RENDER_USAGE, NULL);
+    if (rc) return rc == 1 ? 0 : 2;
+    if (!format) format = "json";
+    if (!out) out = "-";
     if (strcmp(format, "json") && strcmp(format, "svg")) {
         fprintf(stderr, "handpose render: --format must be json or svg, not '%s'\n", format);
         return 2;
     }
-    if (pose && !scene) return render_pose(db ? db : "hand.db", pose, parts, format, out);
-    if (!scene || pose) {
+    if (!scene == !pose) {
         fprintf(stderr, "handpose render: give either --scene FILE.json or --pose POSE\n");
         return 2;
     }
+    if (scene && (db || parts)) {
+        fprintf(stderr, "handpose render: --%s goes with --pose, not --scene\n",
+                db ? "db" : "parts");
+        return 2;
+    }
+    const char *in = scene ? scene : db ? db : "hand.db";
+    if (hp_cli_same_file(out, in)) {
+        fprintf(stderr, "handpose render: -o '%s' would overwrite the input '%s'\n", out, in);
+        return 2;
+    }
+    if (pose) return render_pose(in, pose, parts, format, out);
     int code = 1;
     size_t len = 0;
-    char err[1024], *buf = NULL,
-                    *text = hp_cli_read_file(scene, MAX_SCENE, "a scene", &len, err, sizeof err);
+    char err[1024], *buf = NULL;
+    char *text = hp_cli_read_file(scene, MAX_SCENE, "a scene", &len, err, sizeof err);
     hp_scenefile *sf = NULL;
     hp_renderer *r = NULL;
     if (!text) {
         fprintf(stderr, "handpose render: cannot read '%s': %s\n", scene, err);
         goto done;
     }
-    int rc = hp_scenefile_parse(text, len, &sf, err, sizeof err);
+    rc = hp_scenefile_parse(text, len, &sf, err, sizeof err);
     if (rc) {
         fprintf(stderr, "handpose render: %s: %s\n", scene, err);
         code = rc == HP_ENOMEM ? 1 : 2;

@@ -311,60 +311,50 @@ static const char serve_usage[] =
     "  --budget           renders per POST /estimate unless the query says "
     "(default 300)\n"
     "  --max-budget       the largest budget a query may ask for; more is a 400 "
-    "(default 200000; a lower one also caps the default --budget)\n"
+    "(1..200000, default 20000 or --budget; a lower one also caps the default --budget)\n"
     "  --vp-cache         vantage-point features kept in memory (default "
     "4096)\n";
 
 int hp_cmd_serve(int argc, char **argv) {
-    const char *db = "hand.db", *listen = "127.0.0.1:8080", *web = "web";
+    const char *db = NULL, *listen = NULL, *web = NULL, *sthreads = NULL, *sbody = NULL,
+               *stimeout = NULL, *sconn = NULL, *scache = NULL, *sbudget = NULL, *smax = NULL,
+               *svp = NULL;
+    const hp_cli_opt opts[] = {{"--db", NULL, &db, NULL},
+                               {"--listen", NULL, &listen, NULL},
+                               {"--web", NULL, &web, NULL},
+                               {"--threads", NULL, &sthreads, NULL},
+                               {"--max-body", NULL, &sbody, NULL},
+                               {"--timeout", NULL, &stimeout, NULL},
+                               {"--max-connections", NULL, &sconn, NULL},
+                               {"--cache", NULL, &scache, NULL},
+                               {"--budget", NULL, &sbudget, NULL},
+                               {"--max-budget", NULL, &smax, NULL},
+                               {"--vp-cache", NULL, &svp, NULL}};
+    int prc =
+        hp_cli_parse("serve", argc, argv, opts, sizeof opts / sizeof *opts, serve_usage, NULL);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (!db) db = "hand.db";
+    if (!listen) listen = "127.0.0.1:8080";
+    if (!web) web = "web";
     uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 8192;
     uint64_t budget = HP_ESTIMATE_DEFAULT_BUDGET, vp_cache = HP_ESTIMATE_DEFAULT_CACHE;
-    uint64_t max_budget = HP_SERVE_MAX_BUDGET;
-    int budget_given = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int bad = 0;
-        if (!strcmp(a, "--help")) {
-            fputs(serve_usage, stdout);
-            return 0;
-        } else if (!v) {
-            bad = 1;
-        } else if (!strcmp(a, "--db")) {
-            db = v;
-        } else if (!strcmp(a, "--listen")) {
-            listen = v;
-        } else if (!strcmp(a, "--web")) {
-            web = v;
-        } else if (!strcmp(a, "--threads")) {
-            bad = hp_cli_uint("serve", a, v, 1, 256, &threads);
-        } else if (!strcmp(a, "--max-body")) {
-            bad = hp_cli_uint("serve", a, v, 1, (uint64_t)1 << 32, &max_body);
-        } else if (!strcmp(a, "--timeout")) {
-            bad = hp_cli_uint("serve", a, v, 1, 3600, &timeout);
-        } else if (!strcmp(a, "--max-connections")) {
-            bad = hp_cli_uint("serve", a, v, 1, 65536, &max_conn);
-        } else if (!strcmp(a, "--budget")) {
-            bad = hp_cli_uint("serve", a, v, 1, HP_SERVE_MAX_BUDGET, &budget);
-            budget_given = 1;
-        } else if (!strcmp(a, "--max-budget")) {
-            bad = hp_cli_uint("serve", a, v, 1, HP_SERVE_MAX_BUDGET, &max_budget);
-        } else if (!strcmp(a, "--vp-cache")) {
-            bad = hp_cli_uint("serve", a, v, 0, (uint64_t)1 << 24, &vp_cache);
-        } else if (!strcmp(a, "--cache")) {
-            bad = hp_cli_uint("serve", a, v, 1, (uint64_t)1 << 24, &cache);
-        } else {
-            bad = 1;
-        }
-        if (bad) { /* hp_cli_uint (bad < 0) has named the option already */
-            if (bad > 0)
-                fprintf(stderr, "handpose serve: unexpected or incomplete argument '%s'\n", a);
-            fputs(serve_usage, stderr);
-            return 2;
-        }
-        i++;
+    uint64_t max_budget = HP_SERVE_DEFAULT_MAX_BUDGET;
+    int budget_given = sbudget != NULL;
+    if ((sthreads && hp_cli_uint("serve", "--threads", sthreads, 1, 256, &threads)) ||
+        (sbody && hp_cli_uint("serve", "--max-body", sbody, 1, (uint64_t)1 << 32, &max_body)) ||
+        (stimeout && hp_cli_uint("serve", "--timeout", stimeout, 1, 3600, &timeout)) ||
+        (sconn && hp_cli_uint("serve", "--max-connections", sconn, 1, 65536, &max_conn)) ||
+        (sbudget && hp_cli_uint("serve", "--budget", sbudget, 1, HP_SERVE_MAX_BUDGET, &budget)) ||
+        (smax && hp_cli_uint("serve", "--max-budget", smax, 1, HP_SERVE_MAX_BUDGET, &max_budget)) ||
+        (svp && hp_cli_uint("serve", "--vp-cache", svp, 0, (uint64_t)1 << 24, &vp_cache)) ||
+        (scache && hp_cli_uint("serve", "--cache", scache, 1, (uint64_t)1 << 24, &cache))) {
+        fputs(serve_usage, stderr);
+        return 2;
     }
     if (!budget_given && budget > max_budget)
         budget = max_budget; /* a low cap lowers the default */
+    if (budget_given && !smax && budget > max_budget)
+        max_budget = budget; /* and a large default budget raises the default cap */
     if (budget > max_budget) {
         fprintf(stderr, "handpose serve: --budget %llu is above --max-budget %llu\n%s",
                 (unsigned long long)budget, (unsigned long long)max_budget, serve_usage);

@@ -13,27 +13,17 @@
 #include "hp_index.h"
 #include "store.h"
 #include "store_cli.h"
+#include "cli.h"
 
-static int parse_int(const char *s, int lo, int hi, int *out) {
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi) return -1;
-    *out = (int)v;
-    return 0;
-}
-
-static void build_usage(FILE *f) {
-    fputs("usage: handpose build [--out hand.db] [--views N] [--jobs N] [--index-views N]\n"
-          "                      [--index-stride K] [--no-index]\n"
-          "  --out           database to write (default hand.db; replaced atomically)\n"
-          "  --views         number of view directions (default 130, 4..10000)\n"
-          "  --jobs          threads (default: the number of cores)\n"
-          "  --index-views   the vantage-point tree covers views [0, N) (default: all)\n"
-          "  --index-stride  ... and every K-th valid finger combination (default 1: all)\n"
-          "  --no-index      build no tree (queries then use the greedy strategy only)\n",
-          f);
-}
+static const char build_usage[] =
+    "usage: handpose build [--out hand.db] [--views N] [--jobs N] [--index-views N]\n"
+    "                      [--index-stride K] [--no-index]\n"
+    "  --out           database to write (default hand.db; replaced atomically)\n"
+    "  --views         number of view directions (default 130, 4..10000)\n"
+    "  --jobs          threads (default: the number of cores)\n"
+    "  --index-views   the vantage-point tree covers views [0, N) (default: all)\n"
+    "  --index-stride  ... and every K-th valid finger combination (default 1: all)\n"
+    "  --no-index      build no tree (queries then use the greedy strategy only)\n";
 
 static void progress(void *ctx, int done, int total) {
     (void)ctx;
@@ -49,54 +39,35 @@ static void index_progress(void *ctx, uint64_t done, uint64_t total) {
     fflush(stderr);
 }
 
+/* An option's integer value, or its default when not given. 0 or -1 (message printed). */
+static int int_opt(const char *cmd, const char *name, const char *v, int lo, int hi, int *out) {
+    uint64_t x;
+    if (!v) return 0;
+    if (hp_cli_uint(cmd, name, v, (uint64_t)lo, (uint64_t)hi, &x)) return -1;
+    *out = (int)x;
+    return 0;
+}
+
 int hp_cmd_build(int argc, char **argv) {
-    const char *out = "hand.db";
-    int views = 130, jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), index = 1, iviews = 0, istride = 1;
+    const char *out = NULL, *sviews = NULL, *sjobs = NULL, *siviews = NULL, *sstride = NULL;
+    int no_index = 0;
+    const hp_cli_opt opts[] = {{"--out", "-o", &out, NULL},
+                               {"--views", NULL, &sviews, NULL},
+                               {"--jobs", NULL, &sjobs, NULL},
+                               {"--index-views", NULL, &siviews, NULL},
+                               {"--index-stride", NULL, &sstride, NULL},
+                               {"--no-index", NULL, NULL, &no_index}};
+    int rc = hp_cli_parse("build", argc, argv, opts, sizeof opts / sizeof *opts, build_usage, NULL);
+    if (rc) return rc == 1 ? 0 : 2;
+    int views = 130, jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), iviews = 0, istride = 1;
     if (jobs < 1) jobs = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            build_usage(stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--no-index")) {
-            index = 0;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "handpose build: unknown or incomplete option '%s'\n", a);
-            build_usage(stderr);
-            return 2;
-        }
-        const char *v = argv[++i];
-        if (!strcmp(a, "--out") || !strcmp(a, "-o")) {
-            out = v;
-        } else if (!strcmp(a, "--views")) {
-            if (parse_int(v, 4, 10000, &views)) {
-                fprintf(stderr, "handpose build: --views wants an integer in 4..10000\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--index-views")) {
-            if (parse_int(v, 1, 10000, &iviews)) {
-                fprintf(stderr, "handpose build: --index-views wants an integer in 1..10000\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--index-stride")) {
-            if (parse_int(v, 1, 40824, &istride)) {
-                fprintf(stderr, "handpose build: --index-stride wants an integer in 1..40824\n");
-                return 2;
-            }
-        } else if (!strcmp(a, "--jobs")) {
-            if (parse_int(v, 1, 1024, &jobs)) {
-                fprintf(stderr, "handpose build: --jobs wants an integer in 1..1024\n");
-                return 2;
-            }
-        } else {
-            fprintf(stderr, "handpose build: unknown option '%s'\n", a);
-            build_usage(stderr);
-            return 2;
-        }
-    }
+    if (int_opt("build", "--views", sviews, 4, 10000, &views) ||
+        int_opt("build", "--jobs", sjobs, 1, 1024, &jobs) ||
+        int_opt("build", "--index-views", siviews, 1, 10000, &iviews) ||
+        int_opt("build", "--index-stride", sstride, 1, 40824, &istride))
+        return 2;
+    if (!out) out = "hand.db";
+    int index = !no_index;
     char err[1024];
     store_build_stats st;
     struct timespec t0, t1;
@@ -110,8 +81,8 @@ int hp_cmd_build(int argc, char **argv) {
                                   .threads = jobs,
                                   .progress = isatty(2) ? index_progress : NULL}};
     store_index_hook hook = hp_index_hook(&ictx);
-    int rc = store_build_indexed(out, views, jobs, isatty(2) ? progress : NULL, NULL,
-                                 index ? &hook : NULL, &st, err, sizeof err);
+    rc = store_build_indexed(out, views, jobs, isatty(2) ? progress : NULL, NULL,
+                             index ? &hook : NULL, &st, err, sizeof err);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (rc) {
         fprintf(stderr, "handpose build: %s\n", err);
@@ -132,9 +103,7 @@ int hp_cmd_build(int argc, char **argv) {
     return 0;
 }
 
-static void stats_usage(FILE *f) {
-    fputs("usage: handpose stats [--db hand.db]\n", f);
-}
+static const char stats_usage[] = "usage: handpose stats [--db hand.db]\n";
 
 static int vertex_cmp(const void *pa, const void *pb) {
     const hp_vertex *a = pa, *b = pb;
@@ -157,20 +126,11 @@ static uint64_t unique_vertices(const hp_component *c) {
 }
 
 int hp_cmd_stats(int argc, char **argv) {
-    const char *path = "hand.db";
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
-            stats_usage(stdout);
-            return 0;
-        }
-        if (!strcmp(argv[i], "--db") && i + 1 < argc) {
-            path = argv[++i];
-            continue;
-        }
-        fprintf(stderr, "handpose stats: unknown or incomplete option '%s'\n", argv[i]);
-        stats_usage(stderr);
-        return 2;
-    }
+    const char *path = NULL;
+    const hp_cli_opt opts[] = {{"--db", NULL, &path, NULL}};
+    int prc = hp_cli_parse("stats", argc, argv, opts, 1, stats_usage, NULL);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (!path) path = "hand.db";
     char err[1024];
     int rc = 1;
     store *st = store_open(path, err, sizeof err);

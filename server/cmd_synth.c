@@ -122,6 +122,8 @@ static int parse_args(int argc, char **argv, args *a) {
     if (!a->pose == !a->random)
         return bad("%sgive exactly one of --pose POSE or --random SEED", "");
     if (a->seed && !a->pose) return bad("%s--seed goes with --pose (--random has its own)", "");
+    if (a->roll && a->pose && (!strncmp(a->pose, "roll=", 5) || strstr(a->pose, ",roll=")))
+        return bad("%sgive the roll once: in --pose or as --roll", "");
     if (!a->out) return bad("%s-o IMG.png|IMG.jpg is required", "");
     if (out_format(a->out) == HP_VISION_FORMAT_NONE)
         return bad("-o '%s' must end in .png, .jpg or .jpeg", a->out);
@@ -179,9 +181,11 @@ int hp_cmd_synth(int argc, char **argv) {
     code = 1;
     if (hp_synth_truth_json(&t, &json)) {
         fprintf(stderr, "handpose synth: out of memory\n");
-    } else if (!hp_cli_write_file(a.out, bytes, len)) {
-        code = printf("%s\n", json) < 0 || fflush(stdout) ? 1 : 0;
-        if (code) fprintf(stderr, "handpose synth: cannot write to stdout\n");
+    } else if (printf("%s\n", json) < 0 || fflush(stdout)) {
+        /* the truth first: an image whose truth could not be told is not written at all */
+        fprintf(stderr, "handpose synth: cannot write to stdout\n");
+    } else {
+        code = hp_cli_write_file(a.out, bytes, len) ? 1 : 0;
     }
     free(json);
     free(bytes);

@@ -1,4 +1,5 @@
 /* main.c - `handpose SUBCOMMAND ...`: dispatch to the subcommands of cli.h. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -36,7 +37,19 @@ static void usage(FILE *f) {
           f);
 }
 
-int main(int argc, char **argv) {
+/* What a command printed with stdio (stats, --help) is only known to be written once flushed:
+ * a full disk or a closed descriptor must not exit 0. */
+static int finish(int code) {
+    errno = 0;
+    if ((fflush(stdout) || ferror(stdout)) && !code) { /* a failed command has said why */
+        fprintf(stderr, "handpose: cannot write to stdout%s%s\n", errno ? ": " : "",
+                errno ? strerror(errno) : "");
+        return 1;
+    }
+    return code;
+}
+
+static int dispatch(int argc, char **argv) {
     if (argc < 2) {
         usage(stderr);
         return 2;
@@ -58,4 +71,8 @@ int main(int argc, char **argv) {
     fprintf(stderr, "handpose: unknown command '%s'\n", cmd);
     usage(stderr);
     return 2;
+}
+
+int main(int argc, char **argv) {
+    return finish(dispatch(argc, argv));
 }

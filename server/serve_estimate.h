@@ -22,8 +22,10 @@
 #include "http.h"
 #include "store.h"
 
-/* The largest render budget a service may allow a query. */
+/* The largest render budget a service may allow a query (--max-budget), and the cap it has
+ * unless told: about 1.5 s of a worker thread, where the largest holds one for 15 s or more. */
 #define HP_SERVE_MAX_BUDGET 200000
+#define HP_SERVE_DEFAULT_MAX_BUDGET 20000
 
 typedef struct hp_serve_estimate hp_serve_estimate;
 

@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <math.h>
 #include <pthread.h>
 #include <sqlite3.h>
 #include <stdarg.h>
@@ -117,7 +118,7 @@ static int insert_tables(sqlite3 *db, const hp_view *views, int nviews, double r
                             : snprintf(json + n, sizeof json - n, "}");
                 if (w < 0 || (size_t)w >= sizeof json - n) {
                     rc = store_fail(err, errlen, STORE_EINVAL,
-                                    "build: the joints of %s setting %d do not fit %zu bytes",
+                                    "the joints of %s setting %d do not fit %zu bytes",
                                     hp_hand_part_name(p), i, sizeof json);
                     goto cleanup;
                 }
@@ -177,7 +178,7 @@ static int run_index_hook(sqlite3 *db, const char *tmp, const store_index_hook *
     if (rc) return rc < 0 ? rc : STORE_EINVAL;
     if (len > 0x7fffffff) {
         free(data);
-        return store_fail(err, errlen, STORE_EINVAL, "build: index %s too large", hook->name);
+        return store_fail(err, errlen, STORE_EINVAL, "index %s too large", hook->name);
     }
     if (sqlite3_prepare_v2(db, "INSERT INTO indexes VALUES(?,?)", -1, &q, NULL) != SQLITE_OK) {
         free(data);
@@ -292,21 +293,19 @@ static int lock_build(const char *path, const char *lock_path, int *fd, char *er
     for (int tries = 0; tries < 16; tries++) {
         int f = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
         if (f < 0)
-            return store_fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", lock_path,
+            return store_fail(err, errlen, STORE_EIO, "cannot create %s: %s", lock_path,
                               strerror(errno));
         if (flock(f, LOCK_EX | LOCK_NB)) {
             int e = errno;
             close(f);
             if (e == EWOULDBLOCK)
                 return store_fail(err, errlen, STORE_EBUSY,
-                                  "build: another build of %s is running (it holds %s)", path,
-                                  lock_path);
+                                  "another build of %s is running (it holds %s)", path, lock_path);
             if (e == ENOLCK || e == EOPNOTSUPP || e == EINVAL) {
                 unlink(lock_path);
                 return 0;
             }
-            return store_fail(err, errlen, STORE_EIO, "build: cannot lock %s: %s", lock_path,
-                              strerror(e));
+            return store_fail(err, errlen, STORE_EIO, "cannot lock %s: %s", lock_path, strerror(e));
         }
         struct stat held, now;
         if (fstat(f, &held) == 0 && stat(lock_path, &now) == 0 && held.st_dev == now.st_dev &&
@@ -316,8 +315,7 @@ static int lock_build(const char *path, const char *lock_path, int *fd, char *er
         }
         close(f);
     }
-    return store_fail(err, errlen, STORE_EIO, "build: cannot lock %s: it keeps being replaced",
-                      lock_path);
+    return store_fail(err, errlen, STORE_EIO, "cannot lock %s: it keeps being replaced", lock_path);
 }
 
 static void unlock_build(const char *lock_path, int fd) {
@@ -330,10 +328,10 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
                         void *ctx, const store_index_hook *hook, store_build_stats *stats,
                         char *err, size_t errlen) {
     if (!path || !*path || nviews < 4 || nviews > 10000)
-        return store_fail(err, errlen, STORE_EINVAL, "build: need a path and 4 <= views <= 10000");
+        return store_fail(err, errlen, STORE_EINVAL, "need a path and 4 <= views <= 10000");
     struct stat sb;
     if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) /* found now, not at the final rename */
-        return store_fail(err, errlen, STORE_EINVAL, "build: %s exists and is not a file", path);
+        return store_fail(err, errlen, STORE_EINVAL, "%s exists and is not a file", path);
     int rc = 0;
     sqlite3 *db = NULL;
     sqlite3_stmt *ins = NULL, *miss = NULL, *meta = NULL;
@@ -354,7 +352,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     views = malloc((size_t)nviews * sizeof *views);
     hm = calloc(1, sizeof *hm);
     if (!tmp || !vac || !lock_path || !dir || !views || !hm) {
-        rc = store_fail(err, errlen, STORE_ENOMEM, "build: out of memory");
+        rc = store_fail(err, errlen, STORE_ENOMEM, "out of memory");
         goto cleanup;
     }
     memcpy(dir, path, pl + 1);
@@ -379,23 +377,23 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
 
     double radius = 0;
     if (hp_views_generate(nviews, views, &radius)) {
-        rc = store_fail(err, errlen, STORE_EINVAL, "build: cannot generate %d views", nviews);
+        rc = store_fail(err, errlen, STORE_EINVAL, "cannot generate %d views", nviews);
         goto cleanup;
     }
     if (hp_hand_meshes_build(hm, NULL, emsg, sizeof emsg)) {
-        rc = store_fail(err, errlen, STORE_EINVAL, "build: hand meshes: %s", emsg);
+        rc = store_fail(err, errlen, STORE_EINVAL, "hand meshes: %s", emsg);
         goto cleanup;
     }
     built_meshes = 1;
     if (hp_collide_table(NULL, &col, emsg, sizeof emsg)) {
-        rc = store_fail(err, errlen, STORE_EINVAL, "build: collision table: %s", emsg);
+        rc = store_fail(err, errlen, STORE_EINVAL, "collision table: %s", emsg);
         goto cleanup;
     }
     st.nvalid = hp_collide_count_valid(&col);
 
     if (sqlite3_open_v2(tmp, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                         NULL) != SQLITE_OK) {
-        rc = store_fail(err, errlen, STORE_EIO, "build: cannot create %s: %s", tmp,
+        rc = store_fail(err, errlen, STORE_EIO, "cannot create %s: %s", tmp,
                         db ? sqlite3_errmsg(db) : "out of memory");
         goto cleanup;
     }
@@ -451,7 +449,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         }
         sqlite3_finalize(q);
         if (!ok) {
-            rc = store_fail(err, errlen, STORE_ECORRUPT, "build: integrity_check: %s", emsg);
+            rc = store_fail(err, errlen, STORE_ECORRUPT, "integrity_check: %s", emsg);
             goto cleanup;
         }
     }
@@ -465,8 +463,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         int s = sqlite3_step(q);
         sqlite3_finalize(q);
         if (s != SQLITE_DONE) {
-            rc = store_fail(err, errlen, STORE_EIO, "build: VACUUM INTO %s: %s", vac,
-                            sqlite3_errmsg(db));
+            rc = store_fail(err, errlen, STORE_EIO, "VACUUM INTO %s: %s", vac, sqlite3_errmsg(db));
             goto cleanup;
         }
     }
@@ -474,13 +471,12 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     db = NULL;
     unlink(tmp);
     if (fsync_path(vac, 0)) {
-        rc = store_fail(err, errlen, STORE_EIO, "build: fsync %s: %s", vac, strerror(errno));
+        rc = store_fail(err, errlen, STORE_EIO, "fsync %s: %s", vac, strerror(errno));
         goto cleanup;
     }
     if (stat(vac, &sb) == 0) st.file_bytes = (uint64_t)sb.st_size;
     if (rename(vac, path)) {
-        rc = store_fail(err, errlen, STORE_EIO, "build: rename %s -> %s: %s", vac, path,
-                        strerror(errno));
+        rc = store_fail(err, errlen, STORE_EIO, "rename %s -> %s: %s", vac, path, strerror(errno));
         goto cleanup;
     }
     fsync_path(dir, 1); /* best effort: some file systems refuse fsync on directories */
@@ -580,9 +576,14 @@ store *store_open(const char *path, char *err, size_t errlen) {
         store_fail(err, errlen, STORE_EINVAL, "open: no path");
         goto cleanup;
     }
+    struct stat sb;
     if (access(path, R_OK)) {
         store_fail(err, errlen, STORE_EIO, "%s: %s (create it with `handpose build`)", path,
                    strerror(errno));
+        goto cleanup;
+    }
+    if (!stat(path, &sb) && S_ISDIR(sb.st_mode)) {
+        store_fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(EISDIR));
         goto cleanup;
     }
     if (check_header(path, err, errlen)) goto cleanup;
@@ -679,15 +680,32 @@ int store_nviews(const store *st) {
     return st ? st->nviews : 0;
 }
 
+/* What the build writes (hp_views.h), to far better than 1e-9; a damaged row would flatten or
+ * shear every mesh and render of its view. NaN fails every comparison. */
+static int orthonormal(const double d[3], const double u[3]) {
+    double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2],
+           uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    double du = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+    return fabs(dd - 1) < 1e-9 && fabs(uu - 1) < 1e-9 && fabs(du) < 1e-9;
+}
+
 int store_view(store *st, int view, double dir[3], double up[3], char *err, size_t errlen) {
     sqlite3_bind_int(st->view, 1, view);
     int rc = sqlite3_step(st->view);
     if (rc == SQLITE_ROW) {
+        int typed = 1;
         for (int k = 0; k < 3; k++) {
+            typed &= sqlite3_column_type(st->view, k) == SQLITE_FLOAT &&
+                     sqlite3_column_type(st->view, 3 + k) == SQLITE_FLOAT;
             dir[k] = sqlite3_column_double(st->view, k);
             up[k] = sqlite3_column_double(st->view, 3 + k);
         }
-        rc = 0;
+        rc = typed && orthonormal(dir, up)
+                 ? 0
+                 : store_fail(err, errlen, STORE_ECORRUPT,
+                              "view %d: its direction and up vector are not two orthogonal unit "
+                              "vectors (damaged database)",
+                              view);
     } else if (rc == SQLITE_DONE) {
         rc = store_fail(err, errlen, STORE_ENOTFOUND, "no view %d", view);
     } else {

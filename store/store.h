@@ -97,7 +97,8 @@ store *store_open(const char *path, char *err, size_t errlen);
 void store_close(store *st);
 
 int store_nviews(const store *st);
-/* The view's direction toward the viewer and up vector (3 doubles each); 0 or STORE_ENOTFOUND. */
+/* The view's direction toward the viewer and up vector (3 doubles each); 0, STORE_ENOTFOUND,
+ * or STORE_ECORRUPT when the row is not two orthogonal unit vectors. */
 int store_view(store *st, int view, double dir[3], double up[3], char *err, size_t errlen);
 
 /* Fetches and decodes one entry; the component is named by its part ("palm", "thumb", ...) as

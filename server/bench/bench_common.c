@@ -61,7 +61,9 @@ int hpb_parse_list(const char *s, uint32_t *out, int max) {
         char *end;
         if (*s < '0' || *s > '9' || n == max) return -1;
         unsigned long v = strtoul(s, &end, 10);
-        if (v > 100000000ul || (*end && *end != ',')) return -1;
+        if (v > 100000000ul || (*end && (*end != ',' || !end[1]))) return -1; /* "1,", "1x" */
+        for (int k = 0; k < n; k++)
+            if (out[k] == v) return -1; /* a repeat would measure one budget twice */
         out[n++] = (uint32_t)v;
         s = *end ? end + 1 : end;
     }

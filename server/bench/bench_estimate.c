@@ -54,64 +54,62 @@ void hpb_print_rows(FILE *f, const hpb_row *rows, int n) {
     }
 }
 
+/* "vptree,greedy" into strategies (at most 2, each once, no empty item): 0 or -1. */
+static int parse_strategies(const char *v, int *strategies, int *ns) {
+    int n = 0;
+    for (const char *t = v;; t++) {
+        size_t len = strcspn(t, ",");
+        char name[16];
+        if (!len || len >= sizeof name || n == 2) return -1;
+        memcpy(name, t, len);
+        name[len] = 0;
+        int s = hp_strategy_parse(name);
+        if (s < 0 || (n == 1 && strategies[0] == s)) return -1;
+        strategies[n++] = s;
+        t += len;
+        if (!*t) break;
+    }
+    *ns = n;
+    return 0;
+}
+
 int hp_bench_estimate_main(int argc, char **argv) {
     const char *db = "hand.db";
     uint64_t nq = 1000, seed = 1, exact_q = 1000, exact_off = 100, pool = 1,
              cache = HP_ESTIMATE_DEFAULT_CACHE, limit = 900;
     uint32_t budgets[16] = {100, 300, 600, 2000};
     int nb = 4, strategies[2] = {HP_STRATEGY_VPTREE, HP_STRATEGY_GREEDY}, ns = 2;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return 0;
-        }
-        int bad = !v;
-        if (bad)
-            ;
-        else if (!strcmp(a, "--db"))
-            db = v;
-        else if (!strcmp(a, "--queries"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &nq);
-        else if (!strcmp(a, "--seed"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 62, &seed);
-        else if (!strcmp(a, "--exact-queries"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &exact_q);
-        else if (!strcmp(a, "--exact-pool"))
-            bad = hp_cli_uint("bench estimate", a, v, 1, HP_ESTIMATE_RERANK, &pool);
-        else if (!strcmp(a, "--exact-offgrid"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1000000, &exact_off);
-        else if (!strcmp(a, "--vp-cache"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 24, &cache);
-        else if (!strcmp(a, "--time-limit"))
-            bad = hp_cli_uint("bench estimate", a, v, 0, 1ul << 30, &limit);
-        else if (!strcmp(a, "--budgets")) {
-            if ((nb = hpb_parse_list(v, budgets, 16)) < 0) {
-                fprintf(stderr, "handpose bench estimate: --budgets wants numbers like 100,600\n");
-                bad = 1;
-            }
-        } else if (!strcmp(a, "--strategies")) {
-            ns = 0;
-            char tmp[64];
-            snprintf(tmp, sizeof tmp, "%s", v);
-            for (char *t = strtok(tmp, ","); t && !bad; t = strtok(NULL, ",")) {
-                int s = hp_strategy_parse(t);
-                if (s < 0 || ns == 2)
-                    bad = 1;
-                else
-                    strategies[ns++] = s;
-            }
-            if (bad || !ns)
-                bad = 1, fprintf(stderr, "handpose bench estimate: --strategies: vptree,greedy\n");
-        } else {
-            fprintf(stderr, "handpose bench estimate: unknown option '%s'\n", a);
-            bad = 1;
-        }
-        if (bad) {
-            fputs(usage, stderr);
-            return 2;
-        }
-        i++;
+    const char *sdb = NULL, *snq = NULL, *sseed = NULL, *sexq = NULL, *spool = NULL, *soff = NULL,
+               *scache = NULL, *slimit = NULL, *sbudgets = NULL, *sstrat = NULL;
+    const hp_cli_opt opts[] = {
+        {"--db", NULL, &sdb, NULL},           {"--queries", NULL, &snq, NULL},
+        {"--seed", NULL, &sseed, NULL},       {"--exact-queries", NULL, &sexq, NULL},
+        {"--exact-pool", NULL, &spool, NULL}, {"--exact-offgrid", NULL, &soff, NULL},
+        {"--vp-cache", NULL, &scache, NULL},  {"--time-limit", NULL, &slimit, NULL},
+        {"--budgets", NULL, &sbudgets, NULL}, {"--strategies", NULL, &sstrat, NULL}};
+    const char *cmd = "bench estimate";
+    int prc = hp_cli_parse(cmd, argc, argv, opts, sizeof opts / sizeof *opts, usage, NULL);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (sdb) db = sdb;
+    int bad = (snq && hp_cli_uint(cmd, "--queries", snq, 0, 1000000, &nq)) ||
+              (sseed && hp_cli_uint(cmd, "--seed", sseed, 0, 1ul << 62, &seed)) ||
+              (sexq && hp_cli_uint(cmd, "--exact-queries", sexq, 0, 1000000, &exact_q)) ||
+              (spool && hp_cli_uint(cmd, "--exact-pool", spool, 1, HP_ESTIMATE_RERANK, &pool)) ||
+              (soff && hp_cli_uint(cmd, "--exact-offgrid", soff, 0, 1000000, &exact_off)) ||
+              (scache && hp_cli_uint(cmd, "--vp-cache", scache, 0, 1ul << 24, &cache)) ||
+              (slimit && hp_cli_uint(cmd, "--time-limit", slimit, 0, 1ul << 30, &limit));
+    if (!bad && sbudgets && (nb = hpb_parse_list(sbudgets, budgets, 16)) < 0) {
+        fprintf(stderr, "handpose bench estimate: --budgets wants distinct numbers like 100,600\n");
+        bad = 1;
+    }
+    if (!bad && sstrat && parse_strategies(sstrat, strategies, &ns)) {
+        fprintf(stderr, "handpose bench estimate: --strategies wants vptree, greedy or both, "
+                        "each once: vptree,greedy\n");
+        bad = 1;
+    }
+    if (bad) {
+        fputs(usage, stderr);
+        return 2;
     }
     char err[512];
     int rc = 1;

@@ -197,30 +197,28 @@ static const char *strat(int s) {
 }
 
 int hp_bench_report_main(int argc, char **argv) {
-    const char *dir = "bench-report", *db = NULL, *mode = "full";
-    const plan *pl = &full_plan;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(usage, stdout);
-            return 0;
-        } else if (!strcmp(a, "--quick"))
-            pl = &quick_plan, mode = "quick";
-        else if (!strcmp(a, "--tiny"))
-            pl = &tiny_plan, mode = "tiny";
-        else if (!strcmp(a, "--out") && i + 1 < argc)
-            dir = argv[++i];
-        else if (!strcmp(a, "--db") && i + 1 < argc)
-            db = argv[++i];
-        else {
-            fprintf(stderr, "handpose bench report: unknown or incomplete option '%s'\n", a);
-            fputs(usage, stderr);
-            return 2;
-        }
+    const char *dir = NULL, *db = NULL, *mode = "full";
+    int quick = 0, tiny = 0;
+    const hp_cli_opt opts[] = {{"--quick", NULL, NULL, &quick},
+                               {"--tiny", NULL, NULL, &tiny},
+                               {"--out", NULL, &dir, NULL},
+                               {"--db", NULL, &db, NULL}};
+    int prc =
+        hp_cli_parse("bench report", argc, argv, opts, sizeof opts / sizeof *opts, usage, NULL);
+    if (prc) return prc == 1 ? 0 : 2;
+    if (quick && tiny) {
+        fprintf(stderr, "handpose bench report: give --quick or --tiny, not both\n%s", usage);
+        return 2;
     }
+    const plan *pl = quick ? &quick_plan : tiny ? &tiny_plan : &full_plan;
+    if (quick || tiny) mode = quick ? "quick" : "tiny";
+    if (!dir) dir = "bench-report";
     double t_start = hpb_now();
     char err[1024], dbpath[4096];
-    if (mkdir(dir, 0755) && errno != EEXIST) {
+    struct stat dst;
+    int bad_dir = (mkdir(dir, 0755) && errno != EEXIST) || stat(dir, &dst);
+    if (!bad_dir && !S_ISDIR(dst.st_mode)) bad_dir = 1, errno = ENOTDIR;
+    if (bad_dir) { /* a file in the way would otherwise fail only when the report is written */
         fprintf(stderr, "handpose bench report: %s: %s\n", dir, strerror(errno));
         return 1;
     }

@@ -34,11 +34,12 @@
 int hp_bench_estimate_main(int argc, char **argv);
 int hp_bench_report_main(int argc, char **argv);
 
-double hpb_now(void);                                      /* seconds, monotonic */
-double hpb_quantile(double *v, size_t n, double q);        /* sorts v; NAN when n == 0 */
-long hpb_rss_kb(void);                                     /* resident set, kB (0 if unknown) */
-uint64_t hpb_rand(uint64_t *s);                            /* splitmix64 */
-int hpb_parse_list(const char *s, uint32_t *out, int max); /* "100,300" -> count, -1 bad */
+double hpb_now(void);                               /* seconds, monotonic */
+double hpb_quantile(double *v, size_t n, double q); /* sorts v; NAN when n == 0 */
+long hpb_rss_kb(void);                              /* resident set, kB (0 if unknown) */
+uint64_t hpb_rand(uint64_t *s);                     /* splitmix64 */
+/* "100,300" -> count; -1 for an empty item, a repeat, more than max or a number over 10^8 */
+int hpb_parse_list(const char *s, uint32_t *out, int max);
 
 #define HPB_QUERY_SIDE 320
 

@@ -52,7 +52,7 @@ int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t 
             if (!chars || *stop || range || !isfinite(r) || r < -360 || r > 360 || seen_roll++)
                 return fail(err, errlen, "pose: %s must be a number of degrees in [%d, %d], once",
                             "roll", -360, 360);
-            out->roll_deg = r;
+            out->roll_deg = r + 0.0; /* -0 (and a negative underflow) is the roll 0 */
         } else {
             long v = strtol(val, &stop, 10);
             int bad = strspn(val, "0123456789") != vlen || *stop || errno || v > INT32_MAX;

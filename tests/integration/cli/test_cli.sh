@@ -59,7 +59,7 @@ check serve-budget-above-max 2 '--budget 600 is above --max-budget 500' "$hp" se
 check serve-cache 2 'cache wants an integer' "$hp" serve --db "$dir/h.db" --cache -1
 check serve-listen 2 "listen address 'nowhere': expected HOST:PORT" "$hp" serve --db "$dir/h.db" --listen nowhere
 check serve-listen-port 2 'expected HOST:PORT' "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:65536
-check serve-unknown 2 "unexpected or incomplete argument '--frob'" "$hp" serve --db "$dir/h.db" --frob 1
+check serve-unknown 2 "unexpected argument '--frob'" "$hp" serve --db "$dir/h.db" --frob 1
 check mesh 0 '^g pinky' "$hp" mesh --db "$dir/h.db" --pose view=1,roll=15,thumb=0,index=0,middle=0,ring=0,pinky=0
 check mesh-impossible 2 'index-middle' "$hp" mesh --db "$dir/h.db" --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0
 check usage 2 'unknown command' "$hp" frobnicate

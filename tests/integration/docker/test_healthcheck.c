@@ -123,7 +123,11 @@ static void scripted(void) {
     script ok = {.parts = {"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\nok"}, .nparts = 1};
     CHECKF(against(&ok, "3", err, sizeof err, NULL) == 0, "200: %s", err);
     CHECKF(!strncmp(ok.request, "GET /healthz HTTP/1.0\r\n", 23), "request: %s", ok.request);
-    CHECK(strstr(ok.request, "\r\nHost: 127.0.0.1\r\n") != NULL);
+    /* RFC 9110: the port is part of Host unless it is 80 (the server listens elsewhere) */
+    const char *host = strstr(ok.request, "\r\nHost: 127.0.0.1:");
+    CHECKF(host && host[18] >= '1' && host[18] <= '9' &&
+               host[18 + strspn(host + 18, "0123456789")] == '\r',
+           "request: %s", ok.request);
     CHECK(err[0] == 0); /* success is quiet */
 
     script split = {.parts = {"HTTP/1.0 2", "00 OK\r\n", "\r\n"}, .nparts = 3};

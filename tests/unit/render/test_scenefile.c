@@ -178,6 +178,19 @@ static void test_writers(void) {
     CHECK(strstr(buf, "M0 0 L3 0 L3 -3 L0 -3 Z M0.3 -1 L0.3 -2 L2 -1 Z") != NULL);
     free(buf);
 
+    /* Names JSON allows but XML 1.0 does not (U+FFFE, U+FFFF, a control character) become '?';
+     * U+FFFD, the character before them, stays. */
+    hp_scenefile_free(sf);
+    sf = parse_ok(
+        "{\"surfaces\": [{\"id\": \"a\\ufffeb\\uffffc\\u0001d\\ufffd\", \"color\": \"#102030\"}],"
+        " \"components\": [], \"grid\": {\"unit\": 0.1}}");
+    if (!sf) return;
+    f = open_memstream(&buf, &len);
+    CHECK(hp_scenefile_write_svg(f, sf, &res) == 0);
+    fclose(f);
+    CHECKF(strstr(buf, "<title>a?b?c?d\xef\xbf\xbd</title>") != NULL, "%s", buf);
+    free(buf);
+
     /* An empty result still makes a valid document. */
     hp_result empty = {0};
     f = open_memstream(&buf, &len);

@@ -294,6 +294,37 @@ static void test_damaged_tables(void) {
     unlink(bad);
 }
 
+/* A view row that is not two orthogonal unit vectors (edited, or text where a number belongs)
+ * is refused: it used to flatten the OBJ of `handpose mesh` into a plane, exit 0. */
+static void test_damaged_views(void) {
+    static const char *const edits[] = {
+        "UPDATE views SET dx = 0.5 WHERE id = 1",                  /* not a unit vector */
+        "UPDATE views SET ux = dx, uy = dy, uz = dz WHERE id = 1", /* up along the direction */
+        "UPDATE views SET dz = 'abc' WHERE id = 1",                /* text, read as 0 */
+        "UPDATE views SET uy = NULL WHERE id = 1",
+    };
+    char err[512];
+    double d[3], u[3];
+    for (size_t i = 0; i < sizeof edits / sizeof *edits; i++) {
+        size_t n = 0;
+        uint8_t *b = slurp(db1, &n);
+        REQUIRE(b);
+        spit(bad, b, n);
+        free(b);
+        sqlite3 *db = NULL;
+        REQUIRE(sqlite3_open(bad, &db) == SQLITE_OK);
+        REQUIRE(sqlite3_exec(db, edits[i], NULL, NULL, NULL) == SQLITE_OK);
+        sqlite3_close(db);
+        store *st = store_open(bad, err, sizeof err);
+        REQUIRE(st);
+        CHECK(store_view(st, 0, d, u, err, sizeof err) == 0);
+        int rc = store_view(st, 1, d, u, err, sizeof err);
+        CHECKF(rc == STORE_ECORRUPT && strstr(err, "view 1"), "%s: %d '%s'", edits[i], rc, err);
+        store_close(st);
+    }
+    unlink(bad);
+}
+
 typedef struct worker {
     store_cache *cache;
     int id, errors;
@@ -385,6 +416,7 @@ int main(void) {
     test_entries();
     test_refused();
     test_damaged_tables();
+    test_damaged_views();
     test_cache();
     unlink(db1);
     unlink(db2);

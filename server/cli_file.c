@@ -1,0 +1,161 @@
+/*
+ * cli_file.c - the subcommands' input and output files (cli.h).
+ *
+ * An output replaces a regular file atomically: a temporary file made with mkstemp in the
+ * target's directory (never a name an other user could plant a link at), written, synced, given
+ * the mode the target had (or the umask's default) and renamed over it. A symbolic link is
+ * followed, so the file it names is replaced and the link stays. A target that is not a regular
+ * file (a terminal, a pipe, /dev/null) cannot be replaced by a rename and is written in place.
+ */
+#define _GNU_SOURCE /* mkostemp */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+static int write_all(int fd, const char *data, size_t len) {
+    while (len) {
+        ssize_t w = write(fd, data, len);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return -1;
+        data += w, len -= (size_t)w;
+    }
+    return 0;
+}
+
+static int write_stdout(const char *data, size_t len) {
+    if (fwrite(data, 1, len, stdout) != len || fflush(stdout)) {
+        fprintf(stderr, "handpose: cannot write to stdout: %s\n", strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* A device, pipe or socket: written in place, as a shell redirection would. */
+static int write_special(const char *path, const char *data, size_t len) {
+    int fd = open(path, O_WRONLY | O_TRUNC | O_CLOEXEC);
+    int ok = fd >= 0 && !write_all(fd, data, len);
+    int saved = errno;
+    if (fd >= 0 && close(fd)) ok = 0, saved = errno;
+    if (!ok) fprintf(stderr, "handpose: cannot write '%s': %s\n", path, strerror(saved));
+    return ok ? 0 : -1;
+}
+
+static mode_t default_mode(void) {
+    mode_t m = umask(0); /* the only way to read it; the subcommands are single-threaded here */
+    umask(m);
+    return 0666 & ~m;
+}
+
+/* A temporary file beside `target`, returned open with its name in tmp (malloc'd). */
+static int make_temp(const char *target, char **tmp) {
+    const char *slash = strrchr(target, '/');
+    size_t dlen = slash ? (size_t)(slash - target) + 1 : 0;
+    *tmp = malloc(dlen + sizeof ".handpose-XXXXXX");
+    if (!*tmp) {
+        errno = ENOMEM;
+        return -1;
+    }
+    memcpy(*tmp, target, dlen);
+    memcpy(*tmp + dlen, ".handpose-XXXXXX", sizeof ".handpose-XXXXXX");
+    int fd = mkostemp(*tmp, O_CLOEXEC);
+    if (fd < 0) {
+        int saved = errno;
+        free(*tmp);
+        *tmp = NULL;
+        errno = saved;
+    }
+    return fd;
+}
+
+int hp_cli_write_file(const char *path, const char *data, size_t len) {
+    if (!strcmp(path, "-")) return write_stdout(data, len);
+    char *real = NULL, *tmp = NULL;
+    const char *target = path;
+    struct stat st;
+    int exists = 0, fd = -1, ok = 0, saved = 0;
+    if (!lstat(path, &st) && S_ISLNK(st.st_mode)) {
+        if (!(real = realpath(path, NULL))) goto done; /* a dangling link names no file */
+        target = real;
+    }
+    if (!stat(target, &st)) {
+        if (S_ISDIR(st.st_mode)) {
+            errno = EISDIR;
+            goto done;
+        }
+        if (!S_ISREG(st.st_mode)) {
+            free(real);
+            return write_special(path, data, len);
+        }
+        exists = 1;
+    } else if (errno != ENOENT) {
+        goto done;
+    }
+    if ((fd = make_temp(target, &tmp)) < 0) goto done;
+    if (write_all(fd, data, len) || fsync(fd) ||
+        fchmod(fd, exists ? st.st_mode & 07777 : default_mode()))
+        goto done;
+    int c = close(fd);
+    fd = -1;
+    if (c || rename(tmp, target)) goto done;
+    free(tmp), tmp = NULL;
+    ok = 1;
+done:
+    saved = errno;
+    if (fd >= 0) close(fd);
+    if (tmp) unlink(tmp);
+    if (!ok) fprintf(stderr, "handpose: cannot write '%s': %s\n", path, strerror(saved));
+    free(tmp);
+    free(real);
+    return ok ? 0 : -1;
+}
+
+int hp_cli_same_file(const char *a, const char *b) {
+    struct stat sa, sb;
+    if (!a || !b || !strcmp(a, "-") || !strcmp(b, "-") || stat(a, &sa) || stat(b, &sb)) return 0;
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+char *hp_cli_read_file(const char *path, size_t max, const char *what, size_t *len, char *err,
+                       size_t errlen) {
+    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+    struct stat st;
+    if (f && f != stdin && !fstat(fileno(f), &st) && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        f = NULL;
+        errno = EISDIR; /* fopen opens a directory for reading; only the read fails */
+    }
+    if (!f) {
+        snprintf(err, errlen, "%s", strerror(errno));
+        return NULL;
+    }
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    snprintf(err, errlen, "out of memory");
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (n < cap) break;
+        char *nb = NULL;
+        if (cap >= max && fgetc(f) == EOF && !ferror(f)) break; /* exactly the limit */
+        if (cap >= max) /* an endless stream (/dev/zero) ends here, not in the OOM killer */
+            snprintf(err, errlen, "larger than the %zu MiB %s may have", max >> 20, what);
+        else
+            nb = realloc(buf, cap *= 2);
+        if (!nb) free(buf);
+        buf = nb;
+    }
+    if (buf && ferror(f)) {
+        snprintf(err, errlen, "read error: %s", strerror(errno));
+        free(buf), buf = NULL;
+    }
+    if (f != stdin) fclose(f);
+    *len = n;
+    return buf;
+}
