@@ -49,13 +49,24 @@ static pthread_mutex_t gate_mu = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t gate_cv = PTHREAD_COND_INITIALIZER;
 static uint64_t gate_used, gate_peak;
 
-static void gate_enter(uint64_t px) {
+/* 0 once px is in, -1 when HP_ESTIMATE_GATE_WAIT_MS passed first: a worker thread waiting here
+ * serves nobody, so a queue of large uploads is told to come back rather than held. */
+static int gate_enter(uint64_t px) {
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until); /* the clock pthread_cond_timedwait measures */
+    until.tv_sec += HP_ESTIMATE_GATE_WAIT_MS / 1000;
+    until.tv_nsec += (long)(HP_ESTIMATE_GATE_WAIT_MS % 1000) * 1000000L;
+    if (until.tv_nsec >= 1000000000L) until.tv_sec++, until.tv_nsec -= 1000000000L;
+    int rc = 0;
     pthread_mutex_lock(&gate_mu);
-    while (gate_used && gate_used + px > HP_ESTIMATE_DECODE_BUDGET)
-        pthread_cond_wait(&gate_cv, &gate_mu);
-    gate_used += px;
-    if (gate_used > gate_peak) gate_peak = gate_used;
+    while (!rc && gate_used && gate_used + px > HP_ESTIMATE_DECODE_BUDGET)
+        rc = pthread_cond_timedwait(&gate_cv, &gate_mu, &until) ? -1 : 0;
+    if (!rc) {
+        gate_used += px;
+        if (gate_used > gate_peak) gate_peak = gate_used;
+    }
     pthread_mutex_unlock(&gate_mu);
+    return rc;
 }
 
 static void gate_leave(uint64_t px) {
@@ -86,6 +97,8 @@ void hp_estimate_work_size(int w, int h, int *ww, int *wh, double *sx, double *s
     *sx = (double)w / *ww, *sy = (double)h / *wh;
 }
 
+#define HP_ESTIMATE_BUSY 1 /* decode_work: the gate stayed shut (not an HP_VISION_* code) */
+
 /* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. */
 static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **work,
                        int *width, int *height, double scale[2]) {
@@ -94,7 +107,7 @@ static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_visi
     if (hp_vision_probe(bytes, n, &fmt, &w, &h) == HP_VISION_OK &&
         (uint64_t)w * (uint64_t)h <= max_pixels)
         px = (uint64_t)w * (uint64_t)h; /* else the decoder refuses before allocating */
-    if (px) gate_enter(px);
+    if (px && gate_enter(px)) return HP_ESTIMATE_BUSY;
     hp_vision_image *img = NULL;
     int rc = hp_vision_decode(bytes, n, max_pixels, &img);
     scale[0] = scale[1] = 1; /* original pixels per work pixel */
@@ -116,7 +129,8 @@ static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_visi
 static cJSON *pose_json(const hp_estimator *e, const hp_pose *p) {
     cJSON *o = cJSON_CreateObject();
     cJSON_AddNumberToObject(o, "view", p->view);
-    cJSON_AddNumberToObject(o, "roll", round(p->roll_deg * 100) / 100);
+    double roll = round(p->roll_deg * 100) / 100; /* [359.995, 360) would print 360 */
+    cJSON_AddNumberToObject(o, "roll", roll < 360 ? roll : 0);
     const double *d = hp_estimator_direction(e, p->view);
     if (d) cJSON_AddItemToObject(o, "direction", cJSON_CreateDoubleArray(d, 3));
     for (int f = 1; f < HP_NPARTS; f++)
@@ -206,6 +220,11 @@ int hp_estimate_image_json(const hp_estimator *e, hp_renderer *r, const void *by
     double scale[2] = {1, 1};
     int rc = decode_work(bytes, n, max_pixels ? max_pixels : HP_ESTIMATE_MAX_PIXELS, &work, &width,
                          &height, scale);
+    if (rc == HP_ESTIMATE_BUSY) {
+        status = answer(503, "busy", code, codelen, msg, msglen,
+                        "too many large images are being decoded; try again shortly");
+        goto done;
+    }
     if (rc && !work && !width) {
         snprintf(err, sizeof err, "the image could not be read: %s", hp_vision_strerror(rc));
         status = answer(vision_status(rc), vision_code(rc), code, codelen, msg, msglen, err);

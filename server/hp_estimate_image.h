@@ -13,7 +13,7 @@
  * y' = b x + d y + f (the SVG matrix() order).
  *
  * Ownership: *json is malloc'd (free()). Errors: the return value is an HTTP status: 200 with
- * *json set, or 400/413/415/422/500 with a short code ("no_hand", "too_large", ...) and a
+ * *json set, or 400/413/415/422/500/503 with a short code ("no_hand", "too_large", ...) and a
  * message in the caller's buffers (*json NULL).
  */
 #ifndef HP_ESTIMATE_IMAGE_H
@@ -26,8 +26,10 @@
 
 #define HP_ESTIMATE_MAX_PIXELS (40u * 1000u * 1000u)
 #define HP_ESTIMATE_WORK_SIDE 640 /* larger images are shrunk to this before segmentation */
-/* Pixels of full-size images being decoded at once, across threads (see estimate_image.c). */
+/* Pixels of full-size images being decoded at once, across threads (see estimate_image.c); an
+ * image that waits longer than HP_ESTIMATE_GATE_WAIT_MS for its turn is answered 503 "busy". */
 #define HP_ESTIMATE_DECODE_BUDGET (48u * 1000u * 1000u)
+#define HP_ESTIMATE_GATE_WAIT_MS 5000
 
 /* The work image of a w x h image: the longer side shrunk to HP_ESTIMATE_WORK_SIDE if longer,
  * each side rounded on its own and at least 1 px; *sx, *sy are original pixels per work pixel

@@ -128,8 +128,10 @@ static int handle_estimate(const hp_http_request *req, hp_http_response *resp, v
                                         sizeof msg);
     hp_renderer_free(r);
     if (status != 200) {
-        if (status >= 500) fprintf(stderr, "handpose serve: estimate: %s\n", msg);
-        return hp_http_error(resp, status, code, "%s", msg);
+        if (status >= 500 && status != 503) fprintf(stderr, "handpose serve: estimate: %s\n", msg);
+        rc = hp_http_error(resp, status, code, "%s", msg);
+        if (status == 503 && !rc) rc = hp_http_add_header(resp, "Retry-After", "2");
+        return rc;
     }
     if (se->metrics) hp_metrics_counter_add(se->metrics, "estimates_total", 1);
     return hp_http_set_body(resp, "application/json", json, strlen(json));

@@ -74,7 +74,8 @@ void hp_vision_image_free(hp_vision_image *img);
 /*
  * Identifies the format from the first bytes and reads the dimensions from the header, never
  * reading past bytes[n - 1]. Any output pointer may be NULL. Returns UNSUPPORTED when the data is
- * neither PNG nor JPEG (with *format = NONE), CORRUPT when it is but the header is truncated or
+ * neither PNG nor JPEG (with *format = NONE) or a JPEG of a kind the decoder cannot read
+ * (lossless, hierarchical, 12-bit), CORRUPT when it is but the header is truncated or
  * malformed (with *format set), else OK with width, height >= 1. Call it on the complete body:
  * a JPEG's SOF may follow up to 64 KiB per APPn segment (EXIF), so a prefix reads as CORRUPT.
  */
@@ -83,9 +84,17 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
 /*
  * Decodes a PNG or JPEG to RGB8. Refuses width * height > max_pixels with TOO_LARGE after
  * reading only the header. A decoder failure, or a decoded size different from the header's,
- * is CORRUPT. A JPEG with a truncated scan may still decode (libjpeg pads it) and succeed.
+ * is CORRUPT. A JPEG with a truncated scan may still decode (libjpeg pads it) and succeed. A JPEG
+ * with more scans than hp_vision_jpeg_max_scans allows is CORRUPT; a
+ * lossless, hierarchical or 12-bit JPEG is UNSUPPORTED. A PNG's transparent pixels come out over
+ * mid grey (128, 128, 128), blended by their alpha.
  */
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out);
+
+/* The most scans hp_vision_decode takes in a JPEG of that size: each scan of a progressive JPEG
+ * is a pass over every pixel, so scans x pixels stay under 2^29, with at least 16 and at most
+ * 256 (a real encoder writes about 10). */
+int hp_vision_jpeg_max_scans(int width, int height);
 
 /* Encode to a malloc'd buffer (*out, *out_len) the caller releases with free(). */
 int hp_vision_encode_png(const hp_vision_image *img, void **out, size_t *out_len);
@@ -112,7 +121,7 @@ typedef struct hp_vision_segment_options {
     int white_balance;    /* 1: grey-world correction estimated on the unsaturated pixels before
                              classifying (undoes a coloured light); 0 = off; default 1 */
     int max_hue_distance; /* 8-bit hue units (hue runs 0..179, red wraps); default 14 */
-    int min_saturation;   /* 0..255; below this a pixel is grey, default 90 */
+    int min_saturation;   /* 0..255; below this a pixel is grey, default 100 */
     int min_value;        /* 0..255; below this a pixel is too dark to trust, default 45 */
     int open_radius;      /* per-part opening removes speckles; 0 = none, default 1 */
     int close_radius;     /* per-part closing fills pinholes; 0 = none, default 2 */

@@ -21,7 +21,11 @@ namespace {
 
 // A progressive JPEG costs one pass over the whole image per scan, so a tiny file with thousands
 // of scans is a CPU bomb. Real encoders write about 10; libjpeg-turbo 3 defaults its limit to 500.
+// The passes are what costs, so a large image gets fewer: scans x pixels at most kMaxScanPixels
+// (2^29, about 13 passes over 40 MP, which already take a second), but always 16.
 constexpr int kMaxJpegScans = 256;
+constexpr int kMinJpegScans = 16;
+constexpr uint64_t kMaxScanPixels = (uint64_t)1 << 29;
 
 // How far (pixels) to look for a part's full chroma when placing its edges: more than the blur
 // and chroma-subsampling spread, less than half a finger.
@@ -79,6 +83,13 @@ bool is_sof(uint8_t m) {
     return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
 }
 
+// What the build's libjpeg decodes at 8 bits: baseline, extended and progressive, Huffman or
+// arithmetic. Lossless (C3, CB), hierarchical (C5-C7, CD-CF) and other precisions are valid JPEG
+// it cannot read: unsupported, not corrupt.
+bool sof_supported(uint8_t m, uint8_t precision) {
+    return precision == 8 && (m == 0xC0 || m == 0xC1 || m == 0xC2 || m == 0xC9 || m == 0xCA);
+}
+
 // Walks the marker segments after SOI up to the first SOFn. Strict: garbage between segments,
 // a scan before the frame header or a segment running past the end is corrupt. *sof_end is the
 // offset just after the SOF segment.
@@ -102,22 +113,63 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             // Y = 0 defers the height to a DNL marker, which libjpeg does not support.
             if (*w == 0 || *h == 0 || b[i + 7] == 0) return HP_VISION_ERR_CORRUPT;
             *sof_end = i + len;
-            return HP_VISION_OK;
+            return sof_supported(m, b[i + 2]) ? HP_VISION_OK : HP_VISION_ERR_UNSUPPORTED;
         }
         i += len;
     }
 }
 
 // Over-counts (an FF DA pair may sit inside a table), which only makes the limit stricter.
-int count_jpeg_scans(const uint8_t *b, size_t n, size_t from) {
+int count_jpeg_scans(const uint8_t *b, size_t n, size_t from, int limit) {
     int scans = 0;
     for (size_t i = from; i + 1 < n; i++) {
         const void *p = std::memchr(b + i, 0xFF, n - 1 - i);
         if (!p) break;
         i = (size_t)((const uint8_t *)p - b);
-        if (b[i + 1] == 0xDA && ++scans > kMaxJpegScans) break;
+        if (b[i + 1] == 0xDA && ++scans > limit) break;
     }
     return scans;
+}
+
+// Whether a PNG may hold transparency: an alpha channel (colour types 4 and 6) or a tRNS chunk
+// (which comes before the first IDAT).
+bool png_has_alpha(const uint8_t *b, size_t n) {
+    if (b[25] == 4 || b[25] == 6) return true;
+    for (size_t i = 8; n - i >= 12;) {
+        size_t len = be32(b + i);
+        if (std::memcmp(b + i + 4, "tRNS", 4) == 0) return true;
+        if (std::memcmp(b + i + 4, "IDAT", 4) == 0 || len > n - i - 12) break;
+        i += 12 + len;
+    }
+    return false;
+}
+
+// An 8- or 16-bit image of 1, 3 or 4 channels (BGR order, as imdecode gives) as BGR8, its
+// transparent parts over mid grey: a glove photograph's background is what shows through, and
+// grey, having no saturation, is background to the segmentation.
+cv::Mat flatten_alpha(const cv::Mat &in) {
+    cv::Mat m8;
+    if (in.depth() == CV_16U)
+        in.convertTo(m8, CV_8U, 1.0 / 257);
+    else
+        m8 = in;
+    cv::Mat bgr;
+    if (m8.channels() == 1) {
+        cv::cvtColor(m8, bgr, cv::COLOR_GRAY2BGR);
+        return bgr;
+    }
+    if (m8.channels() == 3) return m8;
+    if (m8.channels() != 4) return cv::Mat(); // imdecode makes no other layout
+    bgr.create(m8.rows, m8.cols, CV_8UC3);
+    for (int y = 0; y < m8.rows; y++) {
+        const uint8_t *s = m8.ptr<uint8_t>(y);
+        uint8_t *d = bgr.ptr<uint8_t>(y);
+        for (int x = 0; x < m8.cols; x++, s += 4, d += 3) {
+            unsigned a = s[3];
+            for (int k = 0; k < 3; k++) d[k] = (uint8_t)((s[k] * a + 128u * (255 - a) + 127) / 255);
+        }
+    }
+    return bgr;
 }
 
 int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, size_t *sof_end) {
@@ -443,6 +495,14 @@ void hp_vision_image_free(hp_vision_image *img) {
     std::free(img);
 }
 
+int hp_vision_jpeg_max_scans(int width, int height) {
+    uint64_t px = width > 0 && height > 0 ? (uint64_t)width * (uint64_t)height : 1;
+    uint64_t by_size = kMaxScanPixels / px;
+    return by_size >= kMaxJpegScans   ? kMaxJpegScans
+           : by_size <= kMinJpegScans ? kMinJpegScans
+                                      : (int)by_size;
+}
+
 int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *height) {
     int fmt;
     uint32_t w = 0, h = 0;
@@ -466,13 +526,20 @@ int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision
     if ((uint64_t)w * h > max_pixels || w > HP_VISION_MAX_DIM || h > HP_VISION_MAX_DIM)
         return HP_VISION_ERR_TOO_LARGE;
     if (n > (size_t)INT_MAX) return HP_VISION_ERR_TOO_LARGE; // a Mat row length is an int
-    if (fmt == HP_VISION_FORMAT_JPEG && count_jpeg_scans(b, n, sof_end) > kMaxJpegScans)
-        return HP_VISION_ERR_CORRUPT;
+    if (fmt == HP_VISION_FORMAT_JPEG) {
+        int limit = hp_vision_jpeg_max_scans((int)w, (int)h);
+        if (count_jpeg_scans(b, n, sof_end, limit) > limit) return HP_VISION_ERR_CORRUPT;
+    }
+    bool alpha = fmt == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
     // A decoder failure is the input's fault, so OpenCV errors mean CORRUPT here.
     return guarded(HP_VISION_ERR_CORRUPT, [&]() -> int {
         cv::Mat buf(1, (int)n, CV_8U, const_cast<uint8_t *>(b));
-        cv::Mat m = cv::imdecode(buf, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+        // IMREAD_COLOR would drop the alpha channel and show what lies under transparent pixels
+        int flags =
+            (alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR) | cv::IMREAD_IGNORE_ORIENTATION;
+        cv::Mat m = cv::imdecode(buf, flags);
         if (m.empty() || m.cols != (int)w || m.rows != (int)h) return HP_VISION_ERR_CORRUPT;
+        if (alpha && (m = flatten_alpha(m)).empty()) return HP_VISION_ERR_INTERNAL;
         if (m.type() != CV_8UC3) return HP_VISION_ERR_INTERNAL;
         cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
         return copy_out(m, out);

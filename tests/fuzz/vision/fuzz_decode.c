@@ -67,7 +67,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     int probed = hp_vision_probe(data, size, &fmt, &w, &h);
     EXPECT(probed == HP_VISION_OK || probed == HP_VISION_ERR_UNSUPPORTED ||
            probed == HP_VISION_ERR_CORRUPT);
-    EXPECT((probed == HP_VISION_ERR_UNSUPPORTED) == (fmt == HP_VISION_FORMAT_NONE));
+    /* no format is unsupported; a JPEG may be too (lossless, hierarchical, 12-bit), a PNG not */
+    EXPECT(fmt != HP_VISION_FORMAT_NONE || probed == HP_VISION_ERR_UNSUPPORTED);
+    EXPECT(fmt != HP_VISION_FORMAT_PNG || probed != HP_VISION_ERR_UNSUPPORTED);
     EXPECT(probed == HP_VISION_OK ? w >= 1 && h >= 1 : w == 0 && h == 0);
 
     hp_vision_image *img = NULL;

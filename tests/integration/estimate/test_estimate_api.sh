@@ -92,15 +92,22 @@ row 400 bad_parameter image/png "$dir/q.png" "?k=%2B5"
 row 400 bad_parameter image/png "$dir/q.png" "?k=%205"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=300%00junk"
 # four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
-# header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time
+# header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time,
+# and one that waits more than 5 s for its turn (a slow, sanitised build) is told to come back
 big=$fx/progressive-cmyk-jpeg-of-171-bytes-declaring-40-megapixels.jpg
 for i in 1 2 3 4; do
-  curl -s -o "$dir/big$i" -w '%{http_code}' -H "Content-Type: image/jpeg" --data-binary "@$big" "$url/estimate" >"$dir/bigcode$i" &
+  curl -s -D "$dir/bighead$i" -o "$dir/big$i" -w '%{http_code}' -H "Content-Type: image/jpeg" --data-binary "@$big" "$url/estimate" >"$dir/bigcode$i" &
 done
 wait $(jobs -p | grep -v "^$pid$")
+decoded=0
 for i in 1 2 3 4; do
-  [[ $(cat "$dir/bigcode$i") == 422 ]] && ok || bad "40 MP file $i: $(cat "$dir/bigcode$i") $(cat "$dir/big$i")"
+  case $(cat "$dir/bigcode$i") in
+  422) decoded=$((decoded + 1)) && ok ;;
+  503) grep -q '"code":"busy"' "$dir/big$i" && grep -qi '^retry-after: 2' "$dir/bighead$i" && ok || bad "40 MP file $i: 503 without busy and Retry-After" ;;
+  *) bad "40 MP file $i: $(cat "$dir/bigcode$i") $(cat "$dir/big$i")" ;;
+  esac
 done
+((decoded >= 1)) && ok || bad "no 40 MP file was decoded"
 peak=$(curl -s "$url/metrics" | sed -n 's/^image_decode_pixels_peak \([0-9.e+]*\)$/\1/p')
 awk -v p="$peak" 'BEGIN { exit !(p >= 39000000 && p <= 48000000) }' && ok || bad "decode peak: '$peak' pixels"
 alive "four 40 MP files at once"
@@ -128,5 +135,19 @@ url=http://127.0.0.1:$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log2" | head 
 kill -TERM $pid
 wait $pid
 pid=
+# without --max-budget the cap is 20000, or --budget when that is larger
+for args in "" "--budget 30000"; do
+  # shellcheck disable=SC2086
+  "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 1 $args 2>"$dir/log3" &
+  pid=$!
+  for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log3" && break; sleep 0.1; done
+  url=http://127.0.0.1:$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log3" | head -1)
+  cap=$([[ -z $args ]] && echo 20000 || echo 30000)
+  row 400 bad_parameter image/png "$dir/q.png" "?budget=$((cap + 1))"
+  grep -q "budget' must be an integer in \[1, $cap\]" "$dir/body" && ok || bad "default cap ($args): $(cat "$dir/body")"
+  kill -TERM $pid
+  wait $pid
+  pid=
+done
 echo "estimate_api: $pass passed, $fail failed"
 [[ $fail == 0 ]]

@@ -9,6 +9,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* The glove colours, label = index + 1 (the model's table; repeated here as test data). */
@@ -138,6 +139,113 @@ static void test_probe_jpeg(void) {
     CHECK(probe_copy(c, n, &fmt, &w, &h) == HP_VISION_ERR_CORRUPT);
     memcpy(c, b, n), c[sof + 3] = 2; /* SOF length shorter than its fields */
     CHECK(probe_copy(c, n, &fmt, &w, &h) == HP_VISION_ERR_CORRUPT);
+    /* valid JPEG the decoder cannot read: unsupported, not corrupt */
+    memcpy(c, b, n), c[sof + 4] = 12; /* 12-bit samples */
+    CHECK(probe_copy(c, n, &fmt, &w, &h) == HP_VISION_ERR_UNSUPPORTED &&
+          fmt == HP_VISION_FORMAT_JPEG);
+    for (int m = 0xC3; m <= 0xCF; m++) {
+        if (m == 0xC4 || m == 0xC8 || m == 0xCC) continue; /* not frame headers */
+        memcpy(c, b, n), c[sof + 1] = (uint8_t)m;
+        int want = m == 0xC9 || m == 0xCA ? HP_VISION_OK : HP_VISION_ERR_UNSUPPORTED;
+        CHECKF(probe_copy(c, n, &fmt, &w, &h) == want, "SOF %02X", m);
+    }
+}
+
+/* ---- PNGs with transparency, written here: stored (uncompressed) deflate, real CRCs ---- */
+
+static uint32_t crc32_png(const uint8_t *p, size_t n) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
+        for (int k = 0; k < 8; k++) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+static size_t put_chunk(uint8_t *p, const char *type, const uint8_t *data, size_t len) {
+    size_t n = put32(p, (uint32_t)len);
+    memcpy(p + n, type, 4);
+    if (len) memcpy(p + n + 4, data, len);
+    n += 4 + len;
+    n += put32(p + n, crc32_png(p + 4, 4 + len));
+    return n;
+}
+
+/* A w x h PNG of colour type ctype (8 bits) from raw pixels (rows without filter bytes);
+ * plte/trns (may be NULL) become PLTE and tRNS chunks. Returns the length written to out. */
+static size_t make_png(uint8_t *out, int w, int h, int ctype, const uint8_t *pix, int bpp,
+                       const uint8_t *plte, size_t nplte, const uint8_t *trns, size_t ntrns) {
+    static const uint8_t sig[8] = {0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A};
+    uint8_t ihdr[13], raw[1024], z[1100];
+    size_t n = 0, nraw = 0;
+    put32(ihdr, (uint32_t)w), put32(ihdr + 4, (uint32_t)h);
+    ihdr[8] = 8, ihdr[9] = (uint8_t)ctype, ihdr[10] = ihdr[11] = ihdr[12] = 0;
+    for (int y = 0; y < h; y++) {
+        raw[nraw++] = 0; /* filter: none */
+        memcpy(raw + nraw, pix + (size_t)y * w * bpp, (size_t)w * bpp), nraw += (size_t)w * bpp;
+    }
+    uint32_t a = 1, b = 0; /* adler32 */
+    for (size_t i = 0; i < nraw; i++) a = (a + raw[i]) % 65521, b = (b + a) % 65521;
+    size_t nz = 0;
+    z[nz++] = 0x78, z[nz++] = 0x01, z[nz++] = 0x01; /* zlib header; a final stored block */
+    z[nz++] = (uint8_t)nraw, z[nz++] = (uint8_t)(nraw >> 8);
+    z[nz++] = (uint8_t)~nraw, z[nz++] = (uint8_t)(~nraw >> 8);
+    memcpy(z + nz, raw, nraw), nz += nraw;
+    nz += put32(z + nz, b << 16 | a);
+    memcpy(out, sig, 8), n = 8;
+    n += put_chunk(out + n, "IHDR", ihdr, 13);
+    if (plte) n += put_chunk(out + n, "PLTE", plte, nplte);
+    if (trns) n += put_chunk(out + n, "tRNS", trns, ntrns);
+    n += put_chunk(out + n, "IDAT", z, nz);
+    n += put_chunk(out + n, "IEND", NULL, 0);
+    return n;
+}
+
+static int px_is(const hp_vision_image *img, int x, int r, int g, int b) {
+    const uint8_t *p = img->data + 3 * (size_t)x;
+    return abs(p[0] - r) <= 1 && abs(p[1] - g) <= 1 && abs(p[2] - b) <= 1;
+}
+
+/* Transparent pixels show mid grey (no saturation: background), blended by alpha; opaque ones
+ * keep their colour. Decoding as colour alone showed what lay under a fully transparent pixel:
+ * a transparent upload of a red square was a glove. */
+static void test_alpha(void) {
+    uint8_t png[2048];
+    hp_vision_image *img = NULL;
+    /* RGBA: opaque red, transparent red, half-transparent red, opaque green */
+    const uint8_t rgba[] = {230, 26, 26, 255, 230, 26, 26, 0, 230, 26, 26, 128, 26, 230, 26, 255};
+    size_t n = make_png(png, 4, 1, 6, rgba, 4, NULL, 0, NULL, 0);
+    REQUIRE(hp_vision_decode(png, n, 100, &img) == HP_VISION_OK);
+    CHECK(px_is(img, 0, 230, 26, 26) && px_is(img, 1, 128, 128, 128));
+    CHECKF(px_is(img, 2, 179, 77, 77), "half: %d %d %d", img->data[6], img->data[7], img->data[8]);
+    CHECK(px_is(img, 3, 26, 230, 26));
+    hp_vision_image_free(img), img = NULL;
+    /* grey + alpha */
+    const uint8_t ga[] = {200, 255, 200, 0};
+    n = make_png(png, 2, 1, 4, ga, 2, NULL, 0, NULL, 0);
+    REQUIRE(hp_vision_decode(png, n, 100, &img) == HP_VISION_OK);
+    CHECK(px_is(img, 0, 200, 200, 200) && px_is(img, 1, 128, 128, 128));
+    hp_vision_image_free(img), img = NULL;
+    /* a palette whose second entry is transparent (tRNS) */
+    const uint8_t plte[] = {230, 26, 26, 26, 26, 230}, trns[] = {255, 0}, idx[] = {0, 1};
+    n = make_png(png, 2, 1, 3, idx, 1, plte, sizeof plte, trns, sizeof trns);
+    REQUIRE(hp_vision_decode(png, n, 100, &img) == HP_VISION_OK);
+    CHECK(px_is(img, 0, 230, 26, 26) && px_is(img, 1, 128, 128, 128));
+    hp_vision_image_free(img), img = NULL;
+    /* the same palette without tRNS: both colours as they are */
+    n = make_png(png, 2, 1, 3, idx, 1, plte, sizeof plte, NULL, 0);
+    REQUIRE(hp_vision_decode(png, n, 100, &img) == HP_VISION_OK);
+    CHECK(px_is(img, 0, 230, 26, 26) && px_is(img, 1, 26, 26, 230));
+    hp_vision_image_free(img);
+}
+
+/* A scan is a pass over every pixel: a large progressive JPEG may have fewer of them. */
+static void test_scan_limit(void) {
+    CHECK(hp_vision_jpeg_max_scans(1000, 1000) == 256);
+    CHECK(hp_vision_jpeg_max_scans(4000, 3000) == 44); /* 2^29 / 12e6 */
+    CHECK(hp_vision_jpeg_max_scans(6324, 6324) == 16);
+    CHECK(hp_vision_jpeg_max_scans(32768, 32768) == 16);
+    CHECK(hp_vision_jpeg_max_scans(0, 5) == 256);
 }
 
 static void test_probe_other(void) {
@@ -506,6 +614,8 @@ int main(void) {
     test_probe_png();
     test_probe_jpeg();
     test_probe_other();
+    test_alpha();
+    test_scan_limit();
     test_round_trips();
     test_helpers();
     test_segment();
