@@ -117,7 +117,8 @@ int hp_complib_load(store *st, int nviews, hp_complib **out, char *err, size_t e
                 /* damaged, or recorded by the build as not preprocessed: the poses using it
                  * fail alone (see header); an entry recorded nowhere is a damaged database */
                 int recorded =
-                    rc == STORE_ENOTFOUND ? store_entry_missing(st, v, p, s, NULL, 0) : 0;
+                    rc == STORE_ENOTFOUND ? store_entry_missing(st, v, p, s, msg, sizeof msg) : 0;
+                if (recorded < 0) rc = recorded; /* the table could not be read: say so */
                 if (rc == STORE_ECORRUPT || recorded == 1) {
                     lib->missing[slot] = recorded == 1;
                     if (!lib->nbroken++) snprintf(lib->broken, sizeof lib->broken, "%s", msg);

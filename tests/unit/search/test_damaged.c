@@ -60,6 +60,29 @@ done:
     return ok ? 0 : -1;
 }
 
+/* Overwrites the page type byte of table's root page in BAD (it then reads as corrupt). */
+static int damage_root(const char *table) {
+    sqlite3 *db = NULL;
+    sqlite3_stmt *q = NULL;
+    int root = 0, page = 0;
+    if (sqlite3_open(BAD, &db) == SQLITE_OK &&
+        sqlite3_prepare_v2(db, "SELECT rootpage FROM sqlite_master WHERE name=?", -1, &q, NULL) ==
+            SQLITE_OK) {
+        sqlite3_bind_text(q, 1, table, -1, SQLITE_STATIC);
+        if (sqlite3_step(q) == SQLITE_ROW) root = sqlite3_column_int(q, 0);
+        sqlite3_finalize(q);
+        if (sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &q, NULL) == SQLITE_OK &&
+            sqlite3_step(q) == SQLITE_ROW)
+            page = sqlite3_column_int(q, 0);
+        sqlite3_finalize(q);
+    }
+    sqlite3_close(db);
+    FILE *f = root > 1 && page > 0 ? fopen(BAD, "r+b") : NULL;
+    int ok = f && !fseek(f, (long)(root - 1) * page, SEEK_SET) && fputc(0xFF, f) != EOF;
+    if (f && fclose(f)) ok = 0;
+    return ok ? 0 : -1;
+}
+
 /* missing: the entry is recorded as not preprocessed instead of damaged */
 static void damaged_entry(int missing) {
     char err[512];
@@ -123,6 +146,15 @@ int main(void) {
     hp_estimator *e = NULL;
     int rc = hp_estimator_open(st, 200, &e, err, sizeof err);
     CHECKF(rc == STORE_ENOTFOUND && !e && strstr(err, "no such entry"), "%d %s", rc, err);
+    hp_estimator_free(e);
+    store_close(st);
+    /* the same, with the table of missing entries unreadable: a read failure, not "no such
+     * entry" (store_blob meets it first; hp_complib_load passes on store_entry_missing's too) */
+    REQUIRE(!damage(1, HP_PART_INDEX, 3, 2) && !damage_root("missing"));
+    st = store_open(BAD, err, sizeof err);
+    REQUIRE(st);
+    rc = hp_estimator_open(st, 200, &e, err, sizeof err);
+    CHECKF(rc == STORE_EIO && !e && strstr(err, "sqlite"), "%d %s", rc, err);
     hp_estimator_free(e);
     store_close(st);
     return hp_test_report("search_damaged");
