@@ -49,7 +49,9 @@ int hp_mesh_check_closed(const hp_mesh *m, char *err, size_t errlen);
 
 /*
  * No two triangles intersect except along shared vertices/edges: triangles sharing no vertex
- * must be disjoint; triangles sharing one vertex may meet only there. Uses an AABB tree.
+ * must be disjoint; triangles sharing one vertex may meet only there; triangles sharing an edge
+ * may not fold onto each other (coplanar, on one side of it), nor two share all three vertices.
+ * Uses an AABB tree.
  */
 int hp_mesh_check_self_intersection(const hp_mesh *m, char *err, size_t errlen);
 

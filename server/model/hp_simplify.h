@@ -26,7 +26,8 @@
 /*
  * The closed loop pts[0..n): writes to keep[] the indices of the points to keep, in order, and
  * their number to *nkeep. fixed[i] != 0 marks a point to keep besides the fixed points above (a
- * fold, for instance); fixed may be NULL. tol is in grid units; tol <= 0 keeps every point.
+ * fold, for instance); fixed may be NULL. tol is in grid units; tol <= 0 keeps every point, and so
+ * does a loop with a coordinate of magnitude 2^29 or more (the exact tests' range).
  */
 int hp_simplify_loop(const hp_vertex *pts, size_t n, const uint8_t *fixed, int32_t tol,
                      uint32_t *keep, size_t *nkeep);

@@ -3,7 +3,8 @@
  * checks and the collision table.
  *
  * Ownership: pure functions on caller-owned points (3 doubles each); nothing is kept.
- * Errors: none; degenerate input gives a finite but meaningless distance.
+ * Errors: none; a degenerate triangle (coincident vertices) is measured as the segment or point
+ * it is, and NaN coordinates read as touching.
  *
  * Robustness: these are not exact predicates. They are used only where a margin separates the
  * answers that matter (a clearance of 0.25 mm, or meshes designed with millimetre gaps), and
@@ -25,7 +26,8 @@ double hp_tri_seg_dist2(const double p1[3], const double q1[3], const double p2[
 int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], const double b[3],
                        const double c[3]);
 
-/* 1 if the triangles intersect (including coplanar overlap and touching). */
+/* 1 if the triangles intersect (including coplanar overlap and touching): at a distance of at
+ * most 1e-12 of their longest edge, which rounding leaves where an exact test would say 0. */
 int hp_tri_tri_intersect(const double *const a[3], const double *const b[3]);
 
 /* Squared distance between two triangles (0 when they intersect). */

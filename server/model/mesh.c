@@ -213,6 +213,60 @@ typedef struct self_ctx {
     uint32_t ta, tb;
 } self_ctx;
 
+static void cross3(double r[3], const double a[3], const double b[3]) {
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double dot3(const double a[3], const double b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Whether segment pq comes within 1e-12 of the triangle's size of triangle t: its ends' distances
+ * and its distances to t's edges (enough for a segment in t's plane, the case this is for). */
+static int edge_touches(const double *p, const double *q, const double *const t[3]) {
+    double d = hp_tri_point_dist2(p, t[0], t[1], t[2]), l = 0;
+    double e = hp_tri_point_dist2(q, t[0], t[1], t[2]);
+    if (e < d) d = e;
+    for (int i = 0; i < 3; i++) {
+        const double *u = t[i], *v = t[(i + 1) % 3];
+        e = hp_tri_seg_dist2(p, q, u, v);
+        if (e < d) d = e;
+        double dx = v[0] - u[0], dy = v[1] - u[1], dz = v[2] - u[2],
+               len = dx * dx + dy * dy + dz * dz;
+        if (len > l) l = len;
+    }
+    return d <= 1e-24 * l;
+}
+
+/* Two triangles sharing an edge overlap when they fold onto each other: coplanar (normals
+ * parallel within 1e-12) with their third vertices on the same side of the edge. A closed mesh's
+ * neighbours always lie on opposite sides, however sharp the dihedral angle. */
+static int folded_onto(const hp_mesh *m, const uint32_t *a, const uint32_t *b) {
+    uint32_t p = 0, q = 0, oa = 0, ob = 0;
+    int k = 0;
+    for (int i = 0; i < 3; i++) {
+        int in_b = a[i] == b[0] || a[i] == b[1] || a[i] == b[2];
+        if (!in_b)
+            oa = a[i];
+        else if (k++ == 0)
+            p = a[i];
+        else
+            q = a[i];
+    }
+    for (int i = 0; i < 3; i++)
+        if (b[i] != p && b[i] != q) ob = b[i];
+    const double *P = &m->v[3 * p], *Q = &m->v[3 * q], *A = &m->v[3 * oa], *B = &m->v[3 * ob];
+    double e[3], u[3], w[3], na[3], nb[3], x[3];
+    for (int i = 0; i < 3; i++) e[i] = Q[i] - P[i], u[i] = A[i] - P[i], w[i] = B[i] - P[i];
+    cross3(na, e, u);
+    cross3(nb, e, w);
+    cross3(x, na, nb);
+    double dna = dot3(na, na), dnb = dot3(nb, nb);
+    return dot3(na, nb) > 0 && dot3(x, x) <= 1e-24 * dna * dnb;
+}
+
 static int self_pair(void *ctx, uint32_t ta, uint32_t tb) {
     self_ctx *s = ctx;
     const hp_mesh *m = s->m;
@@ -234,9 +288,17 @@ static int self_pair(void *ctx, uint32_t ta, uint32_t tb) {
     if (shared == 0) {
         hit = hp_tri_tri_intersect(pa, pb);
     } else if (shared == 1) {
-        /* Meeting beyond the shared vertex means an edge opposite it crosses the other. */
+        /* Meeting beyond the shared vertex means an edge opposite it crosses the other, or
+         * (coplanar, which the crossing test leaves alone) touches it: a ray from the vertex
+         * through both leaves the nearer triangle through its opposite edge inside the other. */
         hit = hp_tri_seg_crosses(pa[(ia + 1) % 3], pa[(ia + 2) % 3], pb[0], pb[1], pb[2]) ||
-              hp_tri_seg_crosses(pb[(ib + 1) % 3], pb[(ib + 2) % 3], pa[0], pa[1], pa[2]);
+              hp_tri_seg_crosses(pb[(ib + 1) % 3], pb[(ib + 2) % 3], pa[0], pa[1], pa[2]) ||
+              edge_touches(pa[(ia + 1) % 3], pa[(ia + 2) % 3], pb) ||
+              edge_touches(pb[(ib + 1) % 3], pb[(ib + 2) % 3], pa);
+    } else if (shared == 2) {
+        hit = folded_onto(m, a, b);
+    } else {
+        hit = 1; /* the same three vertices twice: coincident faces */
     }
     if (hit) {
         s->ta = ta;

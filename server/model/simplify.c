@@ -64,10 +64,21 @@ static void simplify_run(const hp_vertex *pts, size_t n, size_t a, size_t b, int
     }
 }
 
+/* within()'s products fit 64 bits (and its squares 128) for coordinates below 2^29 in
+ * magnitude, far beyond the grid; a loop outside is kept whole for the builder to refuse. */
+static int in_range(const hp_vertex *pts, size_t n) {
+    const int32_t lim = 1 << 29;
+    for (size_t i = 0; i < n; i++)
+        if (pts[i].x <= -lim || pts[i].x >= lim || pts[i].y <= -lim || pts[i].y >= lim ||
+            pts[i].z <= -lim || pts[i].z >= lim)
+            return 0;
+    return 1;
+}
+
 int hp_simplify_loop(const hp_vertex *pts, size_t n, const uint8_t *fixed, int32_t tol,
                      uint32_t *keep, size_t *nkeep) {
     *nkeep = 0;
-    if (tol <= 0 || n < 4) {
+    if (tol <= 0 || n < 4 || !in_range(pts, n)) {
         for (size_t i = 0; i < n; i++) keep[(*nkeep)++] = (uint32_t)i;
         return 0;
     }

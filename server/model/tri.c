@@ -36,6 +36,7 @@ double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3
     if (d3 >= 0 && d4 <= d3) return dist2(p, b);
     double vc = d1 * d4 - d3 * d2;
     if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        if (d1 - d3 == 0) return dist2(p, a); /* a == b: 0/0 would make the distance NaN */
         double v = d1 / (d1 - d3);
         for (int i = 0; i < 3; i++) q[i] = a[i] + v * ab[i];
         return dist2(p, q);
@@ -45,12 +46,14 @@ double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3
     if (d6 >= 0 && d5 <= d6) return dist2(p, c);
     double vb = d5 * d2 - d1 * d6;
     if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        if (d2 - d6 == 0) return dist2(p, a); /* a == c */
         double w = d2 / (d2 - d6);
         for (int i = 0; i < 3; i++) q[i] = a[i] + w * ac[i];
         return dist2(p, q);
     }
     double va = d3 * d6 - d5 * d4;
     if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        if ((d4 - d3) + (d5 - d6) == 0) return dist2(p, b); /* b == c */
         double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         for (int i = 0; i < 3; i++) q[i] = b[i] + w * (c[i] - b[i]);
         return dist2(p, q);
@@ -113,9 +116,16 @@ int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], 
                        const double c[3]) {
     double op = orient3(a, b, c, p), oq = orient3(a, b, c, q);
     /* Rounding makes the signs of a (nearly) coplanar configuration meaningless; such
-     * segments are left to the distance terms. The tolerance scales with the lengths. */
-    double ab2 = dist2(a, b), ac2 = dist2(a, c), pq2 = dist2(p, q);
-    double tol = 1e-9 * sqrt((ab2 > ac2 ? ab2 : ac2) * (ab2 > ac2 ? ab2 : ac2) * pq2);
+     * segments are left to the distance terms. orient3 is |normal| times the height over the
+     * plane, so the tolerance (a height of 1e-9 |pq|) scales with the triangle's area, not its
+     * edges: a sliver's plane is as sharp as a fat triangle's. */
+    double ab[3], ac[3], n[3];
+    sub(ab, b, a);
+    sub(ac, c, a);
+    n[0] = ab[1] * ac[2] - ab[2] * ac[1];
+    n[1] = ab[2] * ac[0] - ab[0] * ac[2];
+    n[2] = ab[0] * ac[1] - ab[1] * ac[0];
+    double tol = 1e-9 * sqrt(dot(n, n) * dist2(p, q));
     if (fabs(op) <= tol && fabs(oq) <= tol) return 0;
     if ((op > 0 && oq > 0) || (op < 0 && oq < 0)) return 0;
     double s1 = orient3(p, q, a, b), s2 = orient3(p, q, b, c), s3 = orient3(p, q, c, a);
@@ -124,9 +134,20 @@ int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], 
     return 0;
 }
 
+static double longest_edge2(const double *const t[3]) {
+    double m = 0;
+    for (int i = 0; i < 3; i++) {
+        double d = dist2(t[i], t[(i + 1) % 3]);
+        if (d > m) m = d;
+    }
+    return m;
+}
+
 int hp_tri_tri_intersect(const double *const a[3], const double *const b[3]) {
-    /* Crossing edges, or (coplanar overlap) an edge pair or vertex-face pair at distance 0. */
-    return hp_tri_tri_dist2(a, b) == 0;
+    /* Crossing edges, or (coplanar overlap) an edge pair or vertex-face pair at distance 0,
+     * which rounding leaves a few ulps above 0: within 1e-12 of the triangles' size counts. */
+    double la = longest_edge2(a), lb = longest_edge2(b);
+    return hp_tri_tri_dist2(a, b) <= 1e-24 * (la > lb ? la : lb);
 }
 
 double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]) {
@@ -135,7 +156,7 @@ double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]) {
         if (hp_tri_seg_crosses(b[i], b[(i + 1) % 3], a[0], a[1], a[2])) return 0;
     }
     /* Disjoint triangles: the closest pair is vertex-face or edge-edge. */
-    double best = hp_tri_point_dist2(a[0], b[0], b[1], b[2]);
+    double best = INFINITY;
     for (int i = 0; i < 3; i++) {
         double d = hp_tri_point_dist2(a[i], b[0], b[1], b[2]);
         if (d < best) best = d;
@@ -146,5 +167,5 @@ double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]) {
             if (d < best) best = d;
         }
     }
-    return best;
+    return best < INFINITY ? best : 0; /* NaN coordinates: touching, the conservative answer */
 }

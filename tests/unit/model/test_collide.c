@@ -40,6 +40,14 @@ static void check_primitives(void) {
     /* Closest points: edge (5,-1,.1)-(5,5,.1) to t's hypotenuse x+y=4 at the vertex (4,0,0). */
     CHECK(fabs(tri_dist(t, edge) - sqrt(1 + 0.01)) < 1e-9);
 
+    /* A degenerate triangle (two vertices equal) is the segment it is: 0/0 made the distance
+     * NaN, which every comparison took for "clear" (0.1 mm apart, in one argument order). */
+    double plane[9] = {0.1, 0, 2, 0.1, 1, 2, 0.1, 0, 3}, seg[9] = {0, 0, 1, 0, 0, 1, 0, 0, 5};
+    CHECKF(fabs(tri_dist(plane, seg) - 0.1) < 1e-12 && fabs(tri_dist(seg, plane) - 0.1) < 1e-12,
+           "degenerate: %g %g", tri_dist(plane, seg), tri_dist(seg, plane));
+    double nan_tri[9] = {NAN, 0, 0, 1, 0, 0, 0, 1, 0};
+    CHECK(tri_dist(t, nan_tri) == 0); /* broken input reads as touching: the conservative side */
+
     /* Two unit tetrahedra at a gap along x: collide at 0.2 mm, free at 0.3 mm. */
     for (int k = 0; k < 2; k++) {
         double gap = k ? 0.3 : 0.2;

@@ -227,10 +227,62 @@ static void check_checks(void) {
     CHECK(c.v == NULL && c.nt == 0);
 }
 
+/* hp_mesh_check_self_intersection of two triangles (nv points) beside a tetrahedron at x = 100:
+ * 0, or -1 when they intersect (any other failure fails the test). */
+static int soup_check(const double *pts, uint32_t nv, const uint32_t *tris) {
+    static const double tet[] = {100, 0, 0, 101, 0, 0, 100, 1, 0, 100, 0, 1};
+    static const uint32_t tt[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+    double v[3 * 16];
+    uint32_t t[3 * 6];
+    REQUIRE(nv + 4 <= 16);
+    memcpy(v, pts, 3 * nv * sizeof *v);
+    memcpy(v + 3 * nv, tet, sizeof tet);
+    memcpy(t, tris, 6 * sizeof *t);
+    for (int i = 0; i < 12; i++) t[6 + i] = tt[i] + nv;
+    hp_mesh m = {v, t, nv + 4, 6};
+    char err[128] = "";
+    int rc = hp_mesh_check_self_intersection(&m, err, sizeof err);
+    CHECKF(rc == 0 || strstr(err, "intersect"), "%s", err);
+    return rc;
+}
+
+/* Overlaps the self-intersection test used to miss: faces folded onto each other across a shared
+ * edge, a face given twice, coplanar triangles overlapping beyond a shared vertex or with none,
+ * and a sliver pierced through its interior. Each passed hp_mesh_validate or the check. */
+static void check_overlaps(void) {
+    char err[128];
+    /* a tetrahedron, and far from it a square pocket of zero thickness whose top and bottom are
+     * triangulated along different diagonals: closed, positive volume, overlapping faces */
+    double v[] = {0,  0, 0,   1,  0, 0,   0,  1, 0,   0,  0, 1,
+                  10, 0, 0.3, 12, 0, 0.3, 12, 2, 0.3, 10, 2, 0.3};
+    uint32_t pocket[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 4, 5, 6, 4, 6, 7, 4, 7, 5, 5, 7, 6};
+    hp_mesh m = {v, pocket, 8, 8};
+    CHECK(hp_mesh_check_closed(&m, err, sizeof err) == 0);
+    CHECK(hp_mesh_validate(&m, err, sizeof err) == -1 && strstr(err, "intersect"));
+    uint32_t twice[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 4, 5, 6, 4, 6, 5};
+    hp_mesh d = {v, twice, 7, 6};
+    CHECK(hp_mesh_check_closed(&d, err, sizeof err) == 0);
+    CHECK(hp_mesh_validate(&d, err, sizeof err) == -1 && strstr(err, "intersect"));
+    /* triangle soups beside a tetrahedron far away (the checks want a solid's worth): coplanar
+     * in z = 3x + 7y, overlapping with a shared vertex (4), and with none */
+    CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 12, 0, 4, 28, 3, 3, 30}, 4,
+                     (const uint32_t[]){0, 1, 2, 0, 3, 1}) == -1);
+    CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 12, 0, 4, 28, 1, 1, 10, 5, 1, 22, 1, 5, 38}, 6,
+                     (const uint32_t[]){0, 1, 2, 3, 4, 5}) == -1);
+    /* a fan of two coplanar triangles meeting only at the shared vertex passes */
+    CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 0, 0, 4, 0, -4, 0, 0, 0, -4, 0}, 5,
+                     (const uint32_t[]){0, 1, 2, 0, 3, 4}) == 0);
+    /* a sliver 10 mm long and 5e-9 mm wide, pierced through its interior */
+    CHECK(soup_check((const double[]){0, 0, 0, 10, 0, 0, 10, 5e-9, 0, 9.5, 2e-9, -1, 9.5, 2e-9, 1,
+                                      12, 3, 0},
+                     6, (const uint32_t[]){0, 1, 2, 3, 4, 5}) == -1);
+}
+
 int main(void) {
     double t0 = now();
     check_api();
     check_checks();
+    check_overlaps();
     check_parts();
     printf("test_mesh: %.2f s\n", now() - t0);
     return hp_test_report("test_mesh");

@@ -116,6 +116,18 @@ int main(void) {
     uint8_t f4[4] = {0, 1, 0, 0};
     CHECK(check_loop(trz, 4, f4, 3) == 4);
 
+    /* a collinear point between points 2^32 apart: the products overflowed 64 bits (UBSan),
+     * and the point was kept; such a loop (beyond 2^29) is now kept whole */
+    hp_vertex wide[4] = {{-2147483647, 0, 0}, {0, 0, 0}, {2147483647, 0, 0}, {0, 2147483647, 0}};
+    size_t nk = 0;
+    uint32_t keep4[4];
+    REQUIRE(hp_simplify_loop(wide, 4, NULL, 1, keep4, &nk) == 0);
+    CHECK(nk == 4);
+    /* inside the range the same shape loses its middle point */
+    hp_vertex inner[4] = {{-(1 << 28), 0, 0}, {0, 0, 0}, {1 << 28, 0, 0}, {0, 1 << 28, 0}};
+    REQUIRE(hp_simplify_loop(inner, 4, NULL, 1, keep4, &nk) == 0);
+    CHECK(nk == 3);
+
     /* random jittered loops, random flags, tolerances 1..3 */
     int cases = hp_test_scaled(3000);
     size_t all = 0, left = 0;
