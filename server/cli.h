@@ -19,7 +19,8 @@ int hp_cmd_bench(int argc, char **argv);
 
 /* Writes `len` bytes to `path` ("-" = stdout): a regular file (or one a symbolic link names) is
  * replaced through a temporary file in its directory, renamed into place with the old file's
- * mode, so a failed run never leaves a partial file; a device or pipe is written in place. 0 or
+ * permission bits, so a failed run never leaves a partial file; a device, a pipe and a
+ * descriptor named as a file (/dev/stdout, /dev/fd/N) are written in place (cli_file.c). 0 or
  * -1 with a message on stderr. */
 int hp_cli_write_file(const char *path, const char *data, size_t len);
 

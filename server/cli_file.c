@@ -3,9 +3,12 @@
  *
  * An output replaces a regular file atomically: a temporary file made with mkstemp in the
  * target's directory (never a name an other user could plant a link at), written, synced, given
- * the mode the target had (or the umask's default) and renamed over it. A symbolic link is
- * followed, so the file it names is replaced and the link stays. A target that is not a regular
- * file (a terminal, a pipe, /dev/null) cannot be replaced by a rename and is written in place.
+ * the permission bits the target had (not set-user-ID or set-group-ID: the new file has a new
+ * owner) or the umask's default, and renamed over it; other hard links keep the old contents. A
+ * symbolic link is followed, so the file it names is replaced and the link stays. A target that
+ * is not a regular file (a terminal, a pipe, /dev/null) cannot be replaced by a rename and is
+ * written in place, and so is a descriptor named as a file (/dev/stdout, /dev/fd/N,
+ * /proc/self/fd/N): it may be a pipe or a file opened for appending, which a rename would lose.
  */
 #define _GNU_SOURCE /* mkostemp */
 #include <errno.h>
@@ -47,6 +50,19 @@ static int write_special(const char *path, const char *data, size_t len) {
     return ok ? 0 : -1;
 }
 
+/* The descriptor a path names directly, or -1: these are links whose target cannot be renamed
+ * over (pipe:[N]) or must not be (a shell's >> redirection). */
+static int named_fd(const char *path) {
+    if (!strcmp(path, "/dev/stdout")) return 1;
+    if (!strcmp(path, "/dev/stderr")) return 2;
+    const char *n = !strncmp(path, "/dev/fd/", 8)          ? path + 8
+                    : !strncmp(path, "/proc/self/fd/", 14) ? path + 14
+                                                           : NULL;
+    if (!n || *n < '0' || *n > '9' || strspn(n, "0123456789") != strlen(n) || strlen(n) > 6)
+        return -1;
+    return atoi(n);
+}
+
 static mode_t default_mode(void) {
     mode_t m = umask(0); /* the only way to read it; the subcommands are single-threaded here */
     umask(m);
@@ -76,30 +92,38 @@ static int make_temp(const char *target, char **tmp) {
 
 int hp_cli_write_file(const char *path, const char *data, size_t len) {
     if (!strcmp(path, "-")) return write_stdout(data, len);
+    int nfd = named_fd(path);
+    if (nfd == 1) return write_stdout(data, len);
+    if (nfd >= 0) {
+        if (write_all(nfd, data, len)) {
+            fprintf(stderr, "handpose: cannot write '%s': %s\n", path, strerror(errno));
+            return -1;
+        }
+        return 0;
+    }
     char *real = NULL, *tmp = NULL;
     const char *target = path;
     struct stat st;
     int exists = 0, fd = -1, ok = 0, saved = 0;
-    if (!lstat(path, &st) && S_ISLNK(st.st_mode)) {
-        if (!(real = realpath(path, NULL))) goto done; /* a dangling link names no file */
-        target = real;
-    }
-    if (!stat(target, &st)) {
+    if (!stat(path, &st)) { /* follows links: what is at the end decides */
         if (S_ISDIR(st.st_mode)) {
             errno = EISDIR;
             goto done;
         }
-        if (!S_ISREG(st.st_mode)) {
-            free(real);
-            return write_special(path, data, len);
-        }
+        if (!S_ISREG(st.st_mode)) return write_special(path, data, len);
         exists = 1;
     } else if (errno != ENOENT) {
         goto done;
     }
+    if (!lstat(path, &st) && S_ISLNK(st.st_mode)) {
+        /* the file it names is replaced; a dangling link names none, and is refused */
+        if (!(real = realpath(path, NULL))) goto done;
+        target = real;
+        if (stat(target, &st)) goto done;
+    }
     if ((fd = make_temp(target, &tmp)) < 0) goto done;
     if (write_all(fd, data, len) || fsync(fd) ||
-        fchmod(fd, exists ? st.st_mode & 07777 : default_mode()))
+        fchmod(fd, exists ? st.st_mode & 0777 : default_mode()))
         goto done;
     int c = close(fd);
     fd = -1;

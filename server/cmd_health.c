@@ -23,11 +23,11 @@ typedef struct health_url {
     char path[1024];
 } health_url;
 
-/* Splits http://HOST[:PORT][/PATH] (HOST may be [v6]); 0 or -1 with a message. */
 static int is_digit(char c) {
     return c >= '0' && c <= '9';
 }
 
+/* Splits http://HOST[:PORT][/PATH] (HOST may be [v6]); 0 or -1 with a message. */
 static int url_parse(const char *url, health_url *u, char *err, size_t errlen) {
     const char *p = url, *h, *he;
     if (strncmp(p, "http://", 7)) {

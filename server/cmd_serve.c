@@ -299,7 +299,7 @@ static const char serve_usage[] =
     "N] [--web DIR]\n"
     "                      [--max-body BYTES] [--timeout SEC] "
     "[--max-connections N] [--cache N]\n"
-    "                      [--budget N] [--max-budget N] [--vp-cache N]\n"
+    "                      [--budget N] [--max-budget N] [--vp-cache N] [--decode-wait MS]\n"
     "  --threads          worker threads (default: the online cores)\n"
     "  --max-body         largest request body, larger ones get 413 (default "
     "16777216)\n"
@@ -313,12 +313,14 @@ static const char serve_usage[] =
     "  --max-budget       the largest budget a query may ask for; more is a 400 "
     "(1..200000, default 20000 or --budget; a lower one also caps the default --budget)\n"
     "  --vp-cache         vantage-point features kept in memory (default "
-    "4096)\n";
+    "4096)\n"
+    "  --decode-wait      how long an upload may wait for room to decode before a 503 "
+    "(0..60000 ms, default 5000)\n";
 
 int hp_cmd_serve(int argc, char **argv) {
     const char *db = NULL, *listen = NULL, *web = NULL, *sthreads = NULL, *sbody = NULL,
                *stimeout = NULL, *sconn = NULL, *scache = NULL, *sbudget = NULL, *smax = NULL,
-               *svp = NULL;
+               *svp = NULL, *swait = NULL;
     const hp_cli_opt opts[] = {{"--db", NULL, &db, NULL},
                                {"--listen", NULL, &listen, NULL},
                                {"--web", NULL, &web, NULL},
@@ -329,7 +331,8 @@ int hp_cmd_serve(int argc, char **argv) {
                                {"--cache", NULL, &scache, NULL},
                                {"--budget", NULL, &sbudget, NULL},
                                {"--max-budget", NULL, &smax, NULL},
-                               {"--vp-cache", NULL, &svp, NULL}};
+                               {"--vp-cache", NULL, &svp, NULL},
+                               {"--decode-wait", NULL, &swait, NULL}};
     int prc =
         hp_cli_parse("serve", argc, argv, opts, sizeof opts / sizeof *opts, serve_usage, NULL);
     if (prc) return prc == 1 ? 0 : 2;
@@ -338,7 +341,7 @@ int hp_cmd_serve(int argc, char **argv) {
     if (!web) web = "web";
     uint64_t threads = 0, max_body = 16u << 20, timeout = 15, max_conn = 1024, cache = 8192;
     uint64_t budget = HP_ESTIMATE_DEFAULT_BUDGET, vp_cache = HP_ESTIMATE_DEFAULT_CACHE;
-    uint64_t max_budget = HP_SERVE_DEFAULT_MAX_BUDGET;
+    uint64_t max_budget = HP_SERVE_DEFAULT_MAX_BUDGET, decode_wait = HP_ESTIMATE_GATE_WAIT_MS;
     int budget_given = sbudget != NULL;
     if ((sthreads && hp_cli_uint("serve", "--threads", sthreads, 1, 256, &threads)) ||
         (sbody && hp_cli_uint("serve", "--max-body", sbody, 1, (uint64_t)1 << 32, &max_body)) ||
@@ -347,7 +350,8 @@ int hp_cmd_serve(int argc, char **argv) {
         (sbudget && hp_cli_uint("serve", "--budget", sbudget, 1, HP_SERVE_MAX_BUDGET, &budget)) ||
         (smax && hp_cli_uint("serve", "--max-budget", smax, 1, HP_SERVE_MAX_BUDGET, &max_budget)) ||
         (svp && hp_cli_uint("serve", "--vp-cache", svp, 0, (uint64_t)1 << 24, &vp_cache)) ||
-        (scache && hp_cli_uint("serve", "--cache", scache, 1, (uint64_t)1 << 24, &cache))) {
+        (scache && hp_cli_uint("serve", "--cache", scache, 1, (uint64_t)1 << 24, &cache)) ||
+        (swait && hp_cli_uint("serve", "--decode-wait", swait, 0, 60000, &decode_wait))) {
         fputs(serve_usage, stderr);
         return 2;
     }
@@ -385,6 +389,7 @@ int hp_cmd_serve(int argc, char **argv) {
         return 1;
     }
     pthread_mutex_init(&sv.lock, NULL);
+    hp_estimate_set_decode_wait((unsigned)decode_wait);
     hp_serve_estimate *se =
         hp_serve_estimate_new(sv.st, (size_t)vp_cache, (uint32_t)budget, (uint32_t)max_budget,
                               sv.metrics, err, sizeof err);

@@ -9,7 +9,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "hp_synth_image.h"
@@ -181,11 +183,14 @@ int hp_cmd_synth(int argc, char **argv) {
     code = 1;
     if (hp_synth_truth_json(&t, &json)) {
         fprintf(stderr, "handpose synth: out of memory\n");
-    } else if (printf("%s\n", json) < 0 || fflush(stdout)) {
-        /* the truth first: an image whose truth could not be told is not written at all */
-        fprintf(stderr, "handpose synth: cannot write to stdout\n");
-    } else {
-        code = hp_cli_write_file(a.out, bytes, len) ? 1 : 0;
+    } else if (!hp_cli_write_file(a.out, bytes, len)) {
+        code = printf("%s\n", json) < 0 || fflush(stdout) ? 1 : 0;
+        struct stat st;
+        if (code) { /* an image without its truth is no answer: leave neither */
+            int regular = !stat(a.out, &st) && S_ISREG(st.st_mode) && !unlink(a.out);
+            fprintf(stderr, "handpose synth: cannot write to stdout%s%s\n",
+                    regular ? "; removed " : "", regular ? a.out : "");
+        }
     }
     free(json);
     free(bytes);

@@ -46,21 +46,41 @@ static const char *vision_code(int rc) {
  * An image above the budget on its own (a caller's larger max_pixels) goes through alone.
  */
 static pthread_mutex_t gate_mu = PTHREAD_MUTEX_INITIALIZER;
-static pthread_cond_t gate_cv = PTHREAD_COND_INITIALIZER;
+static pthread_cond_t gate_cv;
+static pthread_once_t gate_once = PTHREAD_ONCE_INIT;
 static uint64_t gate_used, gate_peak;
+static _Atomic unsigned gate_wait_ms = HP_ESTIMATE_GATE_WAIT_MS;
 
-/* 0 once px is in, -1 when HP_ESTIMATE_GATE_WAIT_MS passed first: a worker thread waiting here
- * serves nobody, so a queue of large uploads is told to come back rather than held. */
+static void gate_init(void) { /* waits measured on the monotonic clock: a clock step is no wait */
+    pthread_condattr_t a;
+    pthread_condattr_init(&a);
+    pthread_condattr_setclock(&a, CLOCK_MONOTONIC);
+    pthread_cond_init(&gate_cv, &a);
+    pthread_condattr_destroy(&a);
+}
+
+void hp_estimate_set_decode_wait(unsigned ms) {
+    gate_wait_ms = ms;
+}
+
+static int gate_full(uint64_t px) {
+    return gate_used && gate_used + px > HP_ESTIMATE_DECODE_BUDGET;
+}
+
+/* 0 once px is in, -1 when the wait ran out first: a worker thread waiting here serves nobody,
+ * so a queue of large uploads is told to come back rather than held. */
 static int gate_enter(uint64_t px) {
+    pthread_once(&gate_once, gate_init);
     struct timespec until;
-    clock_gettime(CLOCK_REALTIME, &until); /* the clock pthread_cond_timedwait measures */
-    until.tv_sec += HP_ESTIMATE_GATE_WAIT_MS / 1000;
-    until.tv_nsec += (long)(HP_ESTIMATE_GATE_WAIT_MS % 1000) * 1000000L;
+    clock_gettime(CLOCK_MONOTONIC, &until);
+    unsigned ms = gate_wait_ms;
+    until.tv_sec += ms / 1000;
+    until.tv_nsec += (long)(ms % 1000) * 1000000L;
     if (until.tv_nsec >= 1000000000L) until.tv_sec++, until.tv_nsec -= 1000000000L;
     int rc = 0;
     pthread_mutex_lock(&gate_mu);
-    while (!rc && gate_used && gate_used + px > HP_ESTIMATE_DECODE_BUDGET)
-        rc = pthread_cond_timedwait(&gate_cv, &gate_mu, &until) ? -1 : 0;
+    while (gate_full(px) && !rc) rc = pthread_cond_timedwait(&gate_cv, &gate_mu, &until);
+    rc = gate_full(px) ? -1 : 0; /* room may have opened just as the wait ran out */
     if (!rc) {
         gate_used += px;
         if (gate_used > gate_peak) gate_peak = gate_used;
@@ -97,7 +117,7 @@ void hp_estimate_work_size(int w, int h, int *ww, int *wh, double *sx, double *s
     *sx = (double)w / *ww, *sy = (double)h / *wh;
 }
 
-#define HP_ESTIMATE_BUSY 1 /* decode_work: the gate stayed shut (not an HP_VISION_* code) */
+#define HP_ESTIMATE_BUSY (-100) /* decode_work: the gate stayed shut (no HP_VISION_* code) */
 
 /* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. */
 static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **work,

@@ -27,9 +27,13 @@
 #define HP_ESTIMATE_MAX_PIXELS (40u * 1000u * 1000u)
 #define HP_ESTIMATE_WORK_SIDE 640 /* larger images are shrunk to this before segmentation */
 /* Pixels of full-size images being decoded at once, across threads (see estimate_image.c); an
- * image that waits longer than HP_ESTIMATE_GATE_WAIT_MS for its turn is answered 503 "busy". */
+ * image that waits longer than the decode wait for its turn is answered 503 "busy". */
 #define HP_ESTIMATE_DECODE_BUDGET (48u * 1000u * 1000u)
 #define HP_ESTIMATE_GATE_WAIT_MS 5000
+
+/* The decode wait for the whole process (default HP_ESTIMATE_GATE_WAIT_MS; 0: answer "busy" at
+ * once). Thread-safe. */
+void hp_estimate_set_decode_wait(unsigned ms);
 
 /* The work image of a w x h image: the longer side shrunk to HP_ESTIMATE_WORK_SIDE if longer,
  * each side rounded on its own and at least 1 px; *sx, *sy are original pixels per work pixel

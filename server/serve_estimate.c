@@ -129,9 +129,9 @@ static int handle_estimate(const hp_http_request *req, hp_http_response *resp, v
     hp_renderer_free(r);
     if (status != 200) {
         if (status >= 500 && status != 503) fprintf(stderr, "handpose serve: estimate: %s\n", msg);
-        rc = hp_http_error(resp, status, code, "%s", msg);
-        if (status == 503 && !rc) rc = hp_http_add_header(resp, "Retry-After", "2");
-        return rc;
+        /* an answer without the header is still an answer: its failure is not the request's */
+        if (status == 503) (void)hp_http_add_header(resp, "Retry-After", "2");
+        return hp_http_error(resp, status, code, "%s", msg);
     }
     if (se->metrics) hp_metrics_counter_add(se->metrics, "estimates_total", 1);
     return hp_http_set_body(resp, "application/json", json, strlen(json));

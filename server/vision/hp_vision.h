@@ -36,7 +36,7 @@ extern "C" {
 enum hp_vision_status {
     HP_VISION_OK = 0,
     HP_VISION_ERR_INVALID = -1,     /* bad argument (NULL pointer, bad size or option) */
-    HP_VISION_ERR_UNSUPPORTED = -2, /* neither PNG nor JPEG (or empty input) */
+    HP_VISION_ERR_UNSUPPORTED = -2, /* neither PNG nor a JPEG the decoder reads, or empty input */
     HP_VISION_ERR_TOO_LARGE = -3,   /* dimensions exceed the pixel limit */
     HP_VISION_ERR_CORRUPT = -4,     /* truncated or malformed header, or the decoder failed */
     HP_VISION_ERR_NOMEM = -5,       /* allocation failed */
@@ -85,16 +85,17 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
  * Decodes a PNG or JPEG to RGB8. Refuses width * height > max_pixels with TOO_LARGE after
  * reading only the header. A decoder failure, or a decoded size different from the header's,
  * is CORRUPT. A JPEG with a truncated scan may still decode (libjpeg pads it) and succeed. A JPEG
- * with more scans than hp_vision_jpeg_max_scans allows is CORRUPT; a
- * lossless, hierarchical or 12-bit JPEG is UNSUPPORTED. A PNG's transparent pixels come out over
- * mid grey (128, 128, 128), blended by their alpha.
+ * with more passes than hp_vision_jpeg_max_passes allows is CORRUPT; a
+ * lossless, hierarchical or 12-bit JPEG is UNSUPPORTED. A PNG's transparent pixels (an alpha
+ * channel, or tRNS of a palette or colour image) come out over mid grey (128, 128, 128), blended
+ * by their alpha; a grey PNG keeps its tRNS grey (grey either way).
  */
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out);
 
-/* The most scans hp_vision_decode takes in a JPEG of that size: each scan of a progressive JPEG
- * is a pass over every pixel, so scans x pixels stay under 2^29, with at least 16 and at most
- * 256 (a real encoder writes about 10). */
-int hp_vision_jpeg_max_scans(int width, int height);
+/* The most passes hp_vision_decode takes in a JPEG of that size: a scan of a progressive JPEG
+ * covering k of its n components is k/n of a pass over every pixel, and passes x pixels stay
+ * under 2^29, with at least 16 and at most 256 (libjpeg's progressive JPEGs make 5 or 6). */
+int hp_vision_jpeg_max_passes(int width, int height);
 
 /* Encode to a malloc'd buffer (*out, *out_len) the caller releases with free(). */
 int hp_vision_encode_png(const hp_vision_image *img, void **out, size_t *out_len);

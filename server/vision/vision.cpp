@@ -19,13 +19,14 @@
 
 namespace {
 
-// A progressive JPEG costs one pass over the whole image per scan, so a tiny file with thousands
-// of scans is a CPU bomb. Real encoders write about 10; libjpeg-turbo 3 defaults its limit to 500.
-// The passes are what costs, so a large image gets fewer: scans x pixels at most kMaxScanPixels
-// (2^29, about 13 passes over 40 MP, which already take a second), but always 16.
-constexpr int kMaxJpegScans = 256;
-constexpr int kMinJpegScans = 16;
-constexpr uint64_t kMaxScanPixels = (uint64_t)1 << 29;
+// A progressive JPEG costs a pass over its pixels per scan (a scan of k of the frame's n
+// components, k/n of one), so a tiny file with thousands of scans is a CPU bomb. The passes are
+// what costs, so a large image gets fewer: passes x pixels at most kMaxPassPixels (2^29, about 13
+// passes over 40 MP, which already take a second), but always 16 and at most 256. libjpeg's own
+// progressive scripts make about 5 (10 scans of YCbCr) and 6 (18 scans of CMYK).
+constexpr int kMaxJpegPasses = 256;
+constexpr int kMinJpegPasses = 16;
+constexpr uint64_t kMaxPassPixels = (uint64_t)1 << 29;
 
 // How far (pixels) to look for a part's full chroma when placing its edges: more than the blur
 // and chroma-subsampling spread, less than half a finger.
@@ -93,7 +94,7 @@ bool sof_supported(uint8_t m, uint8_t precision) {
 // Walks the marker segments after SOI up to the first SOFn. Strict: garbage between segments,
 // a scan before the frame header or a segment running past the end is corrupt. *sof_end is the
 // offset just after the SOF segment.
-int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof_end) {
+int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof_end, int *nf) {
     size_t i = 2;
     for (;;) {
         if (i >= n || b[i] != 0xFF) return HP_VISION_ERR_CORRUPT;
@@ -113,22 +114,27 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             // Y = 0 defers the height to a DNL marker, which libjpeg does not support.
             if (*w == 0 || *h == 0 || b[i + 7] == 0) return HP_VISION_ERR_CORRUPT;
             *sof_end = i + len;
+            *nf = b[i + 7];
             return sof_supported(m, b[i + 2]) ? HP_VISION_OK : HP_VISION_ERR_UNSUPPORTED;
         }
         i += len;
     }
 }
 
-// Over-counts (an FF DA pair may sit inside a table), which only makes the limit stricter.
-int count_jpeg_scans(const uint8_t *b, size_t n, size_t from, int limit) {
-    int scans = 0;
-    for (size_t i = from; i + 1 < n; i++) {
+// The components the scans cover, summed (Ns of each SOS; 1 to 4, what the decoder accepts):
+// n of them are one pass over a frame of n components. Over-counts (an FF DA pair may sit
+// inside a table or a scan's data), which only makes the limit stricter; stops past `limit`.
+long count_jpeg_scan_components(const uint8_t *b, size_t n, size_t from, long limit) {
+    long sum = 0;
+    for (size_t i = from; i + 1 < n && sum <= limit; i++) {
         const void *p = std::memchr(b + i, 0xFF, n - 1 - i);
         if (!p) break;
         i = (size_t)((const uint8_t *)p - b);
-        if (b[i + 1] == 0xDA && ++scans > limit) break;
+        if (b[i + 1] != 0xDA) continue;
+        int ns = i + 4 < n ? b[i + 4] : 1;
+        sum += ns < 1 ? 1 : ns > 4 ? 4 : ns;
     }
-    return scans;
+    return sum;
 }
 
 // Whether a PNG may hold transparency: an alpha channel (colour types 4 and 6) or a tRNS chunk
@@ -172,7 +178,8 @@ cv::Mat flatten_alpha(const cv::Mat &in) {
     return bgr;
 }
 
-int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, size_t *sof_end) {
+int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, size_t *sof_end,
+          int *nf) {
     *format = HP_VISION_FORMAT_NONE;
     if (b && n >= 8 && std::memcmp(b, kPngSig, 8) == 0) {
         *format = HP_VISION_FORMAT_PNG;
@@ -180,7 +187,7 @@ int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, siz
     }
     if (b && n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) {
         *format = HP_VISION_FORMAT_JPEG;
-        return probe_jpeg(b, n, w, h, sof_end);
+        return probe_jpeg(b, n, w, h, sof_end, nf);
     }
     return HP_VISION_ERR_UNSUPPORTED;
 }
@@ -462,7 +469,7 @@ const char *hp_vision_strerror(int status) {
     case HP_VISION_ERR_INVALID:
         return "invalid argument";
     case HP_VISION_ERR_UNSUPPORTED:
-        return "unsupported image format (PNG or JPEG expected)";
+        return "unsupported image format (PNG, or an 8-bit baseline or progressive JPEG, expected)";
     case HP_VISION_ERR_TOO_LARGE:
         return "image too large";
     case HP_VISION_ERR_CORRUPT:
@@ -495,19 +502,19 @@ void hp_vision_image_free(hp_vision_image *img) {
     std::free(img);
 }
 
-int hp_vision_jpeg_max_scans(int width, int height) {
+int hp_vision_jpeg_max_passes(int width, int height) {
     uint64_t px = width > 0 && height > 0 ? (uint64_t)width * (uint64_t)height : 1;
-    uint64_t by_size = kMaxScanPixels / px;
-    return by_size >= kMaxJpegScans   ? kMaxJpegScans
-           : by_size <= kMinJpegScans ? kMinJpegScans
-                                      : (int)by_size;
+    uint64_t by_size = kMaxPassPixels / px;
+    return by_size >= kMaxJpegPasses   ? kMaxJpegPasses
+           : by_size <= kMinJpegPasses ? kMinJpegPasses
+                                       : (int)by_size;
 }
 
 int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *height) {
-    int fmt;
+    int fmt, nf = 0;
     uint32_t w = 0, h = 0;
     size_t sof_end = 0;
-    int rc = probe(static_cast<const uint8_t *>(bytes), n, &fmt, &w, &h, &sof_end);
+    int rc = probe(static_cast<const uint8_t *>(bytes), n, &fmt, &w, &h, &sof_end, &nf);
     if (format) *format = fmt;
     if (width) *width = rc == HP_VISION_OK ? (int)w : 0;
     if (height) *height = rc == HP_VISION_OK ? (int)h : 0;
@@ -517,18 +524,18 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out) {
     if (!out) return HP_VISION_ERR_INVALID;
     const auto *b = static_cast<const uint8_t *>(bytes);
-    int fmt;
+    int fmt, nf = 0;
     uint32_t w = 0, h = 0;
     size_t sof_end = 0;
-    int rc = probe(b, n, &fmt, &w, &h, &sof_end);
+    int rc = probe(b, n, &fmt, &w, &h, &sof_end, &nf);
     if (rc != HP_VISION_OK) return rc;
     // Refused here, before libpng/libjpeg allocate anything for the claimed size.
     if ((uint64_t)w * h > max_pixels || w > HP_VISION_MAX_DIM || h > HP_VISION_MAX_DIM)
         return HP_VISION_ERR_TOO_LARGE;
     if (n > (size_t)INT_MAX) return HP_VISION_ERR_TOO_LARGE; // a Mat row length is an int
     if (fmt == HP_VISION_FORMAT_JPEG) {
-        int limit = hp_vision_jpeg_max_scans((int)w, (int)h);
-        if (count_jpeg_scans(b, n, sof_end, limit) > limit) return HP_VISION_ERR_CORRUPT;
+        long limit = (long)hp_vision_jpeg_max_passes((int)w, (int)h) * nf;
+        if (count_jpeg_scan_components(b, n, sof_end, limit) > limit) return HP_VISION_ERR_CORRUPT;
     }
     bool alpha = fmt == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
     // A decoder failure is the input's fault, so OpenCV errors mean CORRUPT here.

@@ -35,7 +35,8 @@ check no-value-bench 2 "option '--queries' wants a value" "$hp" bench estimate -
 check unknown 2 "unexpected argument '--frob'" "$hp" stats --frob
 check scene-db 2 "--db goes with --pose" "$hp" render --scene "$dir/none.json" --db "$db"
 check blank 2 'threads wants an integer' "$hp" serve --db "$db" --threads ' 7'
-check minus-zero 2 'k wants an integer' "$hp" estimate --db "$db" --k ' -0' x.png
+check minus-zero 2 'budget wants an integer' "$hp" estimate --db "$db" --budget ' -0' x.png
+check plus-zero 2 'vp-cache wants an integer' "$hp" estimate --db "$db" --vp-cache +0 x.png
 check plus 2 'jobs wants an integer' "$hp" build --jobs +4
 check blank-build 2 'views wants an integer' "$hp" build --views ' 4'
 check hex-timeout 2 'timeout must be' "$hp" healthcheck --timeout 0x2
@@ -73,6 +74,18 @@ mkfifo "$dir/fifo"
 check fifo 0 '' "$hp" render --db "$db" --pose "$P" -o "$dir/fifo"
 wait
 [[ -p $dir/fifo ]] && grep -q '"surface": "palm"' "$dir/from-fifo" && ok || bad "the pipe was replaced or not written"
+# a descriptor named as a file is written, not replaced: a pipe, and a file opened for appending
+out=$("$hp" render --db "$db" --pose "$P" -o /dev/stdout | head -c 100)
+[[ $out == *'"polygons"'* || $out == *'"surface"'* ]] && ok || bad "-o /dev/stdout into a pipe: '${out:0:80}'"
+echo first >"$dir/log"
+"$hp" render --db "$db" --pose "$P" -o /dev/stdout >>"$dir/log" 2>/dev/null
+("$hp" render --db "$db" --pose "$P" -o /dev/fd/3) 3>>"$dir/log" 2>/dev/null
+[[ $(head -1 "$dir/log") == first && $(grep -c '"surface": "palm"' "$dir/log") -ge 2 ]] && ok || bad "appended log replaced: $(head -c 100 "$dir/log")"
+# set-user-ID is not carried over to the new file
+echo x >"$dir/suid.json"
+chmod 4755 "$dir/suid.json"
+check suid 0 '' "$hp" render --db "$db" --pose "$P" -o "$dir/suid.json"
+[[ $(stat -c %a "$dir/suid.json") == 755 ]] && ok || bad "mode after replacing a 4755 file: $(stat -c %a "$dir/suid.json")"
 long=$(printf 'n%.0s' $(seq 255))
 check long-name 0 '' "$hp" render --db "$db" --pose "$P" -o "$dir/$long"
 [[ -s $dir/$long ]] && ok || bad "255-byte name not written"

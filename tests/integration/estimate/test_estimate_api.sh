@@ -115,7 +115,7 @@ curl -s -o "$dir/body" -w '%{http_code}' -F "other=@$dir/q.png" "$url/estimate" 
 [[ $(cat "$dir/code") == 400 ]] && grep -q missing_image "$dir/body" && ok || bad "multipart without image"
 [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/estimate") == 405 ]] && ok || bad "GET /estimate"
 "$hp" estimate --db "$dir/h.db" "$dir/text" >/dev/null 2>"$dir/err"
-[[ $? == 2 ]] && grep -q 'PNG or JPEG' "$dir/err" && ok || bad "cli text exit"
+[[ $? == 2 ]] && grep -q 'PNG, or an 8-bit baseline or progressive JPEG' "$dir/err" && ok || bad "cli text exit"
 "$hp" estimate --db "$dir/h.db" "$fx/grey-96-pixels-square-without-a-glove.png" >/dev/null 2>"$dir/err"
 [[ $? == 2 ]] && grep -q 'no hand found' "$dir/err" && ok || bad "cli no hand: $(cat "$dir/err")"
 "$hp" estimate --db "$dir/h.db" --k 0 "$dir/q.png" >/dev/null 2>&1
@@ -132,6 +132,23 @@ pid=$!
 for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log2" && break; sleep 0.1; done
 url=http://127.0.0.1:$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log2" | head -1)
 [[ $(post image/png "$dir/q.png" "") == 200 ]] && grep -q '"budget":100,' "$dir/body" && ok || bad "capped default budget: $(head -c 300 "$dir/body")"
+kill -TERM $pid
+wait $pid
+pid=
+# --decode-wait 0: while one 40 MP file decodes, the others are told at once to come back
+"$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 4 --decode-wait 0 2>"$dir/log4" &
+pid=$!
+for _ in $(seq 100); do grep -q 'port [0-9]' "$dir/log4" && break; sleep 0.1; done
+url=http://127.0.0.1:$(sed -n 's/.*(port \([0-9]*\)).*/\1/p' "$dir/log4" | head -1)
+for i in 1 2 3 4; do
+  curl -s -D "$dir/bighead$i" -o "$dir/big$i" -w '%{http_code}' -H "Content-Type: image/jpeg" --data-binary "@$big" "$url/estimate" >"$dir/bigcode$i" &
+done
+wait $(jobs -p | grep -v "^$pid$")
+codes=$(for i in 1 2 3 4; do cat "$dir/bigcode$i"; echo; done | sort | tr '\n' ' ')
+[[ $codes == "422 "*"503 " ]] && ok || bad "--decode-wait 0, four 40 MP files: $codes"
+for i in 1 2 3 4; do
+  [[ $(cat "$dir/bigcode$i") != 503 ]] || { grep -q '"code":"busy"' "$dir/big$i" && grep -qi '^retry-after: 2' "$dir/bighead$i"; } && ok || bad "503 $i without busy and Retry-After"
+done
 kill -TERM $pid
 wait $pid
 pid=

@@ -239,13 +239,13 @@ static void test_alpha(void) {
     hp_vision_image_free(img);
 }
 
-/* A scan is a pass over every pixel: a large progressive JPEG may have fewer of them. */
+/* A pass over every pixel per scan (per component scanned): a large JPEG may have fewer. */
 static void test_scan_limit(void) {
-    CHECK(hp_vision_jpeg_max_scans(1000, 1000) == 256);
-    CHECK(hp_vision_jpeg_max_scans(4000, 3000) == 44); /* 2^29 / 12e6 */
-    CHECK(hp_vision_jpeg_max_scans(6324, 6324) == 16);
-    CHECK(hp_vision_jpeg_max_scans(32768, 32768) == 16);
-    CHECK(hp_vision_jpeg_max_scans(0, 5) == 256);
+    CHECK(hp_vision_jpeg_max_passes(1000, 1000) == 256);
+    CHECK(hp_vision_jpeg_max_passes(4000, 3000) == 44); /* 2^29 / 12e6 */
+    CHECK(hp_vision_jpeg_max_passes(6324, 6324) == 16);
+    CHECK(hp_vision_jpeg_max_passes(32768, 32768) == 16);
+    CHECK(hp_vision_jpeg_max_passes(0, 5) == 256);
 }
 
 static void test_probe_other(void) {
