@@ -67,59 +67,54 @@ typedef struct args {
     hp_synth_options opt;
 } args;
 
-/* 0, 1 for --help, or 2 after a message on a bad argument. */
+/* 0, 1 after --help (printed), or 2 after a message on a bad argument. */
 static int parse_args(int argc, char **argv, args *a) {
     memset(a, 0, sizeof *a);
     hp_synth_options_default(&a->opt);
-    int seen_size = 0, seen_noise = 0, seen_blur = 0, seen_jpeg = 0, seen_dist = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *k = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        double d;
-        uint64_t u;
-        if (!strcmp(k, "--help") || !strcmp(k, "-h")) return 1;
-        if (!strcmp(k, "--no-clutter")) {
-            a->opt.clutter = 0;
-            continue;
-        }
-        if (!strcmp(k, "--orthographic")) {
-            a->opt.orthographic = 1;
-            continue;
-        }
-        if (!v || strncmp(k, "-", 1)) return bad("unexpected argument '%s'", k);
-        i++;
-        if (!strcmp(k, "--pose") && !a->pose) {
-            a->pose = v;
-        } else if (!strcmp(k, "--random") && !a->random) {
-            a->random = v;
-        } else if (!strcmp(k, "--seed") && !a->seed) {
-            a->seed = v;
-        } else if (!strcmp(k, "--roll") && !a->roll) {
-            a->roll = v;
-        } else if (!strcmp(k, "-o") && !a->out) {
-            a->out = v;
-        } else if (!strcmp(k, "--size") && !seen_size++) {
-            if (parse_uint(v, HP_SYNTH_MAX_SIZE, &u) || u < HP_SYNTH_MIN_SIZE)
-                return bad("--size must be an integer in [32, 2048] pixels, not '%s'", v);
-            a->opt.width = a->opt.height = (int)u;
-        } else if (!strcmp(k, "--noise") && !seen_noise++) {
-            if (parse_num(v, 0, 255, &d))
-                return bad("--noise must be a standard deviation in [0, 255], not '%s'", v);
-            a->opt.noise_sigma = d;
-        } else if (!strcmp(k, "--blur") && !seen_blur++) {
-            if (parse_num(v, 0, 100, &d))
-                return bad("--blur must be a standard deviation in [0, 100] pixels, not '%s'", v);
-            a->opt.blur_sigma = d;
-        } else if (!strcmp(k, "--jpeg") && !seen_jpeg++) {
-            if (parse_uint(v, 100, &u) || u < 1)
-                return bad("--jpeg must be a quality in [1, 100], not '%s'", v);
-            a->opt.jpeg_quality = (int)u;
-        } else if (!strcmp(k, "--distance") && !seen_dist++) {
-            if (parse_num(v, 200, 100000, &d))
-                return bad("--distance must be a camera distance in [200, 100000] mm, not '%s'", v);
-            a->opt.distance_mm = d;
-        } else {
-            return bad("unexpected or repeated option '%s'", k);
-        }
+    const char *size = NULL, *noise = NULL, *blur = NULL, *jpeg = NULL, *dist = NULL;
+    int no_clutter = 0, ortho = 0;
+    const hp_cli_opt opts[] = {{"--pose", NULL, &a->pose, NULL},
+                               {"--random", NULL, &a->random, NULL},
+                               {"--seed", NULL, &a->seed, NULL},
+                               {"--roll", NULL, &a->roll, NULL},
+                               {"-o", NULL, &a->out, NULL},
+                               {"--size", NULL, &size, NULL},
+                               {"--noise", NULL, &noise, NULL},
+                               {"--blur", NULL, &blur, NULL},
+                               {"--jpeg", NULL, &jpeg, NULL},
+                               {"--distance", NULL, &dist, NULL},
+                               {"--no-clutter", NULL, NULL, &no_clutter},
+                               {"--orthographic", NULL, NULL, &ortho}};
+    int rc = hp_cli_parse("synth", argc, argv, opts, sizeof opts / sizeof *opts, USAGE, NULL);
+    if (rc) return rc;
+    double d;
+    uint64_t u;
+    if (no_clutter) a->opt.clutter = 0;
+    if (ortho) a->opt.orthographic = 1;
+    if (size) {
+        if (parse_uint(size, HP_SYNTH_MAX_SIZE, &u) || u < HP_SYNTH_MIN_SIZE)
+            return bad("--size must be an integer in [32, 2048] pixels, not '%s'", size);
+        a->opt.width = a->opt.height = (int)u;
+    }
+    if (noise) {
+        if (parse_num(noise, 0, 255, &d))
+            return bad("--noise must be a standard deviation in [0, 255], not '%s'", noise);
+        a->opt.noise_sigma = d;
+    }
+    if (blur) {
+        if (parse_num(blur, 0, 100, &d))
+            return bad("--blur must be a standard deviation in [0, 100] pixels, not '%s'", blur);
+        a->opt.blur_sigma = d;
+    }
+    if (jpeg) {
+        if (parse_uint(jpeg, 100, &u) || u < 1)
+            return bad("--jpeg must be a quality in [1, 100], not '%s'", jpeg);
+        a->opt.jpeg_quality = (int)u;
+    }
+    if (dist) {
+        if (parse_num(dist, 200, 100000, &d))
+            return bad("--distance must be a camera distance in [200, 100000] mm, not '%s'", dist);
+        a->opt.distance_mm = d;
     }
     if (!a->pose == !a->random)
         return bad("%sgive exactly one of --pose POSE or --random SEED", "");
@@ -164,11 +159,7 @@ static int make_truth(const args *a, hp_synth_truth *t) {
 int hp_cmd_synth(int argc, char **argv) {
     args a;
     int code = parse_args(argc, argv, &a);
-    if (code == 1) { /* --help */
-        fputs(USAGE, stdout);
-        return 0;
-    }
-    if (code) return code;
+    if (code) return code == 1 ? 0 : code;
     hp_synth_truth t;
     code = make_truth(&a, &t);
     if (code) return code;

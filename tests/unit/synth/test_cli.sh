@@ -59,9 +59,9 @@ check roll-hex 2 '--roll must be' "$hp" synth --random 1 --roll 0x10 -o "$dir/x.
 check roll-blank 2 '--roll must be' "$hp" synth --random 1 --roll " 5" -o "$dir/x.png"
 check roll-tiny 0 '"roll":' "$hp" synth --pose view=3,thumb=1,index=1,middle=0,ring=4,pinky=4 --roll 1e-320 --size 64 -o "$dir/tiny.png"
 check distance 2 '--distance must be' "$hp" synth --random 1 --distance 10 -o "$dir/x.png"
-check repeated 2 'repeated option' "$hp" synth --random 1 --size 64 --size 64 -o "$dir/x.png"
+check repeated 2 "option '--size' given twice" "$hp" synth --random 1 --size 64 --size 64 -o "$dir/x.png"
 check unknown 2 "unexpected argument '--frobnicate'" "$hp" synth --random 1 --frobnicate
-check missing-value 2 "unexpected argument '--size'" "$hp" synth --random 1 -o "$dir/x.png" --size
+check missing-value 2 "option '--size' wants a value" "$hp" synth --random 1 -o "$dir/x.png" --size
 check pose-view 2 'view must be an integer in \[0, 129\]' "$hp" synth --pose view=130,thumb=0,index=0,middle=0,ring=0,pinky=0 -o "$dir/x.png"
 check pose-missing 2 'pinky is required' "$hp" synth --pose view=0,thumb=0,index=0,middle=0,ring=0 -o "$dir/x.png"
 check pose-impossible 2 'these fingers collide: index-middle' "$hp" synth --pose view=0,thumb=0,index=2,middle=0,ring=0,pinky=0 -o "$dir/x.png"
