@@ -24,6 +24,12 @@ int hp_cmd_bench(int argc, char **argv);
  * -1 with a message on stderr. */
 int hp_cli_write_file(const char *path, const char *data, size_t len);
 
+/* As hp_cli_write_file, but commit(ctx) runs once the data is safe in the temporary file, just
+ * before the rename (first, for a target written in place); when it fails (non-zero) the target
+ * is left as it was and the result is -1 (commit prints its own message). */
+int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*commit)(void *),
+                         void *ctx);
+
 /* 1 when both paths name one existing file (an output that would overwrite an input). */
 int hp_cli_same_file(const char *a, const char *b);
 

@@ -91,8 +91,13 @@ static int make_temp(const char *target, char **tmp) {
 }
 
 int hp_cli_write_file(const char *path, const char *data, size_t len) {
-    if (!strcmp(path, "-")) return write_stdout(data, len);
-    int nfd = named_fd(path);
+    return hp_cli_write_file_if(path, data, len, NULL, NULL);
+}
+
+int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*commit)(void *),
+                         void *ctx) {
+    int nfd = !strcmp(path, "-") ? 1 : named_fd(path);
+    if (nfd >= 0 && commit && commit(ctx)) return -1; /* in place: nothing to take back */
     if (nfd == 1) return write_stdout(data, len);
     if (nfd >= 0) {
         if (write_all(nfd, data, len)) {
@@ -110,7 +115,8 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
             errno = EISDIR;
             goto done;
         }
-        if (!S_ISREG(st.st_mode)) return write_special(path, data, len);
+        if (!S_ISREG(st.st_mode))
+            return commit && commit(ctx) ? -1 : write_special(path, data, len);
         exists = 1;
     } else if (errno != ENOENT) {
         goto done;
@@ -127,7 +133,14 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
         goto done;
     int c = close(fd);
     fd = -1;
-    if (c || rename(tmp, target)) goto done;
+    if (c) goto done;
+    if (commit && commit(ctx)) { /* the caller's say: the target stays as it was */
+        unlink(tmp);
+        free(tmp);
+        free(real);
+        return -1;
+    }
+    if (rename(tmp, target)) goto done;
     free(tmp), tmp = NULL;
     ok = 1;
 done:

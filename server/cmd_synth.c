@@ -9,9 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 #include <strings.h>
-#include <sys/stat.h>
 
 #include "cli.h"
 #include "hp_synth_image.h"
@@ -156,6 +154,12 @@ static int make_truth(const args *a, hp_synth_truth *t) {
     return 0;
 }
 
+static int print_truth(void *json) {
+    if (printf("%s\n", (const char *)json) >= 0 && !fflush(stdout)) return 0;
+    fprintf(stderr, "handpose synth: cannot write to stdout; the image was not written\n");
+    return -1;
+}
+
 int hp_cmd_synth(int argc, char **argv) {
     args a;
     int code = parse_args(argc, argv, &a);
@@ -174,14 +178,10 @@ int hp_cmd_synth(int argc, char **argv) {
     code = 1;
     if (hp_synth_truth_json(&t, &json)) {
         fprintf(stderr, "handpose synth: out of memory\n");
-    } else if (!hp_cli_write_file(a.out, bytes, len)) {
-        code = printf("%s\n", json) < 0 || fflush(stdout) ? 1 : 0;
-        struct stat st;
-        if (code) { /* an image without its truth is no answer: leave neither */
-            int regular = !stat(a.out, &st) && S_ISREG(st.st_mode) && !unlink(a.out);
-            fprintf(stderr, "handpose synth: cannot write to stdout%s%s\n",
-                    regular ? "; removed " : "", regular ? a.out : "");
-        }
+    } else {
+        /* an image without its truth is no answer: the image replaces -o only once the truth
+         * is out */
+        code = hp_cli_write_file_if(a.out, bytes, len, print_truth, json) ? 1 : 0;
     }
     free(json);
     free(bytes);

@@ -129,7 +129,7 @@ static int handle_estimate(const hp_http_request *req, hp_http_response *resp, v
     hp_renderer_free(r);
     if (status != 200) {
         if (status >= 500 && status != 503) fprintf(stderr, "handpose serve: estimate: %s\n", msg);
-        /* an answer without the header is still an answer: its failure is not the request's */
+        /* a header that could not be added (out of memory) makes the answer a 500: so be it */
         if (status == 503) (void)hp_http_add_header(resp, "Retry-After", "2");
         return hp_http_error(resp, status, code, "%s", msg);
     }

@@ -23,8 +23,15 @@ static double clamp01(double t) {
     return t < 0 ? 0 : (t > 1 ? 1 : t);
 }
 
+static int same(const double a[3], const double b[3]) {
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3],
                           const double c[3]) {
+    /* coincident vertices: the segment (or point) the triangle is; 0/0 below would be NaN */
+    if (same(a, b)) return hp_tri_seg_dist2(p, p, a, c);
+    if (same(a, c) || same(b, c)) return hp_tri_seg_dist2(p, p, a, b);
     double ab[3], ac[3], ap[3], bp[3], cp[3], q[3];
     sub(ab, b, a);
     sub(ac, c, a);
@@ -36,7 +43,7 @@ double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3
     if (d3 >= 0 && d4 <= d3) return dist2(p, b);
     double vc = d1 * d4 - d3 * d2;
     if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        if (d1 - d3 == 0) return dist2(p, a); /* a == b: 0/0 would make the distance NaN */
+        if (d1 - d3 == 0) return dist2(p, a); /* |ab|^2 underflowed: a point */
         double v = d1 / (d1 - d3);
         for (int i = 0; i < 3; i++) q[i] = a[i] + v * ab[i];
         return dist2(p, q);
@@ -46,14 +53,14 @@ double hp_tri_point_dist2(const double p[3], const double a[3], const double b[3
     if (d6 >= 0 && d5 <= d6) return dist2(p, c);
     double vb = d5 * d2 - d1 * d6;
     if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        if (d2 - d6 == 0) return dist2(p, a); /* a == c */
+        if (d2 - d6 == 0) return dist2(p, a);
         double w = d2 / (d2 - d6);
         for (int i = 0; i < 3; i++) q[i] = a[i] + w * ac[i];
         return dist2(p, q);
     }
     double va = d3 * d6 - d5 * d4;
     if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        if ((d4 - d3) + (d5 - d6) == 0) return dist2(p, b); /* b == c */
+        if ((d4 - d3) + (d5 - d6) == 0) return dist2(p, b);
         double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
         for (int i = 0; i < 3; i++) q[i] = b[i] + w * (c[i] - b[i]);
         return dist2(p, q);
@@ -112,13 +119,26 @@ static double orient3(const double a[3], const double b[3], const double c[3], c
            ad[2] * (bd[0] * cd[1] - bd[1] * cd[0]);
 }
 
+/* The sum of orient3's products taken positive: its rounding error is a few ulps of this. */
+static double orient3_magnitude(const double a[3], const double b[3], const double c[3],
+                                const double d[3]) {
+    double ad[3], bd[3], cd[3];
+    sub(ad, a, d);
+    sub(bd, b, d);
+    sub(cd, c, d);
+    return fabs(ad[0]) * (fabs(bd[1] * cd[2]) + fabs(bd[2] * cd[1])) +
+           fabs(ad[1]) * (fabs(bd[0] * cd[2]) + fabs(bd[2] * cd[0])) +
+           fabs(ad[2]) * (fabs(bd[0] * cd[1]) + fabs(bd[1] * cd[0]));
+}
+
 int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], const double b[3],
                        const double c[3]) {
     double op = orient3(a, b, c, p), oq = orient3(a, b, c, q);
     /* Rounding makes the signs of a (nearly) coplanar configuration meaningless; such
      * segments are left to the distance terms. orient3 is |normal| times the height over the
-     * plane, so the tolerance (a height of 1e-9 |pq|) scales with the triangle's area, not its
-     * edges: a sliver's plane is as sharp as a fat triangle's. */
+     * plane, so a height of 1e-9 |pq| scales with the triangle's area (a sliver's plane is as
+     * sharp as a fat triangle's), but never below a thousand times orient3's rounding error
+     * (about 8 ulps of its terms' magnitudes), which does not shrink with the area. */
     double ab[3], ac[3], n[3];
     sub(ab, b, a);
     sub(ac, c, a);
@@ -126,7 +146,8 @@ int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], 
     n[1] = ab[2] * ac[0] - ab[0] * ac[2];
     n[2] = ab[0] * ac[1] - ab[1] * ac[0];
     double tol = 1e-9 * sqrt(dot(n, n) * dist2(p, q));
-    if (fabs(op) <= tol && fabs(oq) <= tol) return 0;
+    double ep = 1e-12 * orient3_magnitude(a, b, c, p), eq = 1e-12 * orient3_magnitude(a, b, c, q);
+    if (fabs(op) <= (tol > ep ? tol : ep) && fabs(oq) <= (tol > eq ? tol : eq)) return 0;
     if ((op > 0 && oq > 0) || (op < 0 && oq < 0)) return 0;
     double s1 = orient3(p, q, a, b), s2 = orient3(p, q, b, c), s3 = orient3(p, q, c, a);
     /* The line through pq passes through the closed triangle iff the three agree in sign. */
@@ -151,6 +172,9 @@ int hp_tri_tri_intersect(const double *const a[3], const double *const b[3]) {
 }
 
 double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]) {
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            if (isnan(a[i][k]) || isnan(b[i][k])) return 0; /* broken input: touching */
     for (int i = 0; i < 3; i++) {
         if (hp_tri_seg_crosses(a[i], a[(i + 1) % 3], b[0], b[1], b[2])) return 0;
         if (hp_tri_seg_crosses(b[i], b[(i + 1) % 3], a[0], a[1], a[2])) return 0;
@@ -167,5 +191,5 @@ double hp_tri_tri_dist2(const double *const a[3], const double *const b[3]) {
             if (d < best) best = d;
         }
     }
-    return best < INFINITY ? best : 0; /* NaN coordinates: touching, the conservative answer */
+    return best < INFINITY ? best : 0; /* no finite term (infinite coordinates): touching */
 }

@@ -92,10 +92,13 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
  */
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out);
 
-/* The most passes hp_vision_decode takes in a JPEG of that size: a scan of a progressive JPEG
- * covering k of its n components is k/n of a pass over every pixel, and passes x pixels stay
- * under 2^29, with at least 16 and at most 256 (libjpeg's progressive JPEGs make 5 or 6). */
+/* The most passes hp_vision_decode takes in a JPEG of that size: a scan of a progressive JPEG is
+ * its components' share of the blocks (by their sampling factors) of a pass over every pixel,
+ * and passes x pixels stay under 2^29, with at least 16 and at most 256 (libjpeg's progressive
+ * JPEGs make 5 or 6). hp_vision_jpeg_passes gives a JPEG's passes (possibly more: it counts
+ * every FF DA after the frame header), or -1 when the bytes are not a JPEG that probes OK. */
 int hp_vision_jpeg_max_passes(int width, int height);
+double hp_vision_jpeg_passes(const void *bytes, size_t n);
 
 /* Encode to a malloc'd buffer (*out, *out_len) the caller releases with free(). */
 int hp_vision_encode_png(const hp_vision_image *img, void **out, size_t *out_len);

@@ -19,8 +19,8 @@
 
 namespace {
 
-// A progressive JPEG costs a pass over its pixels per scan (a scan of k of the frame's n
-// components, k/n of one), so a tiny file with thousands of scans is a CPU bomb. The passes are
+// A progressive JPEG costs a pass over its pixels per scan (a scan of some components, their
+// share of the blocks), so a tiny file with thousands of scans is a CPU bomb. The passes are
 // what costs, so a large image gets fewer: passes x pixels at most kMaxPassPixels (2^29, about 13
 // passes over 40 MP, which already take a second), but always 16 and at most 256. libjpeg's own
 // progressive scripts make about 5 (10 scans of YCbCr) and 6 (18 scans of CMYK).
@@ -91,10 +91,17 @@ bool sof_supported(uint8_t m, uint8_t precision) {
     return precision == 8 && (m == 0xC0 || m == 0xC1 || m == 0xC2 || m == 0xC9 || m == 0xCA);
 }
 
+// A frame's components: their ids and blocks per MCU (H x V), what a scan of each costs.
+struct jpeg_frame {
+    int nf = 0, total = 0; // components; the sum of their H x V (a whole pass)
+    uint8_t id[256] = {}, hv[256] = {};
+};
+
 // Walks the marker segments after SOI up to the first SOFn. Strict: garbage between segments,
 // a scan before the frame header or a segment running past the end is corrupt. *sof_end is the
 // offset just after the SOF segment.
-int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof_end, int *nf) {
+int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof_end,
+               jpeg_frame *fr) {
     size_t i = 2;
     for (;;) {
         if (i >= n || b[i] != 0xFF) return HP_VISION_ERR_CORRUPT;
@@ -114,17 +121,28 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             // Y = 0 defers the height to a DNL marker, which libjpeg does not support.
             if (*w == 0 || *h == 0 || b[i + 7] == 0) return HP_VISION_ERR_CORRUPT;
             *sof_end = i + len;
-            *nf = b[i + 7];
+            if (fr) {
+                fr->nf = b[i + 7];
+                for (int c = 0; c < fr->nf; c++) {
+                    uint8_t hv = b[i + 9 + 3 * c];
+                    fr->id[c] = b[i + 8 + 3 * c];
+                    fr->hv[c] = (uint8_t)((hv >> 4 ? hv >> 4 : 1) * (hv & 15 ? hv & 15 : 1));
+                    fr->total += fr->hv[c];
+                }
+            }
             return sof_supported(m, b[i + 2]) ? HP_VISION_OK : HP_VISION_ERR_UNSUPPORTED;
         }
         i += len;
     }
 }
 
-// The components the scans cover, summed (Ns of each SOS; 1 to 4, what the decoder accepts):
-// n of them are one pass over a frame of n components. Over-counts (an FF DA pair may sit
-// inside a table or a scan's data), which only makes the limit stricter; stops past `limit`.
-long count_jpeg_scan_components(const uint8_t *b, size_t n, size_t from, long limit) {
+// The blocks the scans cover, in units of one block per MCU: each SOS adds the H x V of every
+// component it names (16, the most, for an id the frame lacks or a header cut short), so
+// fr->total of them are one pass over the image, whatever the subsampling (a scan of the luma of
+// a 4:2:0 image is 4 of 6). Over-counts (an FF DA pair may sit inside a table or a scan's
+// data), which only makes the limit stricter; stops past `limit`.
+long count_jpeg_scan_blocks(const uint8_t *b, size_t n, size_t from, const jpeg_frame *fr,
+                            long limit) {
     long sum = 0;
     for (size_t i = from; i + 1 < n && sum <= limit; i++) {
         const void *p = std::memchr(b + i, 0xFF, n - 1 - i);
@@ -132,7 +150,14 @@ long count_jpeg_scan_components(const uint8_t *b, size_t n, size_t from, long li
         i = (size_t)((const uint8_t *)p - b);
         if (b[i + 1] != 0xDA) continue;
         int ns = i + 4 < n ? b[i + 4] : 1;
-        sum += ns < 1 ? 1 : ns > 4 ? 4 : ns;
+        if (ns < 1) ns = 1;
+        for (int j = 0; j < ns && j < 4; j++) {
+            int hv = 16;
+            size_t at = i + 5 + 2 * (size_t)j;
+            for (int c = 0; at < n && c < fr->nf; c++)
+                if (fr->id[c] == b[at]) hv = fr->hv[c];
+            sum += hv;
+        }
     }
     return sum;
 }
@@ -179,7 +204,7 @@ cv::Mat flatten_alpha(const cv::Mat &in) {
 }
 
 int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, size_t *sof_end,
-          int *nf) {
+          jpeg_frame *fr) {
     *format = HP_VISION_FORMAT_NONE;
     if (b && n >= 8 && std::memcmp(b, kPngSig, 8) == 0) {
         *format = HP_VISION_FORMAT_PNG;
@@ -187,7 +212,7 @@ int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, siz
     }
     if (b && n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) {
         *format = HP_VISION_FORMAT_JPEG;
-        return probe_jpeg(b, n, w, h, sof_end, nf);
+        return probe_jpeg(b, n, w, h, sof_end, fr);
     }
     return HP_VISION_ERR_UNSUPPORTED;
 }
@@ -502,6 +527,17 @@ void hp_vision_image_free(hp_vision_image *img) {
     std::free(img);
 }
 
+double hp_vision_jpeg_passes(const void *bytes, size_t n) {
+    const auto *b = static_cast<const uint8_t *>(bytes);
+    int fmt;
+    uint32_t w = 0, h = 0;
+    size_t sof_end = 0;
+    jpeg_frame fr;
+    if (probe(b, n, &fmt, &w, &h, &sof_end, &fr) != HP_VISION_OK || fmt != HP_VISION_FORMAT_JPEG)
+        return -1;
+    return (double)count_jpeg_scan_blocks(b, n, sof_end, &fr, LONG_MAX - 16) / fr.total;
+}
+
 int hp_vision_jpeg_max_passes(int width, int height) {
     uint64_t px = width > 0 && height > 0 ? (uint64_t)width * (uint64_t)height : 1;
     uint64_t by_size = kMaxPassPixels / px;
@@ -511,10 +547,10 @@ int hp_vision_jpeg_max_passes(int width, int height) {
 }
 
 int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *height) {
-    int fmt, nf = 0;
+    int fmt;
     uint32_t w = 0, h = 0;
     size_t sof_end = 0;
-    int rc = probe(static_cast<const uint8_t *>(bytes), n, &fmt, &w, &h, &sof_end, &nf);
+    int rc = probe(static_cast<const uint8_t *>(bytes), n, &fmt, &w, &h, &sof_end, nullptr);
     if (format) *format = fmt;
     if (width) *width = rc == HP_VISION_OK ? (int)w : 0;
     if (height) *height = rc == HP_VISION_OK ? (int)h : 0;
@@ -524,18 +560,19 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out) {
     if (!out) return HP_VISION_ERR_INVALID;
     const auto *b = static_cast<const uint8_t *>(bytes);
-    int fmt, nf = 0;
+    int fmt;
     uint32_t w = 0, h = 0;
     size_t sof_end = 0;
-    int rc = probe(b, n, &fmt, &w, &h, &sof_end, &nf);
+    jpeg_frame fr;
+    int rc = probe(b, n, &fmt, &w, &h, &sof_end, &fr);
     if (rc != HP_VISION_OK) return rc;
     // Refused here, before libpng/libjpeg allocate anything for the claimed size.
     if ((uint64_t)w * h > max_pixels || w > HP_VISION_MAX_DIM || h > HP_VISION_MAX_DIM)
         return HP_VISION_ERR_TOO_LARGE;
     if (n > (size_t)INT_MAX) return HP_VISION_ERR_TOO_LARGE; // a Mat row length is an int
     if (fmt == HP_VISION_FORMAT_JPEG) {
-        long limit = (long)hp_vision_jpeg_max_passes((int)w, (int)h) * nf;
-        if (count_jpeg_scan_components(b, n, sof_end, limit) > limit) return HP_VISION_ERR_CORRUPT;
+        long limit = (long)hp_vision_jpeg_max_passes((int)w, (int)h) * fr.total;
+        if (count_jpeg_scan_blocks(b, n, sof_end, &fr, limit) > limit) return HP_VISION_ERR_CORRUPT;
     }
     bool alpha = fmt == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
     // A decoder failure is the input's fault, so OpenCV errors mean CORRUPT here.

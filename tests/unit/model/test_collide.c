@@ -45,8 +45,41 @@ static void check_primitives(void) {
     double plane[9] = {0.1, 0, 2, 0.1, 1, 2, 0.1, 0, 3}, seg[9] = {0, 0, 1, 0, 0, 1, 0, 0, 5};
     CHECKF(fabs(tri_dist(plane, seg) - 0.1) < 1e-12 && fabs(tri_dist(seg, plane) - 0.1) < 1e-12,
            "degenerate: %g %g", tri_dist(plane, seg), tri_dist(seg, plane));
-    double nan_tri[9] = {NAN, 0, 0, 1, 0, 0, 0, 1, 0};
+    double nan_tri[9] = {NAN, 0, 0, 1, 0, 0, 0, 1, 0}, far_nan[9] = {NAN, 0, 0, 90, 0, 0, 0, 90, 9};
     CHECK(tri_dist(t, nan_tri) == 0); /* broken input reads as touching: the conservative side */
+    CHECK(tri_dist(t, far_nan) == 0);
+    double o[3] = {0, 0, 0}, x10[3] = {10, 0, 0}, p1[3] = {5, 1, 0}, p2[3] = {12, 0, 0};
+    CHECK(hp_tri_point_dist2(p1, o, o, x10) == 1 && hp_tri_point_dist2(p2, o, o, x10) == 4);
+    CHECK(hp_tri_point_dist2(p1, o, x10, o) == 1 && hp_tri_point_dist2(p1, x10, o, o) == 1);
+
+    /* Two coplanar slivers 1 x 0.001, 3 apart, turned every way: a plane tolerance scaled by the
+     * area alone fell below orient3's rounding and read them as crossing about once in 20. */
+    uint64_t rs = 7;
+    int touching = 0;
+    for (int k = 0; k < 2000; k++) {
+        double q[4], n2 = 0;
+        for (int i = 0; i < 4; i++) {
+            rs = rs * 6364136223846793005ull + 1442695040888963407ull;
+            q[i] = (double)(rs >> 11) / 9007199254740992.0 - 0.5;
+            n2 += q[i] * q[i];
+        }
+        for (int i = 0; i < 4; i++) q[i] /= sqrt(n2);
+        double a = q[0], b = q[1], c = q[2], d = q[3];
+        double R[9] = {a * a + b * b - c * c - d * d, 2 * (b * c - a * d),
+                       2 * (b * d + a * c),           2 * (b * c + a * d),
+                       a * a - b * b + c * c - d * d, 2 * (c * d - a * b),
+                       2 * (b * d - a * c),           2 * (c * d + a * b),
+                       a * a - b * b - c * c + d * d};
+        const double sl[18] = {0, 0, 10, 1, 1e-3, 10, 0, 1e-3, 10,
+                               4, 0, 10, 5, 1e-3, 10, 4, 1e-3, 10};
+        double w[18];
+        for (int v = 0; v < 6; v++)
+            for (int r = 0; r < 3; r++)
+                w[3 * v + r] = R[3 * r] * sl[3 * v] + R[3 * r + 1] * sl[3 * v + 1] +
+                               R[3 * r + 2] * sl[3 * v + 2] + 37.3;
+        touching += fabs(tri_dist(w, w + 9) - 3) > 1e-6;
+    }
+    CHECKF(touching == 0, "%d of 2000 turned sliver pairs not 3 apart", touching);
 
     /* Two unit tetrahedra at a gap along x: collide at 0.2 mm, free at 0.3 mm. */
     for (int k = 0; k < 2; k++) {

@@ -32,6 +32,14 @@ ok jpeg-signature cmp -s -n 3 "$dir/c.jpg" <(printf '\xff\xd8\xff')
 check png-with-jpeg-artefacts 0 '"width":64' "$hp" synth --random 8 --size 64 --jpeg 50 -o "$dir/d.PNG"
 check pose 0 '"source":"pose","view":3' "$hp" synth --pose "$pose" --orthographic --no-clutter --size 64 -o "$dir/e.png"
 check pose-roll 0 '"roll":-45,' "$hp" synth --pose "${pose/roll=30,/}" --roll -45 --seed 3 --size 64 -o "$dir/f.png"
+# the image replaces -o only once its truth is out: stdout full, the old file stays
+if [[ -w /dev/full ]]; then
+  echo old >"$dir/keep.png"
+  "$hp" synth --random 1 --size 64 -o "$dir/keep.png" >/dev/full 2>"$dir/err"
+  rc=$?
+  [[ $rc == 1 && $(cat "$dir/keep.png") == old ]] && grep -q 'image was not written' "$dir/err" && ok stdout-full true ||
+    { fail=$((fail + 1)); echo "FAIL stdout-full: exit $rc, $(head -c 100 "$dir/keep.png" | tr -d '\0')" >&2; }
+fi
 check pose-roll-twice 2 'give the roll once' "$hp" synth --pose "$pose" --roll -45 --size 64 -o "$dir/f2.png"
 check pose-fields 0 '"joints":{"thumb":{"cmc_flex":0,"cmc_abd":35' "$hp" synth --pose "$pose" --size 64 -o "$dir/g.png"
 check random-roll 0 '"roll":12.5,' "$hp" synth --random 9 --roll 12.5 --size 64 -o "$dir/h.png"

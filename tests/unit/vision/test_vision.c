@@ -240,7 +240,37 @@ static void test_alpha(void) {
 }
 
 /* A pass over every pixel per scan (per component scanned): a large JPEG may have fewer. */
+/* SOI, a progressive 4:2:0 frame header (Y 2x2, Cb and Cr 1x1), and scans of the given
+ * components, each a header with no data; returns the length. */
+static size_t make_scans(uint8_t *p, const char *const *scans, int nscans) {
+    static const uint8_t head[] = {0xFF, 0xD8, 0xFF, 0xC2, 0, 17,   8, 0x0B, 0xB8, 0x0F, 0xA0,
+                                   3,    1,    0x22, 0,    2, 0x11, 0, 3,    0x11, 0};
+    size_t n = sizeof head;
+    memcpy(p, head, n);
+    for (int k = 0; k < nscans; k++) {
+        int ns = (int)strlen(scans[k]);
+        p[n++] = 0xFF, p[n++] = 0xDA, p[n++] = 0, p[n++] = (uint8_t)(6 + 2 * ns);
+        p[n++] = (uint8_t)ns;
+        for (int j = 0; j < ns; j++) p[n++] = (uint8_t)(scans[k][j] - '0'), p[n++] = 0;
+        p[n++] = 0, p[n++] = 63, p[n++] = 0;
+    }
+    p[n++] = 0xFF, p[n++] = 0xD9;
+    return n;
+}
+
 static void test_scan_limit(void) {
+    /* a scan costs its components' share of the blocks: 6 per MCU here, 4 of them luma */
+    uint8_t b[4096];
+    const char *three[] = {"123", "1", "2"};
+    size_t n = make_scans(b, three, 3);
+    CHECKF(fabs(hp_vision_jpeg_passes(b, n) - 11.0 / 6) < 1e-12, "%g", hp_vision_jpeg_passes(b, n));
+    const char *lumas[300];
+    for (int k = 0; k < 300; k++) lumas[k] = "1";
+    n = make_scans(b, lumas, 300); /* 300 luma scans: 200 passes over the 4000 x 3000 frame */
+    CHECK(fabs(hp_vision_jpeg_passes(b, n) - 200) < 1e-9);
+    hp_vision_image *img = NULL;
+    CHECK(hp_vision_decode(b, n, 12000000, &img) == HP_VISION_ERR_CORRUPT && !img);
+    CHECK(hp_vision_jpeg_passes("\x89PNG", 4) == -1);
     CHECK(hp_vision_jpeg_max_passes(1000, 1000) == 256);
     CHECK(hp_vision_jpeg_max_passes(4000, 3000) == 44); /* 2^29 / 12e6 */
     CHECK(hp_vision_jpeg_max_passes(6324, 6324) == 16);
