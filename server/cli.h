@@ -25,8 +25,10 @@ int hp_cmd_bench(int argc, char **argv);
 int hp_cli_write_file(const char *path, const char *data, size_t len);
 
 /* As hp_cli_write_file, but commit(ctx) runs once the data is safe in the temporary file, just
- * before the rename (first, for a target written in place); when it fails (non-zero) the target
- * is left as it was and the result is -1 (commit prints its own message). */
+ * before the rename (first, for a target written in place), with SIGPIPE held back; when it
+ * fails (non-zero) the target is left as it was and the result is -1 (commit prints its own
+ * message). A rename that fails after a commit that succeeded is -1 too: what commit did (the
+ * truth printed) stands, the old file too. */
 int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*commit)(void *),
                          void *ctx);
 

@@ -14,6 +14,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -94,10 +96,26 @@ int hp_cli_write_file(const char *path, const char *data, size_t len) {
     return hp_cli_write_file_if(path, data, len, NULL, NULL);
 }
 
+/* The caller's commit with SIGPIPE held back: a reader gone from its pipe would otherwise kill
+ * the process with the temporary file still beside the target. The write fails with EPIPE
+ * instead, and the signal it raised is taken off the pending set. */
+static int run_commit(int (*commit)(void *), void *ctx) {
+    sigset_t pipe_set, old;
+    sigemptyset(&pipe_set);
+    sigaddset(&pipe_set, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_set, &old);
+    int rc = commit(ctx);
+    const struct timespec now = {0, 0};
+    while (sigtimedwait(&pipe_set, NULL, &now) == SIGPIPE) {
+    }
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    return rc;
+}
+
 int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*commit)(void *),
                          void *ctx) {
     int nfd = !strcmp(path, "-") ? 1 : named_fd(path);
-    if (nfd >= 0 && commit && commit(ctx)) return -1; /* in place: nothing to take back */
+    if (nfd >= 0 && commit && run_commit(commit, ctx)) return -1; /* in place: nothing to undo */
     if (nfd == 1) return write_stdout(data, len);
     if (nfd >= 0) {
         if (write_all(nfd, data, len)) {
@@ -116,7 +134,7 @@ int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*c
             goto done;
         }
         if (!S_ISREG(st.st_mode))
-            return commit && commit(ctx) ? -1 : write_special(path, data, len);
+            return commit && run_commit(commit, ctx) ? -1 : write_special(path, data, len);
         exists = 1;
     } else if (errno != ENOENT) {
         goto done;
@@ -134,7 +152,7 @@ int hp_cli_write_file_if(const char *path, const char *data, size_t len, int (*c
     int c = close(fd);
     fd = -1;
     if (c) goto done;
-    if (commit && commit(ctx)) { /* the caller's say: the target stays as it was */
+    if (commit && run_commit(commit, ctx)) { /* the caller's say: the target stays as it was */
         unlink(tmp);
         free(tmp);
         free(real);

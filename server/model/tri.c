@@ -119,35 +119,30 @@ static double orient3(const double a[3], const double b[3], const double c[3], c
            ad[2] * (bd[0] * cd[1] - bd[1] * cd[0]);
 }
 
-/* The sum of orient3's products taken positive: its rounding error is a few ulps of this. */
-static double orient3_magnitude(const double a[3], const double b[3], const double c[3],
-                                const double d[3]) {
-    double ad[3], bd[3], cd[3];
-    sub(ad, a, d);
-    sub(bd, b, d);
-    sub(cd, c, d);
-    return fabs(ad[0]) * (fabs(bd[1] * cd[2]) + fabs(bd[2] * cd[1])) +
-           fabs(ad[1]) * (fabs(bd[0] * cd[2]) + fabs(bd[2] * cd[0])) +
-           fabs(ad[2]) * (fabs(bd[0] * cd[1]) + fabs(bd[1] * cd[0]));
-}
-
 int hp_tri_seg_crosses(const double p[3], const double q[3], const double a[3], const double b[3],
                        const double c[3]) {
-    double op = orient3(a, b, c, p), oq = orient3(a, b, c, q);
-    /* Rounding makes the signs of a (nearly) coplanar configuration meaningless; such
-     * segments are left to the distance terms. orient3 is |normal| times the height over the
-     * plane, so a height of 1e-9 |pq| scales with the triangle's area (a sliver's plane is as
-     * sharp as a fat triangle's), but never below a thousand times orient3's rounding error
-     * (about 8 ulps of its terms' magnitudes), which does not shrink with the area. */
-    double ab[3], ac[3], n[3];
+    /* Each end's side of the plane, as its height times |normal|, measured from a vertex of the
+     * triangle (orient3 from p would grow with |p - a|^3 and drown a small triangle). Rounding
+     * makes the signs of a (nearly) coplanar configuration meaningless: a height of 1e-9 |pq|
+     * (which scales with the area, so a sliver's plane is as sharp as a fat triangle's), but
+     * never less than 1e-12 of the terms' magnitude |ab| |ac| |ap| (the rounding does not shrink
+     * with the area), counts as on the plane. Both ends on it: left to the distance terms. One:
+     * touching, tested below. */
+    double ab[3], ac[3], n[3], ap[3], aq[3];
     sub(ab, b, a);
     sub(ac, c, a);
+    sub(ap, p, a);
+    sub(aq, q, a);
     n[0] = ab[1] * ac[2] - ab[2] * ac[1];
     n[1] = ab[2] * ac[0] - ab[0] * ac[2];
     n[2] = ab[0] * ac[1] - ab[1] * ac[0];
-    double tol = 1e-9 * sqrt(dot(n, n) * dist2(p, q));
-    double ep = 1e-12 * orient3_magnitude(a, b, c, p), eq = 1e-12 * orient3_magnitude(a, b, c, q);
-    if (fabs(op) <= (tol > ep ? tol : ep) && fabs(oq) <= (tol > eq ? tol : eq)) return 0;
+    double op = dot(n, ap), oq = dot(n, aq), edges = sqrt(dot(ab, ab) * dot(ac, ac));
+    double area = 1e-9 * sqrt(dot(n, n) * dist2(p, q));
+    double tp = fmax(area, 1e-12 * edges * sqrt(dot(ap, ap)));
+    double tq = fmax(area, 1e-12 * edges * sqrt(dot(aq, aq)));
+    if (fabs(op) <= tp) op = 0;
+    if (fabs(oq) <= tq) oq = 0;
+    if (op == 0 && oq == 0) return 0;
     if ((op > 0 && oq > 0) || (op < 0 && oq < 0)) return 0;
     double s1 = orient3(p, q, a, b), s2 = orient3(p, q, b, c), s3 = orient3(p, q, c, a);
     /* The line through pq passes through the closed triangle iff the three agree in sign. */

@@ -121,14 +121,20 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             // Y = 0 defers the height to a DNL marker, which libjpeg does not support.
             if (*w == 0 || *h == 0 || b[i + 7] == 0) return HP_VISION_ERR_CORRUPT;
             *sof_end = i + len;
-            if (fr) {
-                fr->nf = b[i + 7];
-                for (int c = 0; c < fr->nf; c++) {
-                    uint8_t hv = b[i + 9 + 3 * c];
-                    fr->id[c] = b[i + 8 + 3 * c];
-                    fr->hv[c] = (uint8_t)((hv >> 4 ? hv >> 4 : 1) * (hv & 15 ? hv & 15 : 1));
-                    fr->total += fr->hv[c];
-                }
+            // Sampling factors 1..4 and distinct ids (T.81 B.2.2): the decoder refuses the first
+            // and takes the first of repeated ids, which would let a scan's cost be misread.
+            jpeg_frame own, *f = fr ? fr : &own;
+            *f = jpeg_frame();
+            f->nf = b[i + 7];
+            for (int c = 0; c < f->nf; c++) {
+                uint8_t id = b[i + 8 + 3 * c], hs = b[i + 9 + 3 * c] >> 4,
+                        vs = b[i + 9 + 3 * c] & 15;
+                if (hs < 1 || hs > 4 || vs < 1 || vs > 4) return HP_VISION_ERR_CORRUPT;
+                for (int k = 0; k < c; k++)
+                    if (f->id[k] == id) return HP_VISION_ERR_CORRUPT;
+                f->id[c] = id;
+                f->hv[c] = (uint8_t)(hs * vs);
+                f->total += f->hv[c];
             }
             return sof_supported(m, b[i + 2]) ? HP_VISION_OK : HP_VISION_ERR_UNSUPPORTED;
         }

@@ -269,13 +269,13 @@ static void check_overlaps(void) {
                      (const uint32_t[]){0, 1, 2, 0, 3, 1}) == -1);
     CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 12, 0, 4, 28, 1, 1, 10, 5, 1, 22, 1, 5, 38}, 6,
                      (const uint32_t[]){0, 1, 2, 3, 4, 5}) == -1);
-    /* a fan of two coplanar triangles meeting only at the shared vertex passes */
-    CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 0, 0, 4, 0, -4, 0, 0, 0, -4, 0}, 5,
-                     (const uint32_t[]){0, 1, 2, 0, 3, 4}) == 0);
-    /* a sliver 10 mm long and 5e-9 mm wide, pierced through its interior */
+    /* a sliver 10 mm long and 5e-9 mm wide, pierced 1 mm deep through its interior */
     CHECK(soup_check((const double[]){0, 0, 0, 10, 0, 0, 10, 5e-9, 0, 9.5, 2e-9, -1, 9.5, 2e-9, 1,
                                       12, 3, 0},
                      6, (const uint32_t[]){0, 1, 2, 3, 4, 5}) == -1);
+    /* a fan of two coplanar triangles meeting only at the shared vertex passes */
+    CHECK(soup_check((const double[]){0, 0, 0, 4, 0, 0, 0, 4, 0, -4, 0, 0, 0, -4, 0}, 5,
+                     (const uint32_t[]){0, 1, 2, 0, 3, 4}) == 0);
 }
 
 int main(void) {

@@ -40,6 +40,12 @@ if [[ -w /dev/full ]]; then
   [[ $rc == 1 && $(cat "$dir/keep.png") == old ]] && grep -q 'image was not written' "$dir/err" && ok stdout-full true ||
     { fail=$((fail + 1)); echo "FAIL stdout-full: exit $rc, $(head -c 100 "$dir/keep.png" | tr -d '\0')" >&2; }
 fi
+# stdout a pipe whose reader is gone: no signal death with the temporary file left beside -o
+echo old >"$dir/pipe.png"
+{ sleep 0.3; "$hp" synth --random 1 --size 64 -o "$dir/pipe.png" 2>"$dir/err"; echo $? >"$dir/rc"; } | true
+left=$(find "$dir" -name '.handpose-*' | wc -l)
+[[ $(cat "$dir/rc") == 1 && $left == 0 && $(cat "$dir/pipe.png") == old ]] && ok broken-pipe true ||
+  { fail=$((fail + 1)); echo "FAIL broken-pipe: exit $(cat "$dir/rc"), $left temporary files" >&2; }
 check pose-roll-twice 2 'give the roll once' "$hp" synth --pose "$pose" --roll -45 --size 64 -o "$dir/f2.png"
 check pose-fields 0 '"joints":{"thumb":{"cmc_flex":0,"cmc_abd":35' "$hp" synth --pose "$pose" --size 64 -o "$dir/g.png"
 check random-roll 0 '"roll":12.5,' "$hp" synth --random 9 --roll 12.5 --size 64 -o "$dir/h.png"

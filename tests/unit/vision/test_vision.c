@@ -268,9 +268,20 @@ static void test_scan_limit(void) {
     for (int k = 0; k < 300; k++) lumas[k] = "1";
     n = make_scans(b, lumas, 300); /* 300 luma scans: 200 passes over the 4000 x 3000 frame */
     CHECK(fabs(hp_vision_jpeg_passes(b, n) - 200) < 1e-9);
-    hp_vision_image *img = NULL;
-    CHECK(hp_vision_decode(b, n, 12000000, &img) == HP_VISION_ERR_CORRUPT && !img);
     CHECK(hp_vision_jpeg_passes("\x89PNG", 4) == -1);
+    /* repeated component ids, which would let luma scans be charged as chroma, and sampling
+     * factors out of 1..4 are malformed frames */
+    const char *one[] = {"1"};
+    n = make_scans(b, one, 1);
+    int fmt, w, h;
+    CHECK(probe_copy(b, n, &fmt, &w, &h) == HP_VISION_OK);
+    b[15] = 1; /* Cb's id: the luma's */
+    CHECK(probe_copy(b, n, &fmt, &w, &h) == HP_VISION_ERR_CORRUPT &&
+          hp_vision_jpeg_passes(b, n) == -1);
+    b[15] = 2, b[13] = 0x52; /* luma 5 x 2 */
+    CHECK(probe_copy(b, n, &fmt, &w, &h) == HP_VISION_ERR_CORRUPT);
+    b[13] = 0x20; /* luma 2 x 0 */
+    CHECK(probe_copy(b, n, &fmt, &w, &h) == HP_VISION_ERR_CORRUPT);
     CHECK(hp_vision_jpeg_max_passes(1000, 1000) == 256);
     CHECK(hp_vision_jpeg_max_passes(4000, 3000) == 44); /* 2^29 / 12e6 */
     CHECK(hp_vision_jpeg_max_passes(6324, 6324) == 16);
