@@ -28,12 +28,16 @@ int hp_hull_build(const double *pts, int n, uint32_t **faces_out) {
         free(f), free(nf), free(edges), free(vis);
         return -2;
     }
-    /* Initial tetrahedron: 0, 1, the point farthest from line 01, the one farthest from that
-     * plane. */
-    int i2 = -1, i3 = -1;
+    /* Initial tetrahedron: 0, the first point apart from it (1 but for a repeat), the point
+     * farthest from their line, the one farthest from that plane. */
+    int i1 = 1, i2 = -1, i3 = -1;
+    while (i1 < n && pts[3 * i1] == pts[0] && pts[3 * i1 + 1] == pts[1] &&
+           pts[3 * i1 + 2] == pts[2])
+        i1++;
     double best = 0;
-    for (int i = 2; i < n; i++) {
-        const double *a = pts, *b = pts + 3, *p = pts + 3 * i;
+    for (int i = 1; i < n && i1 < n; i++) {
+        if (i == i1) continue;
+        const double *a = pts, *b = pts + 3 * i1, *p = pts + 3 * i;
         double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         double w[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
         double c[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
@@ -42,8 +46,9 @@ int hp_hull_build(const double *pts, int n, uint32_t **faces_out) {
         if (d > best) best = d, i2 = i;
     }
     best = 0;
-    for (int i = 2; i < n && i2 >= 0; i++) {
-        double d = orient(pts, pts + 3, pts + 3 * i2, pts + 3 * i);
+    for (int i = 1; i < n && i2 >= 0; i++) {
+        if (i == i1 || i == i2) continue;
+        double d = orient(pts, pts + 3 * i1, pts + 3 * i2, pts + 3 * i);
         if (d < 0) d = -d;
         if (d > best) best = d, i3 = i;
     }
@@ -51,15 +56,15 @@ int hp_hull_build(const double *pts, int n, uint32_t **faces_out) {
         free(f), free(nf), free(edges), free(vis);
         return -1;
     }
-    uint32_t t[4] = {0, 1, (uint32_t)i2, (uint32_t)i3};
-    if (orient(pts, pts + 3, pts + 3 * i2, pts + 3 * i3) > 0) { /* make t3 lie below 0-1-2 */
-        t[0] = 1, t[1] = 0;
+    uint32_t t[4] = {0, (uint32_t)i1, (uint32_t)i2, (uint32_t)i3};
+    if (orient(pts, pts + 3 * i1, pts + 3 * i2, pts + 3 * i3) > 0) { /* t3 below 0-i1-i2 */
+        t[0] = (uint32_t)i1, t[1] = 0;
     }
     size_t nfaces = 4;
     uint32_t init[12] = {t[0], t[1], t[2], t[0], t[3], t[1], t[1], t[3], t[2], t[2], t[3], t[0]};
     memcpy(f, init, sizeof init);
     for (int p = 0; p < n; p++) {
-        if (p == 0 || p == 1 || p == i2 || p == i3) continue;
+        if (p == 0 || p == i1 || p == i2 || p == i3) continue;
         const double *q = pts + 3 * p;
         int any = 0;
         for (size_t k = 0; k < nfaces; k++) {

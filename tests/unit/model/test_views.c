@@ -28,6 +28,13 @@ int main(void) {
     CHECK(memcmp(a, b, sizeof a) == 0 && memcmp(&ra, &rb, sizeof ra) == 0);
     CHECK(fabs(hp_views_covering_radius(a[0].dir, N, sizeof(hp_view) / sizeof(double)) - ra) <
           1e-12);
+    /* The octahedron's covering radius is atan(sqrt 2) (a face centre to its corners), with
+     * its first direction given twice too: the hull took points 0 and 1 as its first edge. */
+    const double oct[] = {1, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
+    double want = atan(sqrt(2.0)) * 180 / M_PI;
+    CHECK(fabs(hp_views_covering_radius(oct + 3, 6, 3) - want) < 1e-9);
+    CHECKF(fabs(hp_views_covering_radius(oct, 7, 3) - want) < 1e-9, "repeated first: %g",
+           hp_views_covering_radius(oct, 7, 3));
     double min_sep = 10;
     for (int i = 0; i < N; i++) {
         const hp_view *v = &a[i];
