@@ -40,8 +40,9 @@ static const char *vision_code(int rc) {
 
 /*
  * The decode gate. From decoding until the shrink to the work size, an image holds several
- * bytes per pixel of its full size (the decoder's own buffers, up to 8 for a progressive CMYK
- * JPEG, then two RGB copies), and a file of 171 bytes may declare 40 MP. So across all threads
+ * bytes per pixel of the size it decodes to (the decoder's own buffers, up to 8 for a progressive
+ * CMYK JPEG, then two RGB copies; a progressive JPEG keeps coefficients for every block of its
+ * full size whatever its scale), and a file of 171 bytes may declare 40 MP. So across all threads
  * at most HP_ESTIMATE_DECODE_BUDGET pixels are in that state at once; a request waits its turn,
  * for the decode wait at most (hp_estimate_set_decode_wait), and is then told to come back.
  * An image above the budget on its own (a caller's larger max_pixels) goes through alone.
@@ -120,25 +121,32 @@ void hp_estimate_work_size(int w, int h, int *ww, int *wh, double *sx, double *s
 
 #define HP_ESTIMATE_BUSY (-100) /* decode_work: the gate stayed shut (no HP_VISION_* code) */
 
-/* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. */
+/* Decodes and shrinks to the work size under the gate: *work is what segmentation reads. A large
+ * JPEG decodes at 1/2, 1/4 or 1/8 of its size (still at least the work size), which is several
+ * times faster than a full decode and takes that much less of the gate. */
 static int decode_work(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **work,
                        int *width, int *height, double scale[2]) {
-    int fmt, w = 0, h = 0;
+    hp_vision_decode_plan plan;
     uint64_t px = 0;
-    if (hp_vision_probe(bytes, n, &fmt, &w, &h) == HP_VISION_OK &&
-        (uint64_t)w * (uint64_t)h <= max_pixels)
-        px = (uint64_t)w * (uint64_t)h; /* else the decoder refuses before allocating */
+    if (hp_vision_plan_decode(bytes, n, HP_ESTIMATE_WORK_SIDE, &plan) == HP_VISION_OK &&
+        (uint64_t)plan.width * (uint64_t)plan.height <= max_pixels)
+        px = plan.cost_pixels; /* else the decoder refuses before allocating */
     if (px && gate_enter(px)) return HP_ESTIMATE_BUSY;
     hp_vision_image *img = NULL;
-    int rc = hp_vision_decode(bytes, n, max_pixels, &img);
+    int rc = hp_vision_decode_scaled(bytes, n, max_pixels, HP_ESTIMATE_WORK_SIDE, &img);
     scale[0] = scale[1] = 1; /* original pixels per work pixel */
     if (!rc) {
-        *width = img->width, *height = img->height;
+        /* the decode probed the same bytes, so the plan holds; sizes are the original image's */
+        *width = plan.width, *height = plan.height;
         int ww, wh;
-        hp_estimate_work_size(img->width, img->height, &ww, &wh, &scale[0], &scale[1]);
+        hp_estimate_work_size(plan.width, plan.height, &ww, &wh, &scale[0], &scale[1]);
+        /* a pixel at 1/f covers f original pixels, the last one partly libjpeg's edge padding,
+         * so the work image spans f * its width, not exactly the original's */
+        scale[0] = (double)plan.scale * img->width / ww;
+        scale[1] = (double)plan.scale * img->height / wh;
         if (ww != img->width || wh != img->height) {
             rc = hp_vision_resize(img, ww, wh, work);
-            hp_vision_image_free(img); /* the full image is done with: out of the gate */
+            hp_vision_image_free(img); /* the decoded image is done with: out of the gate */
         } else {
             *work = img;
         }

@@ -26,8 +26,9 @@
 
 #define HP_ESTIMATE_MAX_PIXELS (40u * 1000u * 1000u)
 #define HP_ESTIMATE_WORK_SIDE 640 /* larger images are shrunk to this before segmentation */
-/* Pixels of full-size images being decoded at once, across threads (see estimate_image.c); an
- * image that waits longer than the decode wait for its turn is answered 503 "busy". */
+/* Pixels being decoded at once, across threads (see estimate_image.c), each image counted at its
+ * hp_vision_decode_plan cost (a large baseline JPEG decodes at reduced scale); an image that
+ * waits longer than the decode wait for its turn is answered 503 "busy". */
 #define HP_ESTIMATE_DECODE_BUDGET (48u * 1000u * 1000u)
 #define HP_ESTIMATE_GATE_WAIT_MS 5000
 

@@ -92,6 +92,31 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
  */
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out);
 
+/*
+ * How hp_vision_decode_scaled decodes an image for a caller that needs its longer side to have
+ * only min_side pixels: a JPEG at 1/scale of its size (libjpeg's DCT scaling: 2, 4 or 8, the
+ * largest whose longer side keeps min_side pixels; ceil(width / scale) x ceil(height / scale)),
+ * anything else, or min_side <= 0, at full size (scale 1). cost_pixels is what the decode holds
+ * at once, in pixels: the output's, but the whole image's for a progressive JPEG, whose
+ * coefficients libjpeg keeps for every block.
+ */
+typedef struct hp_vision_decode_plan {
+    int format;        /* HP_VISION_FORMAT_* */
+    int width, height; /* the image's, from its header */
+    int scale;         /* 1, 2, 4 or 8 */
+    int out_width, out_height;
+    uint64_t cost_pixels;
+} hp_vision_decode_plan;
+
+/* The plan from the header alone (as hp_vision_probe, with the same status codes); on failure
+ * *plan is zero but for its format. */
+int hp_vision_plan_decode(const void *bytes, size_t n, int min_side, hp_vision_decode_plan *plan);
+
+/* hp_vision_decode at the plan's scale: the pixel limit applies to the full image, the output
+ * is out_width x out_height. hp_vision_decode is this with min_side 0. */
+int hp_vision_decode_scaled(const void *bytes, size_t n, uint64_t max_pixels, int min_side,
+                            hp_vision_image **out);
+
 /* The most passes hp_vision_decode takes in a JPEG of that size: a scan of a progressive JPEG is
  * its components' share of the blocks (by their sampling factors) of a pass over every pixel,
  * and passes x pixels stay under 2^29, with at least 16 and at most 256 (libjpeg's progressive

@@ -94,6 +94,7 @@ bool sof_supported(uint8_t m, uint8_t precision) {
 // A frame's components: their ids and blocks per MCU (H x V), what a scan of each costs.
 struct jpeg_frame {
     int nf = 0, total = 0; // components; the sum of their H x V (a whole pass)
+    bool progressive = false;
     uint8_t id[256] = {}, hv[256] = {};
 };
 
@@ -126,6 +127,7 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             jpeg_frame own, *f = fr ? fr : &own;
             *f = jpeg_frame();
             f->nf = b[i + 7];
+            f->progressive = m == 0xC2 || m == 0xCA;
             for (int c = 0; c < f->nf; c++) {
                 uint8_t id = b[i + 8 + 3 * c], hs = b[i + 9 + 3 * c] >> 4,
                         vs = b[i + 9 + 3 * c] & 15;
@@ -221,6 +223,38 @@ int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, siz
         return probe_jpeg(b, n, w, h, sof_end, fr);
     }
     return HP_VISION_ERR_UNSUPPORTED;
+}
+
+// libjpeg's DCT scaling decodes a JPEG at 1/2, 1/4 or 1/8 of its size (ceil(w / f) x
+// ceil(h / f)) for much less than a full decode and a shrink: most of the inverse transform,
+// the upsampling and the colour conversion are skipped. The largest f whose longer side still
+// has min_side pixels; 1 for PNG (libpng cannot) and for min_side <= 0.
+void plan_scale(hp_vision_decode_plan *plan, uint32_t w, uint32_t h, int min_side,
+                bool progressive) {
+    uint32_t side = w > h ? w : h, f = 1;
+    if (plan->format == HP_VISION_FORMAT_JPEG && min_side > 0)
+        while (f < 8 && (side + 2 * f - 1) / (2 * f) >= (uint32_t)min_side) f *= 2;
+    plan->width = (int)w;
+    plan->height = (int)h;
+    plan->scale = (int)f;
+    plan->out_width = (int)((w + f - 1) / f);
+    plan->out_height = (int)((h + f - 1) / f);
+    // a progressive JPEG's coefficients are kept for every block of the full image
+    plan->cost_pixels =
+        progressive ? (uint64_t)w * h : (uint64_t)plan->out_width * plan->out_height;
+}
+
+int read_flags(int scale) {
+    switch (scale) {
+    case 2:
+        return cv::IMREAD_REDUCED_COLOR_2;
+    case 4:
+        return cv::IMREAD_REDUCED_COLOR_4;
+    case 8:
+        return cv::IMREAD_REDUCED_COLOR_8;
+    default:
+        return cv::IMREAD_COLOR;
+    }
 }
 
 bool valid_image(const hp_vision_image *img) {
@@ -563,32 +597,50 @@ int hp_vision_probe(const void *bytes, size_t n, int *format, int *width, int *h
     return rc;
 }
 
+int hp_vision_plan_decode(const void *bytes, size_t n, int min_side, hp_vision_decode_plan *plan) {
+    if (!plan) return HP_VISION_ERR_INVALID;
+    *plan = hp_vision_decode_plan();
+    jpeg_frame fr;
+    uint32_t w = 0, h = 0;
+    size_t sof_end = 0;
+    int rc = probe(static_cast<const uint8_t *>(bytes), n, &plan->format, &w, &h, &sof_end, &fr);
+    if (rc != HP_VISION_OK) return rc;
+    plan_scale(plan, w, h, min_side, fr.progressive);
+    return HP_VISION_OK;
+}
+
 int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision_image **out) {
+    return hp_vision_decode_scaled(bytes, n, max_pixels, 0, out);
+}
+
+int hp_vision_decode_scaled(const void *bytes, size_t n, uint64_t max_pixels, int min_side,
+                            hp_vision_image **out) {
     if (!out) return HP_VISION_ERR_INVALID;
     const auto *b = static_cast<const uint8_t *>(bytes);
-    int fmt;
+    hp_vision_decode_plan plan = hp_vision_decode_plan();
     uint32_t w = 0, h = 0;
     size_t sof_end = 0;
     jpeg_frame fr;
-    int rc = probe(b, n, &fmt, &w, &h, &sof_end, &fr);
+    int rc = probe(b, n, &plan.format, &w, &h, &sof_end, &fr);
     if (rc != HP_VISION_OK) return rc;
     // Refused here, before libpng/libjpeg allocate anything for the claimed size.
     if ((uint64_t)w * h > max_pixels || w > HP_VISION_MAX_DIM || h > HP_VISION_MAX_DIM)
         return HP_VISION_ERR_TOO_LARGE;
     if (n > (size_t)INT_MAX) return HP_VISION_ERR_TOO_LARGE; // a Mat row length is an int
-    if (fmt == HP_VISION_FORMAT_JPEG) {
+    if (plan.format == HP_VISION_FORMAT_JPEG) {
         long limit = (long)hp_vision_jpeg_max_passes((int)w, (int)h) * fr.total;
         if (count_jpeg_scan_blocks(b, n, sof_end, &fr, limit) > limit) return HP_VISION_ERR_CORRUPT;
     }
-    bool alpha = fmt == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
+    plan_scale(&plan, w, h, min_side, fr.progressive);
+    bool alpha = plan.format == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
     // A decoder failure is the input's fault, so OpenCV errors mean CORRUPT here.
     return guarded(HP_VISION_ERR_CORRUPT, [&]() -> int {
         cv::Mat buf(1, (int)n, CV_8U, const_cast<uint8_t *>(b));
         // IMREAD_COLOR would drop the alpha channel and show what lies under transparent pixels
-        int flags =
-            (alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR) | cv::IMREAD_IGNORE_ORIENTATION;
-        cv::Mat m = cv::imdecode(buf, flags);
-        if (m.empty() || m.cols != (int)w || m.rows != (int)h) return HP_VISION_ERR_CORRUPT;
+        int flags = alpha ? cv::IMREAD_UNCHANGED : read_flags(plan.scale);
+        cv::Mat m = cv::imdecode(buf, flags | cv::IMREAD_IGNORE_ORIENTATION);
+        if (m.empty() || m.cols != plan.out_width || m.rows != plan.out_height)
+            return HP_VISION_ERR_CORRUPT;
         if (alpha && (m = flatten_alpha(m)).empty()) return HP_VISION_ERR_INTERNAL;
         if (m.type() != CV_8UC3) return HP_VISION_ERR_INTERNAL;
         cv::cvtColor(m, m, cv::COLOR_BGR2RGB);

@@ -14,6 +14,8 @@
 
 /* Small enough that each input runs in milliseconds, large enough for a hand to be found. */
 #define FUZZ_MAX_PIXELS (64 * 64)
+/* Small enough that the corpus's images decode at reduced scale too. */
+#define FUZZ_SCALED_SIDE 8
 
 static const hp_vision_rgb glove[6] = {
     {0xe6, 0x1a, 0xe6}, {0xe6, 0x1a, 0x1a}, {0xe6, 0xe6, 0x1a},
@@ -62,6 +64,27 @@ static void check_round_trip(const hp_vision_image *img) {
     free(png);
 }
 
+/* A decode at reduced scale (the plan for a longer side of FUZZ_SCALED_SIDE) of an image that
+ * decodes at full size: it decodes too, to the plan's size, and segments. */
+static void check_scaled(const uint8_t *data, size_t size, int w, int h) {
+    hp_vision_decode_plan plan;
+    EXPECT(hp_vision_plan_decode(data, size, FUZZ_SCALED_SIDE, &plan) == HP_VISION_OK);
+    int f = plan.scale;
+    EXPECT(plan.width == w && plan.height == h && (f == 1 || f == 2 || f == 4 || f == 8));
+    EXPECT(f == 1 || plan.format == HP_VISION_FORMAT_JPEG);
+    EXPECT(plan.out_width == (w + f - 1) / f && plan.out_height == (h + f - 1) / f);
+    int side = w > h ? w : h; /* f is the largest that keeps the side, at most 8 */
+    EXPECT(f == 1 || (side + f - 1) / f >= FUZZ_SCALED_SIDE);
+    EXPECT(f == 8 || plan.format != HP_VISION_FORMAT_JPEG ||
+           (side + 2 * f - 1) / (2 * f) < FUZZ_SCALED_SIDE);
+    hp_vision_image *small = NULL;
+    EXPECT(hp_vision_decode_scaled(data, size, FUZZ_MAX_PIXELS, FUZZ_SCALED_SIDE, &small) ==
+           HP_VISION_OK);
+    EXPECT(small->width == plan.out_width && small->height == plan.out_height);
+    check_segmentation(small);
+    hp_vision_image_free(small);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     int fmt = -1, w = -1, h = -1;
     int probed = hp_vision_probe(data, size, &fmt, &w, &h);
@@ -86,6 +109,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     check_segmentation(img);
     check_round_trip(img);
     hp_vision_image_free(img);
+    check_scaled(data, size, w, h);
     return 0;
 }
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_estimate_api.sh HANDPOSE - image to pose end to end: `handpose estimate` and POST /estimate
 # (raw PNG, raw JPEG, multipart) answer the same JSON but for the timings; both strategies; the
-# answer for a database pose drawn orthographically names that pose; GET /sample with its truth
+# answer for a database pose drawn orthographically names that pose; a large JPEG decoded at
+# reduced scale and counted so in the decode gate; GET /sample with its truth
 # header and as JSON; and the error rows: empty body, text as image/png, wrong content type, a
 # PNG header claiming 100000 x 100000 pixels, a truncated PNG, no hand, multipart without the
 # field, bad k/budget/strategy, a budget above the service's maximum (and a maximum below the
@@ -52,6 +53,12 @@ grep -q '"strategy":"greedy"' "$dir/body" && [[ $(grep -o '"distance":' "$dir/bo
 "$hp" estimate --db "$dir/h.db" --k 3 --budget 200 --strategy greedy "$dir/r.jpg" >"$dir/cli2.json" 2>/dev/null
 cmp -s <(notime "$dir/body") <(notime "$dir/cli2.json") && ok || bad "greedy http and cli differ"
 alive "good requests"
+# a JPEG larger than the work size decodes at reduced scale, 2048 px at 1/2, and the gate counts
+# it at that size: 1024 x 1024 is the peak so far (every earlier upload was smaller)
+"$hp" synth --random 8 --size 2048 --jpeg 90 -o "$dir/big.jpg" >/dev/null 2>&1 || bad "synth 2048"
+[[ $(post image/jpeg "$dir/big.jpg" "") == 200 ]] && grep -q '"width":2048,"height":2048' "$dir/body" && ok || bad "2048 px jpeg: $(head -c 300 "$dir/body")"
+peak=$(curl -s "$url/metrics" | sed -n 's/^image_decode_pixels_peak \([0-9.e+]*\)$/\1/p')
+awk -v p="$peak" 'BEGIN { exit !(p == 1048576) }' && ok || bad "decode peak after a 2048 px JPEG: '$peak'"
 
 # sample
 [[ $(curl -s -D "$dir/h" -o "$dir/s.png" -w '%{http_code} %{content_type}' "$url/sample?seed=11") == "200 image/png" ]] && ok || bad sample

@@ -378,6 +378,86 @@ static void test_round_trips(void) {
     hp_vision_image_free(img);
 }
 
+/* The plan of a width x height image's bytes at min_side, checked field by field. */
+static void check_plan(const void *b, size_t n, int min_side, int fmt, int scale, int ow, int oh,
+                       uint64_t cost) {
+    hp_vision_decode_plan p;
+    REQUIRE(hp_vision_plan_decode(b, n, min_side, &p) == HP_VISION_OK);
+    CHECKF(p.format == fmt && p.scale == scale && p.out_width == ow && p.out_height == oh &&
+               p.cost_pixels == cost,
+           "min_side %d: format %d scale %d out %dx%d cost %llu", min_side, p.format, p.scale,
+           p.out_width, p.out_height, (unsigned long long)p.cost_pixels);
+}
+
+/* A large JPEG decodes at the smallest DCT scale that keeps min_side pixels on its longer side,
+ * to libjpeg's rounded-up size, close to a full decode shrunk by area; PNG stays full size. */
+static void test_scaled_decode(void) {
+    hp_vision_image *img = gradient(2601, 1301), *full = NULL, *small = NULL, *shrunk = NULL;
+    void *buf = NULL;
+    size_t len = 0;
+    REQUIRE(hp_vision_encode_jpeg(img, 90, &buf, &len) == HP_VISION_OK);
+    check_plan(buf, len, 0, HP_VISION_FORMAT_JPEG, 1, 2601, 1301, 2601u * 1301u);
+    check_plan(buf, len, 2601, HP_VISION_FORMAT_JPEG, 1, 2601, 1301, 2601u * 1301u);
+    check_plan(buf, len, 1301, HP_VISION_FORMAT_JPEG, 2, 1301, 651, 1301u * 651u);
+    check_plan(buf, len, 1302, HP_VISION_FORMAT_JPEG, 1, 2601, 1301, 2601u * 1301u);
+    check_plan(buf, len, 651, HP_VISION_FORMAT_JPEG, 4, 651, 326, 651u * 326u);
+    check_plan(buf, len, 326, HP_VISION_FORMAT_JPEG, 8, 326, 163, 326u * 163u);
+    check_plan(buf, len, 1, HP_VISION_FORMAT_JPEG, 8, 326, 163, 326u * 163u); /* 1/8 at most */
+    /* libjpeg's output size is the plan's (anything else would be CORRUPT) */
+    REQUIRE(hp_vision_decode_scaled(buf, len, 2601u * 1301u, 651, &small) == HP_VISION_OK);
+    CHECK(small->width == 651 && small->height == 326);
+    REQUIRE(hp_vision_decode(buf, len, 2601u * 1301u, &full) == HP_VISION_OK);
+    CHECK(full->width == 2601 && full->height == 1301);
+    /* Output pixel j covers input pixels [4j, 4j + 4), the last one partly libjpeg's padding, so
+     * pixels compare with an area shrink only where 4 divides the size. */
+    hp_vision_image *even = gradient(2600, 1300), *even_small = NULL, *even_full = NULL;
+    void *ebuf = NULL;
+    size_t elen = 0;
+    REQUIRE(hp_vision_encode_jpeg(even, 90, &ebuf, &elen) == HP_VISION_OK);
+    REQUIRE(hp_vision_decode_scaled(ebuf, elen, 2600u * 1300u, 640, &even_small) == HP_VISION_OK);
+    REQUIRE(hp_vision_decode(ebuf, elen, 2600u * 1300u, &even_full) == HP_VISION_OK);
+    REQUIRE(hp_vision_resize(even_full, 650, 325, &shrunk) == HP_VISION_OK);
+    CHECK(even_small->width == 650 && even_small->height == 325);
+    double d = mean_abs_diff(even_small, shrunk);
+    CHECKF(d < 2.0, "1/4 scale against a full decode shrunk: mean abs diff %.2f", d);
+    hp_vision_image_free(even);
+    hp_vision_image_free(even_small);
+    hp_vision_image_free(even_full);
+    free(ebuf);
+    /* the pixel limit is the full image's */
+    hp_vision_image *none = NULL;
+    CHECK(hp_vision_decode_scaled(buf, len, 2601u * 1301u - 1, 651, &none) ==
+          HP_VISION_ERR_TOO_LARGE);
+    CHECK(none == NULL);
+    hp_vision_image_free(small), small = NULL;
+    REQUIRE(hp_vision_decode_scaled(buf, len, 2601u * 1301u, 0, &small) == HP_VISION_OK);
+    CHECK(small->width == 2601 && mean_abs_diff(small, full) == 0.0);
+    free(buf);
+
+    REQUIRE(hp_vision_encode_png(img, &buf, &len) == HP_VISION_OK);
+    check_plan(buf, len, 651, HP_VISION_FORMAT_PNG, 1, 2601, 1301, 2601u * 1301u);
+    hp_vision_image_free(small), small = NULL;
+    REQUIRE(hp_vision_decode_scaled(buf, len, 2601u * 1301u, 651, &small) == HP_VISION_OK);
+    CHECK(small->width == 2601 && small->height == 1301 && mean_abs_diff(small, img) == 0.0);
+    free(buf);
+
+    /* from headers alone: a progressive JPEG keeps the whole image's coefficients */
+    uint8_t b[128];
+    size_t n = make_jpeg_header(b, 0xC2, 4000, 3000);
+    check_plan(b, n, 640, HP_VISION_FORMAT_JPEG, 4, 1000, 750, 4000u * 3000u);
+    n = make_jpeg_header(b, 0xC0, 3000, 4000);
+    check_plan(b, n, 640, HP_VISION_FORMAT_JPEG, 4, 750, 1000, 750u * 1000u);
+    hp_vision_decode_plan p;
+    CHECK(hp_vision_plan_decode(b, n - 1, 640, &p) == HP_VISION_ERR_CORRUPT);
+    CHECK(p.format == HP_VISION_FORMAT_JPEG && p.scale == 0 && p.cost_pixels == 0);
+    CHECK(hp_vision_plan_decode("text", 4, 640, &p) == HP_VISION_ERR_UNSUPPORTED);
+    CHECK(hp_vision_plan_decode(b, n, 640, NULL) == HP_VISION_ERR_INVALID);
+    hp_vision_image_free(full);
+    hp_vision_image_free(shrunk);
+    hp_vision_image_free(small);
+    hp_vision_image_free(img);
+}
+
 static void test_helpers(void) {
     hp_vision_image *a = NULL, *b = NULL, *r = NULL;
     REQUIRE(hp_vision_image_new(64, 48, &a) == HP_VISION_OK);
@@ -658,6 +738,7 @@ int main(void) {
     test_alpha();
     test_scan_limit();
     test_round_trips();
+    test_scaled_decode();
     test_helpers();
     test_segment();
     test_no_hand();
