@@ -67,8 +67,9 @@ typedef struct hp_pre_input {
     const hp_mesh *const *obstacles;
     uint32_t nobstacles;
     /* loop points within this many grid units of the chord of their neighbours are left out
-     * (hp_simplify.h); 0 keeps every point. A component that then does not render alone, or
-     * loses the HP_COMP_PRESPLIT its full form has, is built with every point (hp_preprocess). */
+     * (hp_simplify.h); 0 keeps every point. A component that then fails to build, does not
+     * render alone, or loses the HP_COMP_PRESPLIT its full form has, is built with every point
+     * (hp_preprocess). */
     int32_t simplify_tol;
 } hp_pre_input;
 
@@ -79,12 +80,13 @@ typedef struct hp_pre_input {
 typedef struct hp_pre_stats {
     uint32_t front, loops, folds, folds_skipped;
     uint32_t dropped;        /* loop points left out by the simplification */
-    uint32_t unsimplified;   /* 1 when the simplified loops lost HP_COMP_PRESPLIT */
+    uint32_t unsimplified;   /* 1 when the component was built with every point instead */
     uint32_t split_vertices; /* vertices added where the component's own boundaries meet */
     int32_t through_hub;     /* the anchor_hubs entry a link through both solids ends at, or -1 */
 } hp_pre_stats;
 
-/* Quantises a mesh-frame point into view-space grid units. */
+/* Quantises a mesh-frame point into view-space grid units; a coordinate beyond the grid (or NaN)
+ * becomes INT32_MAX, which the builder refuses. */
 void hp_pre_quantise(const double *rot, const double p[3], hp_vertex *out);
 
 int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **anchors,

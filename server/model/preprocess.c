@@ -92,13 +92,20 @@ void hp_pre_topo_free(hp_pre_topo *t) {
     t->twin = NULL;
 }
 
+/* A coordinate beyond the grid (or NaN) becomes one the builder refuses: converted as it is, it
+ * would wrap around onto the grid. */
+static int32_t quantise(double mm) {
+    double s = mm * HP_MODEL_SCALE;
+    return fabs(s) <= (double)HP_GRID_MAX + 1 ? (int32_t)lround(s) : INT32_MAX;
+}
+
 void hp_pre_quantise(const double *rot, const double p[3], hp_vertex *out) {
     double v[3];
     for (int i = 0; i < 3; i++)
         v[i] = rot ? rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] : p[i];
-    out->x = (int32_t)lround(v[0] * HP_MODEL_SCALE);
-    out->y = (int32_t)lround(v[1] * HP_MODEL_SCALE);
-    out->z = (int32_t)lround(v[2] * HP_MODEL_SCALE);
+    out->x = quantise(v[0]);
+    out->y = quantise(v[1]);
+    out->z = quantise(v[2]);
 }
 
 /* ---- the boundary ---- */
@@ -731,6 +738,10 @@ loops_done:
         anc = NULL;
     }
 done:
+    if (rc) { /* presplit may fail after the component was built */
+        hp_component_free(*out);
+        *out = NULL;
+    }
     if (stats) *stats = st;
     hp_builder_free(b);
     free(pend);
@@ -767,19 +778,27 @@ static int renders_alone(const hp_component *k, int32_t surface) {
  */
 int hp_preprocess(const hp_pre_input *in, hp_component **out, hp_pre_anchor **anchors_out,
                   uint32_t *nanchors_out, hp_pre_stats *stats, char *err, size_t errlen) {
+    *out = NULL;
+    if (anchors_out) *anchors_out = NULL;
     int rc =
         preprocess_once(in, in->simplify_tol, out, anchors_out, nanchors_out, stats, err, errlen);
-    if (rc || in->simplify_tol <= 0) return rc;
-    int alone = renders_alone(*out, in->surface);
-    if (alone < 0) rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
-    if (rc || (alone && ((*out)->flags & HP_COMP_PRESPLIT))) goto done;
+    if (in->simplify_tol <= 0 || rc == HP_ENOMEM) return rc;
+    /* A simplified pass that fails (a loop collapsed to a segment, the only clear link left from
+     * a dropped point) leaves the decision to the full one, as one that does not render does. */
+    int alone = 0;
+    if (!rc) {
+        alone = renders_alone(*out, in->surface);
+        if (alone < 0) rc = fail(err, errlen, HP_ENOMEM, "out of memory", in->name);
+        if (rc || (alone && ((*out)->flags & HP_COMP_PRESPLIT))) goto done;
+    }
     hp_component *full = NULL;
     hp_pre_anchor *full_anchors = NULL;
     uint32_t nfull = 0;
     hp_pre_stats full_stats;
     rc = preprocess_once(in, 0, &full, anchors_out ? &full_anchors : NULL, &nfull, &full_stats, err,
                          errlen);
-    if (!rc && alone && !(full->flags & HP_COMP_PRESPLIT)) { /* the simplified one stands */
+    /* the simplified one stands when it renders and the full one is no better, or fails */
+    if (alone && (rc ? rc != HP_ENOMEM : !(full->flags & HP_COMP_PRESPLIT))) {
         hp_component_free(full);
         free(full_anchors);
         return 0;

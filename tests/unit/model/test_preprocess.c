@@ -14,6 +14,7 @@
 #include <stdlib.h>
 
 #include "hp_hand.h"
+#include "hp_mesh.h"
 #include "hp_preprocess.h"
 #include "hp_test.h"
 #include "hp_views.h"
@@ -95,7 +96,108 @@ static rt_zcmp compare_zbuf(const hp_mesh *m, const double *rot, const hp_result
     return cmp;
 }
 
+/* ---- the simplified pass failing: the full one decides (found in review) ---- */
+
+#define UNIT (1.0 / HP_MODEL_SCALE) /* one grid unit in mm */
+
+/* A polygon (counter-clockwise from +z) extruded over z in [z0, z1], fanned from vertex 0. */
+static hp_mesh prism(const double (*p)[2], int n, double z0, double z1) {
+    hp_mesh m = {malloc(6 * (size_t)n * sizeof(double)),
+                 malloc(3 * (4 * (size_t)n - 4) * sizeof(uint32_t)), 2 * (uint32_t)n, 0};
+    REQUIRE(m.v && m.tri);
+    for (int i = 0; i < n; i++) {
+        double *t = &m.v[3 * i], *b = &m.v[3 * (n + i)];
+        t[0] = b[0] = p[i][0];
+        t[1] = b[1] = p[i][1];
+        t[2] = z1;
+        b[2] = z0;
+    }
+    uint32_t *f = m.tri, un = (uint32_t)n;
+    for (uint32_t i = 1; i + 1 < un; i++) {
+        *f++ = 0, *f++ = i, *f++ = i + 1;
+        *f++ = un, *f++ = un + i + 1, *f++ = un + i;
+    }
+    for (uint32_t i = 0; i < un; i++) {
+        uint32_t j = (i + 1) % un;
+        *f++ = i, *f++ = un + i, *f++ = un + j;
+        *f++ = i, *f++ = un + j, *f++ = j;
+    }
+    m.nt = (uint32_t)((f - m.tri) / 3);
+    return m;
+}
+
+/* Both passes of one input: the full one builds, and so does the simplified one, in full. */
+static void check_fallback(const hp_mesh *m, hp_pre_input *in, const char *what) {
+    hp_pre_topo topo;
+    char err[256];
+    REQUIRE(hp_pre_topo_build(m, &topo, err, sizeof err) == 0);
+    in->topo = &topo;
+    hp_component *c0 = NULL, *c1 = NULL;
+    hp_pre_stats st0, st1;
+    in->simplify_tol = 0;
+    int rc0 = hp_preprocess(in, &c0, NULL, NULL, &st0, err, sizeof err);
+    CHECKF(rc0 == 0, "%s, every point: %s", what, err);
+    in->simplify_tol = HP_PRE_SIMPLIFY_TOL;
+    int rc1 = hp_preprocess(in, &c1, NULL, NULL, &st1, err, sizeof err);
+    CHECKF(rc1 == 0 && st1.unsimplified == 1, "%s, simplified: rc %d (%s)", what, rc1,
+           rc1 ? err : "built simplified");
+    if (!rc0 && !rc1)
+        CHECKF(c1->ncurves == c0->ncurves && c1->nverts == c0->nverts, "%s: %u/%u against %u/%u",
+               what, c1->ncurves, c1->nverts, c0->ncurves, c0->nverts);
+    hp_component_free(c0);
+    hp_component_free(c1);
+    hp_pre_topo_free(&topo);
+}
+
+static void test_simplified_fails(void) {
+    /* a flat octahedron whose outline is two grid units wide collapses to a segment */
+    double L = 10000 * UNIT, w = UNIT, h = 100 * UNIT;
+    double v[] = {-L, 0, 0, 0, -w, 0, L, 0, 0, 0, w, 0, 0, 0, h, 0, 0, -h};
+    uint32_t t[] = {4, 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 5, 1, 0, 5, 2, 1, 5, 3, 2, 5, 0, 3};
+    hp_mesh oct = {v, t, 6, 8};
+    hp_pre_input in = {.mesh = &oct, .surface = 0, .name = "sliver"};
+    check_fallback(&oct, &in, "a sliver");
+
+    /* a finger whose only clear link to the palm leaves from a collinear point the simplification
+     * drops: two boxes block every line from the others */
+    const double finger[7][2] = {{-10, -2}, {10, -2}, {10, 0}, {5, 0}, {0, 0}, {-5, 0}, {-10, 0}};
+    const double boxa[4][2] = {{-8, 3}, {-2, 3}, {-2, 7}, {-8, 7}};
+    const double boxb[4][2] = {{2, 3}, {8, 3}, {8, 7}, {2, 7}};
+    hp_mesh fm = prism(finger, 7, -1, 1), oa = prism(boxa, 4, -3, 3), ob = prism(boxb, 4, -3, 3);
+    const hp_mesh *obst[2] = {&oa, &ob};
+    const int32_t S = HP_MODEL_SCALE; /* a palm vertex at (0, 10) mm walking +x, its sheet on +y */
+    hp_pre_anchor palm = {{0, 10 * S, S}, {-5 * S, 10 * S, S}, {5 * S, 10 * S, S}};
+    hp_pre_input fin = {.mesh = &fm,
+                        .surface = 1,
+                        .name = "finger",
+                        .anchors = &palm,
+                        .nanchors = 1,
+                        .obstacles = obst,
+                        .nobstacles = 2};
+    check_fallback(&fm, &fin, "a link from a dropped point");
+    hp_mesh_free(&fm);
+    hp_mesh_free(&oa);
+    hp_mesh_free(&ob);
+}
+
+/* Coordinates beyond the grid are refused, not wrapped back onto it. */
+static void test_quantise_range(void) {
+    static const double xs[] = {256.1, 524288.0, 1048576.0, -1048576.0, 1e300, NAN};
+    for (size_t i = 0; i < sizeof xs / sizeof *xs; i++) {
+        double p[3] = {xs[i], 0, 0};
+        hp_vertex q;
+        hp_pre_quantise(NULL, p, &q);
+        CHECKF(q.x > HP_GRID_MAX || q.x < -HP_GRID_MAX, "x = %g mm -> %d", xs[i], q.x);
+    }
+    double p[3] = {-255.9, 255.9, 0};
+    hp_vertex q;
+    hp_pre_quantise(NULL, p, &q);
+    CHECK(q.x == -1048166 && q.y == 1048166 && q.z == 0);
+}
+
 int main(void) {
+    test_simplified_fails();
+    test_quantise_range();
     int npx = getenv("HP_PIXELS") ? atoi(getenv("HP_PIXELS")) : 512;
     double worst = 1, worst_area = 0;
     size_t dropped = 0, full_verts = 0;
