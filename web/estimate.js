@@ -1,7 +1,8 @@
 // estimate.js - the "estimate" section: an image from the file picker, a drop or GET /sample goes
 // to POST /estimate; the answer is shown as the photograph with the silhouette overlaid, the
 // /render SVG of the pose, the pose table, the distance, the candidates and the timings.
-// Only the newest request counts: a new image aborts the one in flight.
+// Only the newest request counts: a new image aborts the one in flight (and a sample still being
+// drawn), and the previous answer leaves the page when the new image is shown.
 
 import { ApiError, estimate, getJSON, renderURL, request } from "./api.js";
 import { centroid, drawOverlay, inlineSVG } from "./svg.js";
@@ -30,11 +31,30 @@ export function setupEstimate(model, views, onUsePose) {
     budget: $("budget"),
   };
   let gen = 0, controller = null, photoURL = null, answer = null, best = null, shown = 0;
+  let sampleCtl = null; // the sample being drawn, if any
 
-  function showError(err) {
+  function showError(err, what = "") {
     el.error.hidden = !err;
-    el.error.textContent =
-      err ? (err instanceof ApiError ? err.readable : String(err.message || err)) : "";
+    const text = err ? (err instanceof ApiError ? err.readable : String(err.message || err)) : "";
+    el.error.textContent = what && text ? `${what}: ${text}` : text;
+  }
+
+  // The previous answer leaves with its photograph: nothing of it may stay beside the new one.
+  function clearAnswer() {
+    answer = best = null;
+    shown = 0;
+    el.candidates.replaceChildren();
+    el.svg.replaceChildren();
+    el.overlay.replaceChildren();
+    el.caption.textContent = "";
+    el.facts.replaceChildren();
+    el.table.replaceChildren();
+    el.use.disabled = true;
+  }
+
+  function cancelSample() {
+    if (sampleCtl) sampleCtl.abort();
+    sampleCtl = null;
   }
 
   function fact(name, value) {
@@ -84,6 +104,7 @@ export function setupEstimate(model, views, onUsePose) {
   // Shows candidate i (0 = the answer): its SVG, its silhouette on the photograph, its table.
   // Resolves true when drawn (or overtaken by another candidate), false when a request failed.
   async function show(i) {
+    if (!answer) return false;
     const my = gen, ans = answer, pose = i ? ans.candidates[i].pose : ans.pose;
     shown = i;
     for (const b of el.candidates.querySelectorAll("button"))
@@ -99,9 +120,10 @@ export function setupEstimate(model, views, onUsePose) {
         // arrived (a candidate clicked at once), its polygons are fetched here too
         i && !best ? getJSON(renderURL(ans.pose, { format: "json" })) : best,
       ]);
-      if (my !== gen) return false;
+      if (my !== gen || ans !== answer) return false;
       if (!best) best = i === 0 ? polys : answerPolys;
       if (shown !== i) return true;
+      showError(null); // an earlier candidate's failure is not this drawing's
       const label = `${i ? `Candidate ${i + 1}` : "Reconstructed pose"}: ${settingsText(pose, model)}`;
       el.svg.replaceChildren(inlineSVG(svgText, label));
       el.caption.textContent =
@@ -119,8 +141,8 @@ export function setupEstimate(model, views, onUsePose) {
       el.overlay.dataset.aligned = i && best ? "centroid" : "matrix";
       return true;
     } catch (err) {
-      if (my !== gen) return false;
-      showError(err);
+      if (my !== gen || ans !== answer) return false;
+      showError(err, i ? `Candidate ${i + 1}'s drawing` : "The answer's drawing");
       if (shown === i) { // no drawing of the last one shown stays beside this one's table
         el.svg.replaceChildren();
         el.overlay.replaceChildren();
@@ -137,6 +159,7 @@ export function setupEstimate(model, views, onUsePose) {
     controller = new AbortController();
     const my = ++gen;
     showError(null);
+    clearAnswer();
     el.status.textContent = `Estimating the pose in ${label}…`;
     el.result.setAttribute("aria-busy", "true");
     if (photoURL) URL.revokeObjectURL(photoURL);
@@ -151,6 +174,7 @@ export function setupEstimate(model, views, onUsePose) {
       ans.roundTrip = performance.now() - t0;
       answer = ans;
       best = null;
+      el.use.disabled = false;
       fillCandidates(ans);
       el.result.hidden = false;
       const drawn = await show(0);
@@ -172,6 +196,7 @@ export function setupEstimate(model, views, onUsePose) {
 
   function takeFile(file) {
     if (!file) return;
+    cancelSample(); // the file is newer than a sample still on its way
     el.note.textContent = "";
     run(file, file.name || "the image");
   }
@@ -200,12 +225,16 @@ export function setupEstimate(model, views, onUsePose) {
   window.addEventListener("drop", (e) => e.preventDefault());
 
   el.sample.addEventListener("click", async () => {
+    cancelSample();
+    const ctl = (sampleCtl = new AbortController());
     const seed = randomSeed();
     showError(null);
     el.status.textContent = `Drawing sample ${seed}…`;
     try {
-      const resp = await request(`/sample?seed=${seed}`);
+      const resp = await request(`/sample?seed=${seed}`, { signal: ctl.signal });
       const blob = await resp.blob();
+      if (ctl !== sampleCtl) return; // a newer click or file took over
+      sampleCtl = null;
       let truth = null;
       try {
         truth = JSON.parse(resp.headers.get("X-Handpose-Truth") || "null");
@@ -219,6 +248,8 @@ export function setupEstimate(model, views, onUsePose) {
       el.note.dataset.seed = String(seed);
       await run(blob, `sample ${seed}`);
     } catch (err) {
+      if ((err && err.name === "AbortError") || (sampleCtl && ctl !== sampleCtl)) return;
+      if (ctl === sampleCtl) sampleCtl = null;
       el.status.textContent = "";
       showError(err);
     }

@@ -1,7 +1,9 @@
 // page_test.mjs - the page (web/) in headless Chromium against the real `handpose serve` over a
 // small database. Checks what a person sees against what the API answers for the same input:
 // the pose table and overlay after an upload (file picker and drop), a candidate click (also
-// before the answer's own drawing arrived), the answer's drawing failing, a slider
+// before the answer's own drawing arrived), nothing of an answer left while the next is pending,
+// a failed candidate's message cleared by the next drawing, a file chosen while a sample is on
+// its way winning over it, the answer's drawing failing, a slider
 // moved by keyboard, the 422 of an impossible combination, the message for a non-image upload,
 // the sample button, labels on every control and no sideways scrolling at phone width.
 // Screenshots go to $HP_OUT.
@@ -231,6 +233,40 @@ async function main() {
     const p2 = apply(m2, centroid(c2Polys));
     assert.ok(Math.hypot(p0[0] - p2[0], p0[1] - p2[1]) < 1e-6, `centroids meet at once: ${p0} vs ${p2}`);
 
+    // 3d. while a new photograph is being estimated, nothing of the previous answer stays (its
+    // silhouette was drawn over the new photograph, and its candidates could still be clicked)
+    const estimateURL = (u) => u.pathname === "/estimate";
+    let releaseEstimate;
+    const heldEstimate = new Promise((r) => (releaseEstimate = r));
+    await page.route(estimateURL, async (route) => {
+      await heldEstimate;
+      await route.continue();
+    });
+    await page.setInputFiles("#file", img);
+    await waitStatus(page, "Estimating ");
+    assert.equal(await page.locator("#candidates button").count(), 0, "old candidates while pending");
+    assert.equal(await page.locator("#overlay path").count(), 0, "old overlay while pending");
+    assert.equal(await page.locator("#est-svg svg").count(), 0, "old drawing while pending");
+    assert.ok(await page.isDisabled("#use-pose"), "the old answer cannot be opened while pending");
+    releaseEstimate();
+    await waitStatus(page, "Estimated ");
+    await page.unroute(estimateURL);
+    assert.ok(await page.isEnabled("#use-pose"));
+
+    // 3e. a candidate whose drawing failed says which; the next one drawn clears the message
+    const cand2SVG = (u) => u.pathname === "/render" && u.search === `?${renderQuery(api.body.candidates[1].pose)}`;
+    await page.route(cand2SVG, (route) => route.fulfill({
+      status: 500, contentType: "application/json",
+      body: JSON.stringify({ error: { code: "internal", message: "no drawing today" } }) }));
+    await page.click("#candidates button[data-index='1']");
+    await page.waitForSelector("#est-error:not([hidden])");
+    assert.match(await page.textContent("#est-error"), /^Candidate 2's drawing: no drawing today/);
+    await page.unroute(cand2SVG);
+    await page.click("#candidates button[data-index='2']");
+    await page.waitForFunction(() => /Candidate 3/.test(document.getElementById("est-caption").textContent));
+    await page.waitForSelector("#overlay path");
+    assert.ok(await page.isHidden("#est-error"), "the failed candidate's message is gone");
+
     // 3c. the answer's drawing failing leaves no earlier drawing beside its table, and says so
     const answerSVG = (u) => u.pathname === "/render" && u.search === `?${renderQuery(api.body.pose)}`;
     await page.route(answerSVG, (route) => route.fulfill({
@@ -312,6 +348,25 @@ async function main() {
                       `sample ${seed}`);
     await page.waitForSelector("#est-svg svg path");
     await page.screenshot({ path: join(out, "page.png"), fullPage: true });
+
+    // 8b. a file chosen while a sample is still being drawn wins: the sample arriving later
+    // does not replace its answer
+    let releaseSample;
+    const heldSample = new Promise((r) => (releaseSample = r));
+    const sampleURL = (u) => u.pathname === "/sample";
+    await page.route(sampleURL, async (route) => {
+      await heldSample;
+      await route.continue().catch(() => {}); // the page aborted it
+    });
+    await page.click("#sample");
+    await waitStatus(page, "Drawing sample ");
+    await page.setInputFiles("#file", img);
+    await waitStatus(page, "Estimated glove.png");
+    releaseSample();
+    await page.waitForTimeout(1500);
+    await page.unroute(sampleURL);
+    assert.match(await page.textContent("#est-status"), /^Estimated glove\.png/, "the file's answer stays");
+    assert.equal(await page.textContent("#sample-note"), "", "no sample note for the file");
 
     // 9. every control has a name; nothing scrolls sideways at phone width
     const unnamed = await page.$$eval("input, select, button, textarea", (els) => els
