@@ -120,6 +120,72 @@ static int raw_target_bad(const char *target) {
     return 0;
 }
 
+/* A weak validator of the file's identity and version. */
+static void make_etag(const struct stat *sb, char *buf, size_t len) {
+    snprintf(buf, len, "W/\"%llx-%llx-%llx.%lx\"", (unsigned long long)sb->st_ino,
+             (unsigned long long)sb->st_size, (unsigned long long)sb->st_mtim.tv_sec,
+             (unsigned long)sb->st_mtim.tv_nsec);
+}
+
+/* Whether If-None-Match (a list of entity tags, or "*") names etag; weak comparison. */
+static int etag_matches(const char *header, const char *etag) {
+    if (!header) return 0;
+    const char *tag = etag + 2; /* without "W/" */
+    size_t tl = strlen(tag);
+    for (const char *p = header; *p;) {
+        while (*p == ' ' || *p == '\t' || *p == ',') p++;
+        if (*p == '*') return 1;
+        if (p[0] == 'W' && p[1] == '/') p += 2;
+        const char *end = p;
+        while (*end && *end != ',') end++;
+        size_t n = (size_t)(end - p);
+        while (n && (p[n - 1] == ' ' || p[n - 1] == '\t')) n--;
+        if (n == tl && memcmp(p, tag, n) == 0) return 1;
+        p = end;
+    }
+    return 0;
+}
+
+/* "/sub" names a directory: 301 to "/sub/" (with the query), so that the index's relative links
+ * resolve below it. */
+static int redirect_to_dir(const hp_http_request *req, hp_http_response *resp) {
+    const char *t = req->target ? req->target : req->path;
+    const char *q = strchr(t, '?');
+    size_t pl = q ? (size_t)(q - t) : strlen(t);
+    char *loc = malloc(strlen(t) + 2);
+    if (!loc) return hp_http_error(resp, 500, "internal", "out of memory");
+    memcpy(loc, t, pl);
+    loc[pl] = '/';
+    strcpy(loc + pl + 1, q ? q : "");
+    int rc = hp_http_add_header(resp, "Location", loc);
+    free(loc);
+    if (rc) return hp_http_error(resp, 400, "bad_path", "invalid file path");
+    static const char body[] = "a directory: its path ends with '/'\n";
+    hp_http_set_status(resp, 301);
+    return hp_http_set_body_copy(resp, "text/plain; charset=utf-8", body, sizeof body - 1);
+}
+
+/* The regular file open at fd (the response takes it), or a 304 when the client holds it. */
+static int serve_file(const hp_http_request *req, hp_http_response *resp, int fd,
+                      const struct stat *sb, const char *name) {
+    char etag[96];
+    make_etag(sb, etag, sizeof etag);
+    /* opened without blocking (a FIFO would have waited for a writer); reads may block again */
+    int fl = fcntl(fd, F_GETFL);
+    if (fl >= 0) fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+    if (hp_http_add_header(resp, "Cache-Control", "no-cache") ||
+        hp_http_add_header(resp, "ETag", etag)) {
+        close(fd);
+        return hp_http_error(resp, 500, "internal", "out of memory");
+    }
+    if (etag_matches(hp_http_header(req, "If-None-Match"), etag)) {
+        close(fd);
+        hp_http_set_status(resp, 304);
+        return 0;
+    }
+    return hp_http_set_file(resp, hp_static_content_type(name), fd, (uint64_t)sb->st_size);
+}
+
 int hp_static_handler(const hp_http_request *req, hp_http_response *resp, void *user) {
     hp_static *st = user;
     char *joined = NULL, *real = NULL;
@@ -140,41 +206,35 @@ int hp_static_handler(const hp_http_request *req, hp_http_response *resp, void *
     }
     size_t rlen = strlen(rel);
     int want_index = rlen == 0 || rel[rlen - 1] == '/';
-    for (int attempt = 0; attempt < 2; attempt++) {
-        free(joined);
-        free(real);
-        real = NULL;
-        size_t jl = st->rootlen + rlen + sizeof "/index.html" + 1;
-        joined = malloc(jl);
-        if (!joined) {
-            ret = hp_http_error(resp, 500, "internal", "out of memory");
-            goto done;
-        }
-        snprintf(joined, jl, "%s/%s%s", st->root, rel,
-                 want_index ? (rlen && rel[rlen - 1] != '/' ? "/index.html" : "index.html") : "");
-        real = realpath(joined, NULL);
-        /* Below the root means root + '/' as prefix: "/srv/web2" is not below "/srv/web". */
-        if (!real || !(strncmp(real, st->root, st->rootlen) == 0 &&
-                       (real[st->rootlen] == '/' || (st->rootlen == 1 && st->root[0] == '/')))) {
-            ret = hp_http_error(resp, 404, "not_found", "no such file");
-            goto done;
-        }
-        fd = open(real, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
-        struct stat sb;
-        if (fd < 0 || fstat(fd, &sb)) {
-            ret = hp_http_error(resp, 404, "not_found", "no such file");
-            goto done;
-        }
-        if (S_ISREG(sb.st_mode)) {
-            hp_http_add_header(resp, "Cache-Control", "no-cache");
-            ret = hp_http_set_file(resp, hp_static_content_type(real), fd, (uint64_t)sb.st_size);
-            fd = -1; /* the response owns it now */
-            goto done;
-        }
-        close(fd);
-        fd = -1;
-        if (!S_ISDIR(sb.st_mode) || want_index) break;
-        want_index = 1; /* "/sub" names a directory: serve its index.html */
+    size_t jl = st->rootlen + rlen + sizeof "/index.html" + 1;
+    joined = malloc(jl);
+    if (!joined) {
+        ret = hp_http_error(resp, 500, "internal", "out of memory");
+        goto done;
+    }
+    snprintf(joined, jl, "%s/%s%s", st->root, rel, want_index ? "index.html" : "");
+    real = realpath(joined, NULL);
+    /* Below the root means root + '/' as prefix: "/srv/web2" is not below "/srv/web". */
+    if (!real || !(strncmp(real, st->root, st->rootlen) == 0 &&
+                   (real[st->rootlen] == '/' || (st->rootlen == 1 && st->root[0] == '/')))) {
+        ret = hp_http_error(resp, 404, "not_found", "no such file");
+        goto done;
+    }
+    fd = open(real, O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+    struct stat sb;
+    if (fd < 0 || fstat(fd, &sb)) {
+        ret = hp_http_error(resp, 404, "not_found", "no such file");
+        goto done;
+    }
+    if (S_ISREG(sb.st_mode)) {
+        /* the type of the name asked for: a link "app.js" to "bundle-v1" is still a script */
+        ret = serve_file(req, resp, fd, &sb, joined);
+        fd = -1; /* serve_file owns it now */
+        goto done;
+    }
+    if (S_ISDIR(sb.st_mode) && !want_index) {
+        ret = redirect_to_dir(req, resp);
+        goto done;
     }
     ret = hp_http_error(resp, 404, "not_found", "no such file");
 done:

@@ -3,7 +3,9 @@
  * <prefix>a/b.css gives <root>/a/b.css with its content type. Paths with "..", ".", empty
  * segments, backslashes, control bytes, '%' left after decoding or an encoded NUL are refused
  * (400); hidden files (".name"), missing files and files whose real path (symlinks resolved)
- * lies outside the root are 404. All errors are JSON.
+ * lies outside the root are 404, and so is anything but a regular file (a FIFO is never opened
+ * for long); "<prefix>dir" is a 301 to "<prefix>dir/". Files carry a weak ETag (inode, size,
+ * modification time) and an If-None-Match naming it is answered 304. All errors are JSON.
  *
  * Ownership: hp_static_new copies the directory (resolved with realpath) and prefix; the caller
  * frees the hp_static after the server that uses it.

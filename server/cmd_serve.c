@@ -99,6 +99,9 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
     const char *parts = hp_http_query(req, "parts", &count);
     if (count > 1)
         return hp_http_error(resp, 400, "bad_parameter", "parameter 'parts' is repeated");
+    /* a %00 would cut the value short of what was sent ("format=json%00xx" read as json) */
+    if (!hp_http_query_whole(req, "parts") || !hp_http_query_whole(req, "format"))
+        return hp_http_error(resp, 400, "bad_parameter", "a parameter holds a NUL byte (%%00)");
     if (parts && hp_parts_parse(parts, &mask, err, sizeof err))
         return hp_http_error(resp, 400, "bad_parameter", "%s", err);
     const char *format = hp_http_query(req, "format", &count);

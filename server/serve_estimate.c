@@ -84,7 +84,7 @@ static int estimate_opts(const hp_serve_estimate *se, const hp_http_request *req
     if (!rc) o->budget = (uint32_t)v;
     size_t count = 0;
     const char *s = hp_http_query(req, "strategy", &count);
-    if (s && (count > 1 || hp_strategy_parse(s) < 0))
+    if (s && (count > 1 || hp_strategy_parse(s) < 0 || !hp_http_query_whole(req, "strategy")))
         return hp_http_error(resp, 400, "bad_parameter",
                              "parameter 'strategy' must be vptree or greedy, once");
     if (s) o->strategy = hp_strategy_parse(s);
@@ -165,7 +165,8 @@ static int handle_sample(const hp_http_request *req, hp_http_response *resp, voi
     if ((rc = query_uint(req, resp, "size", HP_SYNTH_MIN_SIZE, 1024, &size)) < 0) return rc;
     size_t count = 0;
     const char *fmt = hp_http_query(req, "format", &count);
-    if (fmt && (count > 1 || (strcmp(fmt, "png") && strcmp(fmt, "jpeg") && strcmp(fmt, "json"))))
+    if (fmt && (count > 1 || !hp_http_query_whole(req, "format") ||
+                (strcmp(fmt, "png") && strcmp(fmt, "jpeg") && strcmp(fmt, "json"))))
         return hp_http_error(resp, 400, "bad_parameter",
                              "parameter 'format' must be png, jpeg or json, once");
     int jpeg = fmt && !strcmp(fmt, "jpeg"), json = fmt && !strcmp(fmt, "json");

@@ -65,6 +65,7 @@ awk -v p="$peak" 'BEGIN { exit !(p == 1048576) }' && ok || bad "decode peak afte
 grep -qi '^x-handpose-truth: {"seed":11,' "$dir/h" && ok || bad "sample truth header"
 [[ $(curl -s -o "$dir/body" -w '%{http_code}' "$url/sample?seed=11&format=json") == 200 ]] && grep -q '"image":"data:image/png;base64,iVBOR' "$dir/body" && ok || bad "sample json"
 [[ $(curl -s -o "$dir/body" -w '%{http_code}' "$url/sample?seed=x") == 400 ]] && ok || bad "sample seed"
+[[ $(curl -s -o "$dir/body" -w '%{http_code}' "$url/sample?seed=1&format=json%00zz") == 400 ]] && ok || bad "sample format with a NUL byte"
 alive sample
 
 # errors: status, code
@@ -98,6 +99,7 @@ row 400 bad_parameter image/png "$dir/q.png" "?k=2&k=3"
 row 400 bad_parameter image/png "$dir/q.png" "?k=%2B5"
 row 400 bad_parameter image/png "$dir/q.png" "?k=%205"
 row 400 bad_parameter image/png "$dir/q.png" "?budget=300%00junk"
+row 400 bad_parameter image/png "$dir/q.png" "?strategy=greedy%00junk"
 # four at once of a 171-byte file that declares 40 MP (a progressive CMYK JPEG, cut after its
 # header): each would hold about 490 MB while decoding, so the decode gate lets one in at a time,
 # and one that waits more than 5 s for its turn (a slow, sanitised build) is told to come back

@@ -1,5 +1,6 @@
 /*
- * test_http_static.c - static files: index.html for "/", content types, HEAD, directories,
+ * test_http_static.c - static files: index.html for "/", content types (a symlink's by its own
+ * name), HEAD, directories (301 to the path with '/'), ETag and If-None-Match, a FIFO in the root,
  * and traversal attempts (../, %2e%2e, double encoding, backslashes, encoded NUL, absolute
  * paths, absolute-form targets, hidden files, symlinks escaping the root) over raw requests.
  */
@@ -54,7 +55,11 @@ static void make_tree(void) {
     snprintf(t, sizeof t, "%s/web2", base);
     REQUIRE(symlink(t, p) == 0);
     snprintf(p, sizeof p, "%s/web/inside.html", base);
-    REQUIRE(symlink("sub/page.html", p) == 0); /* symlinks within the root are fine */
+    REQUIRE(symlink("sub/page.html", p) == 0);       /* symlinks within the root are fine */
+    snprintf(p, sizeof p, "%s/web/script.js", base); /* typed by its own name, not the target's */
+    REQUIRE(symlink("blob.bin", p) == 0);
+    snprintf(p, sizeof p, "%s/web/pipe.txt", base); /* opening it for reading waits for a writer */
+    REQUIRE(mkfifo(p, 0644) == 0);
 }
 
 static void remove_tree(void) {
@@ -94,6 +99,70 @@ static int raw_get(unsigned port, const char *target) {
     return st;
 }
 
+/* "/sub" is a directory: 301 to "/sub/" with the query kept (its index's relative links would
+ * resolve against "/"), under a prefix too. */
+static void check_redirects(unsigned port) {
+    static const char *const cases[][2] = {
+        {"/sub?x=1&y=2", "/sub/?x=1&y=2"}, {"/sub", "/sub/"}, {"/assets/sub", "/assets/sub/"}};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        http_resp r;
+        char h[128];
+        http_get(port, cases[i][0], &r);
+        CHECKF(r.status == 301 && resp_header(&r, "Location", h, sizeof h) &&
+                   strcmp(h, cases[i][1]) == 0,
+               "%s: %ld, Location %s", cases[i][0], r.status,
+               resp_header(&r, "Location", h, sizeof h) ? h : "(none)");
+        resp_free(&r);
+    }
+}
+
+/* A weak ETag on every file; If-None-Match naming it (or "*") is a 304 without a body. */
+static void check_validators(unsigned port) {
+    http_resp r;
+    char tag[128], want[160];
+    http_get(port, "/style.css", &r);
+    REQUIRE(resp_header(&r, "ETag", tag, sizeof tag));
+    CHECKF(strncmp(tag, "W/\"", 3) == 0 && tag[strlen(tag) - 1] == '"', "ETag %s", tag);
+    resp_free(&r);
+    const char *hit[] = {"%s", "\"other\", %s", "*", "W/\"x\",%s , \"y\""};
+    for (size_t i = 0; i < sizeof hit / sizeof *hit; i++) {
+        char hdr[256];
+        snprintf(want, sizeof want, hit[i], tag);
+        snprintf(hdr, sizeof hdr, "If-None-Match: %s", want);
+        for (int headreq = 0; headreq < 2; headreq++) {
+            req_opts o = {.header = hdr, .head = headreq};
+            http_req(port, "/style.css", &o, &r);
+            char got[128];
+            CHECKF(r.status == 304 && r.len == 0 && resp_header(&r, "ETag", got, sizeof got) &&
+                       strcmp(got, tag) == 0,
+                   "%s (HEAD %d): %ld, %zu bytes", hdr, headreq, r.status, r.len);
+            resp_free(&r);
+        }
+    }
+    req_opts miss = {.header = "If-None-Match: \"other\""};
+    http_req(port, "/style.css", &miss, &r);
+    CHECK(r.status == 200 && r.len == 6);
+    resp_free(&r);
+    /* another file, another tag */
+    http_get(port, "/notes.txt", &r);
+    CHECK(resp_header(&r, "ETag", want, sizeof want) && strcmp(want, tag) != 0);
+    resp_free(&r);
+}
+
+/* A FIFO in the root is no file: answered at once, and the workers stay free (opening it for
+ * reading used to wait for a writer, holding a worker for good). */
+static void check_fifo(unsigned port) {
+    for (int i = 0; i < 4; i++) { /* more than the server's two threads */
+        double t0 = now_s();
+        http_resp r;
+        http_get(port, "/pipe.txt", &r);
+        CHECKF(r.status == 404 && now_s() - t0 < 2, "FIFO %d: %ld after %.1f s", i, r.status,
+               now_s() - t0);
+        resp_free(&r);
+    }
+    check_file(port, "/notes.txt", "text/plain; charset=utf-8", "notes");
+}
+
 int main(void) {
     curl_global_init(CURL_GLOBAL_DEFAULT);
     make_tree();
@@ -128,9 +197,12 @@ int main(void) {
     check_file(port, "/notes.txt", "text/plain; charset=utf-8", "notes");
     check_file(port, "/blob.bin", "application/octet-stream", "bin");
     check_file(port, "/sub/", "text/html; charset=utf-8", "sub index");
-    check_file(port, "/sub", "text/html; charset=utf-8", "sub index");
     check_file(port, "/sub/page.html", "text/html; charset=utf-8", "sub page");
     check_file(port, "/inside.html", "text/html; charset=utf-8", "sub page");
+    check_file(port, "/script.js", "text/javascript; charset=utf-8", "bin");
+    check_redirects(port);
+    check_validators(port);
+    check_fifo(port);
     check_file(port, "/assets/notes.txt", "text/plain; charset=utf-8", "notes");
     check_file(port, "/hello", "text/plain; charset=utf-8", "hello"); /* exact beats prefix */
     CHECK(strcmp(hp_static_content_type("A.PNG"), "image/png") == 0);

@@ -142,6 +142,9 @@ row 400 'parts' "$url/render?$(query view 0)&parts=wrist"
 row 400 'parts' "$url/render?$(query view 0)&parts=palm,palm"
 row 400 'parts' "$url/render?$(query view 0)&parts="
 row 400 'parts' "$url/render?$(query view 0)&parts=palm&parts=index"
+# a NUL byte would cut a text parameter short of what was sent
+row 400 'NUL byte' "$url/render?$(query view 0)&format=json%00xx"
+row 400 'NUL byte' "$url/render?$(query view 0)&parts=thumb%00zz&format=json"
 row 200 '<svg' "$url/render?$(query view 0)&unknown=1"
 row 200 '"polygons"' "$url/render?$(query view 0)&parts=palm,index&format=json"
 
@@ -157,9 +160,12 @@ for p in '/../secret.txt' '/%2e%2e/secret.txt' '/..%2fsecret.txt' '/%2e%2e%2fsec
     '/sub/../../secret.txt' '/sub/%2e%2e/%2e%2e/secret.txt' '//etc/passwd' '/%2fetc%2fpasswd' \
     '/..%5csecret.txt' '/..\secret.txt' '/index.html%00.txt' '/link.txt' '/.hidden' \
     '/sub/.%2e/.%2e/secret.txt' '/%252e%252e/secret.txt' '/....//secret.txt' "/$dir/secret.txt" \
-    '/sub' '/sub/'; do
+    '/sub/'; do
     row 4xx '"error"' --path-as-is "$url$p"
 done
+# a directory without its '/' is sent there (here to a 404: this one has no index.html)
+row 301 "path ends with '/'" "$url/sub"
+grep -qi '^Location: /sub/' "$dir/head" && ok || bad "directory redirect: $(cat "$dir/head")"
 row 4xx '' --path-as-is "$url/$(head -c 20000 /dev/zero | tr '\0' a)"
 
 # Slow clients: one header byte every 0.25 s never finishes a request; --timeout 2 must cut it.
