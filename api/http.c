@@ -1244,7 +1244,8 @@ static void on_signal(int sig) {
 int hp_http_run_until_signal(hp_http_server *srv) {
     int fds[2] = {-1, -1}, ret = -1;
     struct sigaction sa, old_int, old_term;
-    int have_int = 0, have_term = 0;
+    sigset_t old_mask;
+    int have_int = 0, have_term = 0, have_mask = 0;
     if (!srv || !srv->daemon) return -1;
     if (pipe2(fds, O_CLOEXEC | O_NONBLOCK)) return -1;
     sig_wfd = fds[1];
@@ -1256,6 +1257,13 @@ int hp_http_run_until_signal(hp_http_server *srv) {
     have_int = 1;
     if (sigaction(SIGTERM, &sa, &old_term)) goto done;
     have_term = 1;
+    /* a caller may have blocked them while it started: one that came meanwhile arrives now */
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    if (pthread_sigmask(SIG_UNBLOCK, &stops, &old_mask)) goto done;
+    have_mask = 1;
 
     for (;;) {
         struct pollfd p = {.fd = fds[0], .events = POLLIN};
@@ -1271,6 +1279,7 @@ int hp_http_run_until_signal(hp_http_server *srv) {
     shutdown_with(srv, fds[0]);
     ret = 0;
 done:
+    if (have_mask) pthread_sigmask(SIG_SETMASK, &old_mask, NULL);
     if (have_term) sigaction(SIGTERM, &old_term, NULL);
     if (have_int) sigaction(SIGINT, &old_int, NULL);
     sig_wfd = -1;

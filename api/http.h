@@ -99,7 +99,9 @@ int hp_http_listen_check(const char *spec, char *err, size_t errlen);
 /* The bound TCP port (useful with port 0). */
 unsigned hp_http_port(const hp_http_server *srv);
 /* Serve until SIGINT or SIGTERM, then drain (as hp_http_shutdown) and return 0; a second signal
- * skips the grace period. Returns negative if the signal plumbing cannot be set up. The server
+ * skips the grace period. Both are unblocked in the calling thread meanwhile, so a caller that
+ * blocked them before hp_http_start (its threads inherit the mask) gets one that came during its
+ * start-up at once. Returns negative if the signal plumbing cannot be set up. The server
  * still has to be released with hp_http_stop(). */
 int hp_http_run_until_signal(hp_http_server *srv);
 /* Stop accepting, wait up to the grace period for in-flight requests (meanwhile new requests on

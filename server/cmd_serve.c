@@ -10,6 +10,7 @@
  */
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -372,6 +373,14 @@ int hp_cmd_serve(int argc, char **argv) {
         fprintf(stderr, "handpose serve: %s\n%s", err, serve_usage);
         return 2;
     }
+    /* A stop asked for while the database loads stays pending until the service can drain:
+     * unhandled, SIGTERM would kill the load outright, or, for a container's PID 1, be ignored
+     * (docker stop then waits out its grace period). hp_http_run_until_signal takes it. */
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stops, NULL);
     service sv = {0};
     sv.db = db;
     sv.st = store_open(db, err, sizeof err);
