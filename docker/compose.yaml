@@ -18,7 +18,7 @@ services:
     cap_drop: [ALL]
     security_opt: ["no-new-privileges:true"]
     restart: unless-stopped
-    stop_grace_period: 10s # SIGTERM drains in-flight requests
+    stop_grace_period: 15s # SIGTERM drains in-flight requests (up to 10 s) before exiting
     # The image's own command, spelled out to tune it. Settings to add inside the list:
     #   "--threads", "4"    worker threads (default: the online cores the container sees; match
     #                       it to a CPU limit, which does not change that count)

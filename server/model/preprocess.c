@@ -448,9 +448,13 @@ typedef struct cand {
     uint32_t anchor;
 } cand;
 
+/* Nearest first; equal distances in the order they were listed, so that the chosen link does not
+ * depend on whether the C library's qsort is stable. */
 static int cand_cmp(const void *a, const void *b) {
-    double x = ((const cand *)a)->d2, y = ((const cand *)b)->d2;
-    return (x > y) - (x < y);
+    const cand *p = a, *q = b;
+    if (p->d2 != q->d2) return (p->d2 > q->d2) - (p->d2 < q->d2);
+    if (p->loopv != q->loopv) return p->loopv < q->loopv ? -1 : 1;
+    return (p->anchor > q->anchor) - (p->anchor < q->anchor);
 }
 
 /* ---- driver ---- */
