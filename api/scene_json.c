@@ -15,6 +15,8 @@
 struct hp_scenefile {
     double unit, zunit;
     uint32_t nsurfaces, surfcap;
+    uint32_t *surf_hash; /* open addressing over surf_names: index + 1, 0 empty */
+    uint32_t hashcap;    /* a power of two, at least twice nsurfaces (or 0) */
     char **surf_names;
     char (*surf_colors)[8];
     uint32_t ncomponents;
@@ -59,10 +61,40 @@ static int check_keys(parse_ctx *c, const cJSON *obj, const char *const *allowed
     return 0;
 }
 
+/* FNV-1a: surface names are looked up once per boundary side, so a scene of many surfaces must
+ * not search them all each time. */
+static uint32_t name_hash(const char *s) {
+    uint32_t h = 2166136261u;
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 16777619u;
+    return h;
+}
+
 static int32_t surface_find(const hp_scenefile *sf, const char *name) {
-    for (uint32_t i = 0; i < sf->nsurfaces; i++)
-        if (strcmp(sf->surf_names[i], name) == 0) return (int32_t)i;
-    return HP_NONE;
+    if (!sf->hashcap) return HP_NONE;
+    for (uint32_t m = sf->hashcap - 1, i = name_hash(name) & m;; i = (i + 1) & m) {
+        uint32_t k = sf->surf_hash[i];
+        if (!k) return HP_NONE;
+        if (strcmp(sf->surf_names[k - 1], name) == 0) return (int32_t)(k - 1);
+    }
+}
+
+static void hash_put(hp_scenefile *sf, uint32_t idx) {
+    uint32_t m = sf->hashcap - 1, i = name_hash(sf->surf_names[idx]) & m;
+    while (sf->surf_hash[i]) i = (i + 1) & m;
+    sf->surf_hash[i] = idx + 1;
+}
+
+/* Room in the index for one more name: 0 or HP_ENOMEM. */
+static int hash_reserve(hp_scenefile *sf) {
+    if (2 * ((uint64_t)sf->nsurfaces + 1) <= sf->hashcap) return 0;
+    uint32_t cap = sf->hashcap ? 2 * sf->hashcap : 16;
+    uint32_t *h = calloc(cap, sizeof *h);
+    if (!h) return HP_ENOMEM;
+    free(sf->surf_hash);
+    sf->surf_hash = h;
+    sf->hashcap = cap;
+    for (uint32_t i = 0; i < sf->nsurfaces; i++) hash_put(sf, i);
+    return 0;
 }
 
 static int32_t surface_add(parse_ctx *c, const char *name, const char *color) {
@@ -77,10 +109,11 @@ static int32_t surface_add(parse_ctx *c, const char *name, const char *color) {
         sf->surf_colors = col;
         sf->surfcap = cap;
     }
-    char *copy = strdup(name);
+    char *copy = hash_reserve(sf) ? NULL : strdup(name);
     if (!copy) return HP_ENOMEM;
     uint32_t i = sf->nsurfaces;
     sf->surf_names[i] = copy;
+    hash_put(sf, i);
     if (color && strlen(color) == 4) {
         /* "#rgb" -> "#rrggbb" so that every colour has one spelling. */
         snprintf(sf->surf_colors[i], 8, "#%c%c%c%c%c%c", color[1], color[1], color[2], color[2],
@@ -363,6 +396,42 @@ static int parse_grid(parse_ctx *c, const cJSON *g) {
     return 0;
 }
 
+typedef struct named {
+    const char *name;
+    int index;
+} named;
+
+static int named_cmp(const void *a, const void *b) {
+    const named *p = a, *q = b;
+    int d = strcmp(p->name, q->name);
+    return d ? d : (p->index > q->index) - (p->index < q->index);
+}
+
+/* Refuses a component name given twice, naming the earliest repeat and its first use; sorted,
+ * not compared pairwise, since a scene may have many thousands of components. */
+static int unique_names(parse_ctx *c, const cJSON *comps) {
+    int n = cJSON_GetArraySize(comps), k = 0, i = 0;
+    named *v = malloc(((size_t)n + 1) * sizeof *v);
+    if (!v) return fail(c, HP_ENOMEM, "components: out of memory");
+    for (const cJSON *a = comps->child; a; a = a->next, i++) {
+        const cJSON *na = cJSON_IsObject(a) ? cJSON_GetObjectItemCaseSensitive(a, "name") : NULL;
+        if (cJSON_IsString(na)) v[k++] = (named){na->valuestring, i}; /* else reported below */
+    }
+    qsort(v, (size_t)k, sizeof *v, named_cmp);
+    int rep = -1, first = -1;
+    for (int j = 1; j < k; j++)
+        if (strcmp(v[j].name, v[j - 1].name) == 0 && (j < 2 || strcmp(v[j].name, v[j - 2].name)) &&
+            (rep < 0 || v[j].index < v[rep].index))
+            rep = j, first = j - 1;
+    int rc = 0;
+    if (rep >= 0)
+        rc = fail(c, HP_EINVAL,
+                  "components[%d].name: duplicate component \"%s\" (as components[%d])",
+                  v[rep].index, v[rep].name, v[first].index);
+    free(v);
+    return rc;
+}
+
 static int parse_root(parse_ctx *c, const cJSON *root) {
     static const char *const keys[] = {"surfaces", "components", "grid", NULL};
     if (!cJSON_IsObject(root)) return fail(c, HP_EINVAL, "(root): expected an object");
@@ -377,24 +446,10 @@ static int parse_root(parse_ctx *c, const cJSON *root) {
     if (grid && (rc = parse_grid(c, grid))) return rc;
 
     /* Component names are unique: they are the depth tie order. */
-    int i = 0;
-    for (const cJSON *a = comps->child; a; a = a->next, i++) {
-        const cJSON *na = cJSON_IsObject(a) ? cJSON_GetObjectItemCaseSensitive(a, "name") : NULL;
-        if (!cJSON_IsString(na)) continue; /* reported with its path below */
-        int j = 0;
-        for (const cJSON *b = comps->child; b != a; b = b->next, j++) {
-            const cJSON *nb =
-                cJSON_IsObject(b) ? cJSON_GetObjectItemCaseSensitive(b, "name") : NULL;
-            if (cJSON_IsString(nb) && strcmp(na->valuestring, nb->valuestring) == 0)
-                return fail(c, HP_EINVAL,
-                            "components[%d].name: duplicate component \"%s\" (as "
-                            "components[%d])",
-                            i, na->valuestring, j);
-        }
-    }
+    if ((rc = unique_names(c, comps))) return rc;
     scratch s = {0};
     c->pass = 1;
-    i = 0;
+    int i = 0;
     for (const cJSON *a = comps->child; a && !rc; a = a->next, i++)
         rc = parse_component(c, a, i, &s);
     if (rc) return rc;
@@ -469,6 +524,7 @@ void hp_scenefile_free(hp_scenefile *sf) {
     for (uint32_t i = 0; i < sf->ncomponents; i++) hp_component_free(sf->comps[i]);
     for (uint32_t i = 0; i < sf->nsurfaces; i++) free(sf->surf_names[i]);
     free(sf->surf_names);
+    free(sf->surf_hash);
     free(sf->surf_colors);
     free(sf->comps);
     free(sf->cptrs);
