@@ -76,7 +76,8 @@ int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, vo
  * Component k with its boundary curves split where they meet each other (split.c), so that it
  * is presplit: each crossing becomes a vertex of both curves at the nearest grid point, each
  * with its own curve's depth there, and an end of one curve inside another becomes a vertex of
- * that one. *out is NULL when k is presplit already or when the split cannot make it so
+ * that one (a component with nothing to split comes back as a copy carrying HP_COMP_PRESPLIT).
+ * *out is NULL when k carries HP_COMP_PRESPLIT already or when the split cannot make it so
  * (collinear overlaps; a nearest grid point outside a steep segment's range, where a vertex
  * would turn the curve back; the rounding making new meetings pass after pass); else a new
  * component the caller frees. The rounding moves a curve by at most about a grid unit at a

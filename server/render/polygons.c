@@ -195,27 +195,6 @@ static int distinct_depths(const op *o, uint32_t n) {
     return 1;
 }
 
-/* The removals and insertions done one after another on w->tmp: 0, or 1 when a removal and 2
- * when an insertion does not fit the list. Quadratic in a long bundle; only for depths that
- * repeat, which consistent input never has. */
-static int apply_in_turn(poly_ws *w, const op *rm, uint32_t nr, const op *is, uint32_t ni,
-                         uint32_t *len) {
-    for (uint32_t i = 0; i < nr; i++) {
-        if (!removal_fits(w, &rm[i], *len)) return 1;
-        int32_t q = rm[i].q;
-        memmove(w->tmp + q, w->tmp + q + 1, (*len - q - 1) * sizeof *w->tmp);
-        --*len;
-    }
-    for (uint32_t i = 0; i < ni; i++) {
-        int32_t q = is[i].q;
-        if (q < 0 || (uint32_t)q > *len) return 2;
-        memmove(w->tmp + q + 1, w->tmp + q, (*len - q) * sizeof *w->tmp);
-        w->tmp[q] = is[i].l;
-        ++*len;
-    }
-    return 0;
-}
-
 /* The same result in one pass each: with distinct depths, removals taken deepest first never
  * move a shallower one, and insertions taken nearest first land exactly at their depth. */
 static int apply_merged(poly_ws *w, const op *rm, uint32_t nr, const op *is, uint32_t ni,
@@ -290,9 +269,12 @@ static int cross_edge(hp_renderer_int *r, poly_ws *w, uint32_t h, const layer *i
     /* removals deepest first, insertions nearest first */
     sort_ops(rm, nr, op_deeper_first);
     sort_ops(is, ni, op_nearer_first);
-    int rc = distinct_depths(rm, nr) && distinct_depths(is, ni)
-                 ? apply_merged(w, rm, nr, is, ni, &len)
-                 : apply_in_turn(w, rm, nr, is, ni, &len);
+    /* Two surfaces entering (or leaving) at one depth along a shared edge are two sheets that
+     * meet there with nothing to order them: applied one after the other, the answer would
+     * depend on the order of the curves. */
+    if (!distinct_depths(rm, nr) || !distinct_depths(is, ni))
+        return bad_list(r, h, "two surfaces at one depth along a shared edge");
+    int rc = apply_merged(w, rm, nr, is, ni, &len);
     if (rc == 1) rc = bad_list(r, h, "a boundary leaves a surface that is not at its depth there");
     if (rc == 2) rc = bad_list(r, h, "a boundary enters a surface below the bottom of the list");
     *nout = len;
