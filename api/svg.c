@@ -14,31 +14,60 @@ const char *hp_svg_default_color(uint32_t i) {
     return palette[i % (sizeof palette / sizeof palette[0])];
 }
 
-/* A path coordinate with six decimals, trailing zeros dropped (a millionth of the unit is far
- * below anything an SVG viewer shows): integer formatting, because printf's exact decimal
- * conversion of doubles dominated the cost of a /render answer. Huge values fall back to %.10g. */
-static char *put_num(char *b, double v) {
-    if (!(fabs(v) < 1e12)) return b + sprintf(b, "%.10g", v + 0.0);
-    long long n = llround(v * 1e6);
+/* Decimals of path coordinates: six, or more for a small drawing, so that its extent spans at
+ * least 10^6 steps (at six, a square 1e-7 wide was written as "M0 0 L0 0 L0 0 L0 0"). */
+#define SVG_MIN_DECIMALS 6
+#define SVG_MAX_DECIMALS 17
+
+typedef struct num_fmt {
+    int decimals;    /* integer formatting with this many, or 0: printf with %.17g */
+    double scale;    /* 10^decimals */
+    long long denom; /* the same, as an integer */
+} num_fmt;
+
+static num_fmt choose_fmt(double extent) {
+    num_fmt f = {SVG_MIN_DECIMALS, 1e6, 1000000};
+    if (!(extent > 0)) return f;
+    while (f.decimals < SVG_MAX_DECIMALS && extent * f.scale < 1e6)
+        f.decimals++, f.scale *= 10, f.denom *= 10;
+    if (extent * f.scale < 1e6) f.decimals = 0; /* below 1e-11: printf keeps every digit */
+    return f;
+}
+
+/* A path coordinate with f's decimals, trailing zeros dropped: integer formatting, because
+ * printf's exact decimal conversion of doubles dominated the cost of a /render answer. Values
+ * that do not fit fall back to %.17g, which round-trips. */
+static char *put_num(char *b, double v, const num_fmt *f) {
+    if (!f->decimals || !(fabs(v) * f->scale < 9e18)) return b + sprintf(b, "%.17g", v + 0.0);
+    long long n = llround(v * f->scale);
     if (n == 0) {
         *b++ = '0';
         return b;
     }
     if (n < 0) *b++ = '-', n = -n;
-    long long ip = n / 1000000, fp = n % 1000000;
+    long long ip = n / f->denom, fp = n % f->denom;
     char tmp[24];
     int t = 0;
     do tmp[t++] = (char)('0' + ip % 10), ip /= 10;
     while (ip);
     while (t) *b++ = tmp[--t];
     if (fp) {
-        int digits = 6;
+        int digits = f->decimals;
         while (fp % 10 == 0) fp /= 10, digits--;
         *b++ = '.';
         for (int i = digits - 1; i >= 0; i--) b[i] = (char)('0' + fp % 10), fp /= 10;
         b += digits;
     }
     return b;
+}
+
+/* Significant digits of the viewBox: ten, or more when the drawing is small beside its distance
+ * from the origin (10 digits of 1e5 cannot place a box 1e-7 wide). */
+static int box_digits(double xmin, double ymin, double xmax, double ymax, double extent) {
+    double far = fmax(fmax(fabs(xmin), fabs(xmax)), fmax(fabs(ymin), fabs(ymax)));
+    int d = 10;
+    if (extent > 0 && far > 10 * extent) d += (int)floor(log10(far / extent));
+    return d < 17 ? d : 17;
 }
 
 int hp_svg_color_valid(const char *c) {
@@ -99,11 +128,13 @@ int hp_svg_write(FILE *f, const hp_result *res, const hp_svg_style *style) {
     double w = xmax - xmin, h = ymax - ymin;
     double m = 0.02 * (w > h ? w : h);
     if (!(m > 0)) m = unit; /* a degenerate extent still gets a visible box */
+    num_fmt nf = choose_fmt(w > h ? w : h);
+    int bd = box_digits(xmin, ymin, xmax, ymax, (w > h ? w : h) + 2 * m);
     /* y up: the path negates y, so the box spans -ymax .. -ymin. */
     fprintf(f,
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"%.10g %.10g %.10g %.10g\">\n",
-            xmin - m, -ymax - m, w + 2 * m, h + 2 * m);
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"%.*g %.*g %.*g %.*g\">\n",
+            bd, xmin - m, bd, -ymax - m, bd, w + 2 * m, bd, h + 2 * m);
     for (uint32_t p = 0; p < res->npolygons; p++) {
         const hp_polygon *pg = &res->polygons[p];
         uint32_t s = pg->surface >= 0 ? (uint32_t)pg->surface : 0;
@@ -118,9 +149,9 @@ int hp_svg_write(FILE *f, const hp_result *res, const hp_svg_style *style) {
                 char buf[96], *b = buf;
                 const char *cmd = k ? " L" : (r ? " M" : "M");
                 while (*cmd) *b++ = *cmd++;
-                b = put_num(b, pt[0] * unit);
+                b = put_num(b, pt[0] * unit, &nf);
                 *b++ = ' ';
-                b = put_num(b, -pt[1] * unit);
+                b = put_num(b, -pt[1] * unit, &nf);
                 fwrite(buf, 1, (size_t)(b - buf), f);
             }
             fputs(" Z", f);

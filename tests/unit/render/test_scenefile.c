@@ -203,6 +203,45 @@ static void test_writers(void) {
     hp_scenefile_free(sf);
 }
 
+/* A square of side 100 grid units at `unit`: its first edge's far x as the SVG writes it. */
+static double svg_far_x(double unit, char *path, size_t pathlen) {
+    hp_polygon poly = {0, 0, 1};
+    hp_ring ring = {0, 4};
+    const double xy[] = {0, 0, 100, 0, 100, 100, 0, 100};
+    hp_result res = {.polygons = &poly, .rings = &ring, .xy = xy, 1, 1, 4, {0}};
+    hp_svg_style st = {.unit = unit};
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    CHECK(hp_svg_write(f, &res, &st) == 0);
+    fclose(f);
+    const char *d = strstr(buf, " d=\"");
+    double x = NAN;
+    if (d) {
+        snprintf(path, pathlen, "%.*s", (int)strcspn(d + 4, "\""), d + 4);
+        CHECK(sscanf(d + 4, "M0 0 L%lf", &x) == 1);
+    }
+    free(buf);
+    return x;
+}
+
+/* Path coordinates keep the drawing's own scale: a millionth of a unit is no resolution for a
+ * square 1e-7 wide (it was written "M0 0 L0 0 L0 0 L0 0"), nor is any fixed one for 1e-298. */
+static void test_svg_scales(void) {
+    static const double units[] = {1e-300, 1e-20, 1e-9, 1e-5, 1, 1e11};
+    for (size_t i = 0; i < sizeof units / sizeof *units; i++) {
+        char path[256] = "";
+        double want = 100 * units[i], x = svg_far_x(units[i], path, sizeof path);
+        CHECKF(fabs(x - want) <= 1e-9 * want, "unit %g: %s", units[i], path);
+    }
+    char path[256] = "";
+    svg_far_x(1e-9, path, sizeof path);
+    CHECKF(strcmp(path, "M0 0 L0.0000001 0 L0.0000001 -0.0000001 L0 -0.0000001 Z") == 0, "%s",
+           path);
+    svg_far_x(0.01, path, sizeof path); /* the usual scale keeps its six decimals */
+    CHECKF(strcmp(path, "M0 0 L1 0 L1 -1 L0 -1 Z") == 0, "%s", path);
+}
+
 /* Parse and render a small file end to end: the contract the CLI relies on. */
 static void test_render(void) {
     const char *json = "{\"components\": [{\"name\": \"back\", \"boundaries\": [{\"points\": "
@@ -244,6 +283,7 @@ int main(void) {
     test_valid();
     test_invalid();
     test_writers();
+    test_svg_scales();
     test_render();
     return hp_test_report("test_scenefile");
 }
