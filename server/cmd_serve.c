@@ -206,17 +206,22 @@ static int handle_mesh(const hp_http_request *req, hp_http_response *resp, void 
     return hp_http_set_body(resp, "model/obj", buf, len);
 }
 
-/* GET /metrics: the decoded-component cache's counts as gauges, then the registry. */
+/* GET /metrics: the decoded-component cache's counts as gauges, then the registry. Reading and
+ * setting are one step, so two scrapes at once cannot leave the older reading last (hits and
+ * misses going backwards). */
 static int handle_metrics(const hp_http_request *req, hp_http_response *resp, void *user) {
+    static pthread_mutex_t mu = PTHREAD_MUTEX_INITIALIZER;
     service *sv = user;
     uint64_t hits = 0, misses = 0;
     size_t size = 0;
+    pthread_mutex_lock(&mu);
     store_cache_counts(sv->cache, &hits, &misses, &size);
     hp_metrics_gauge_set(sv->metrics, "component_cache_hits", (double)hits);
     hp_metrics_gauge_set(sv->metrics, "component_cache_misses", (double)misses);
     hp_metrics_gauge_set(sv->metrics, "component_cache_entries", (double)size);
     hp_metrics_gauge_set(sv->metrics, "image_decode_pixels_peak",
                          (double)hp_estimate_decode_peak());
+    pthread_mutex_unlock(&mu);
     return hp_metrics_handler(req, resp, sv->metrics);
 }
 
