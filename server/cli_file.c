@@ -8,7 +8,8 @@
  * symbolic link is followed, so the file it names is replaced and the link stays. A target that
  * is not a regular file (a terminal, a pipe, /dev/null) cannot be replaced by a rename and is
  * written in place, and so is a descriptor named as a file (/dev/stdout, /dev/fd/N,
- * /proc/self/fd/N): it may be a pipe or a file opened for appending, which a rename would lose.
+ * /proc/self/fd/N, however its directory is spelled): it may be a pipe or a file opened for
+ * appending, which a rename would lose.
  */
 #define _GNU_SOURCE /* mkostemp */
 #include <errno.h>
@@ -52,17 +53,34 @@ static int write_special(const char *path, const char *data, size_t len) {
     return ok ? 0 : -1;
 }
 
+/* Whether directory `dir` resolves to the same place as `canon` (realpath), e.g. "/dev/." and
+ * "/dev", or "/proc/1234/fd" and "/proc/self/fd" in process 1234. */
+static int same_dir(const char *dir, const char *canon) {
+    char *a = realpath(dir, NULL), *b = realpath(canon, NULL);
+    int same = a && b && !strcmp(a, b);
+    free(a);
+    free(b);
+    return same;
+}
+
 /* The descriptor a path names directly, or -1: these are links whose target cannot be renamed
- * over (pipe:[N]) or must not be (a shell's >> redirection). */
+ * over (pipe:[N]) or must not be (a shell's >> redirection). Its directory is compared as
+ * resolved, so "/dev/./stdout", "//dev/stdout" and /proc/PID/fd/N of this process count too; the
+ * name itself is not resolved (that would give the file the descriptor has open). */
 static int named_fd(const char *path) {
-    if (!strcmp(path, "/dev/stdout")) return 1;
-    if (!strcmp(path, "/dev/stderr")) return 2;
-    const char *n = !strncmp(path, "/dev/fd/", 8)          ? path + 8
-                    : !strncmp(path, "/proc/self/fd/", 14) ? path + 14
-                                                           : NULL;
-    if (!n || *n < '0' || *n > '9' || strspn(n, "0123456789") != strlen(n) || strlen(n) > 6)
-        return -1;
-    return atoi(n);
+    const char *slash = strrchr(path, '/');
+    if (!slash || !slash[1]) return -1;
+    const char *base = slash + 1;
+    char dir[PATH_MAX];
+    size_t dl = slash == path ? 1 : (size_t)(slash - path);
+    if (dl >= sizeof dir) return -1;
+    memcpy(dir, path, dl);
+    dir[dl] = 0;
+    if (strspn(base, "0123456789") == strlen(base) && strlen(base) <= 6)
+        return same_dir(dir, "/proc/self/fd") ? atoi(base) : -1;
+    if (strcmp(base, "stdout") && strcmp(base, "stderr")) return -1;
+    if (!same_dir(dir, "/dev")) return -1;
+    return base[3] == 'o' ? 1 : 2;
 }
 
 static mode_t default_mode(void) {
