@@ -125,6 +125,10 @@ int store_blob_encode(const hp_component *c, uint8_t **out, size_t *len) {
         free(w.p);
         return STORE_ENOMEM;
     }
+    if (w.n > STORE_BLOB_MAX) {
+        free(w.p);
+        return STORE_EINVAL;
+    }
     *out = w.p;
     *len = w.n;
     return 0;
@@ -191,13 +195,16 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
     if (!name) name = "";
     if (!data || len < 5)
         return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob truncated", name);
+    if (len > STORE_BLOB_MAX)
+        return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob of %zu bytes, more than %u", name,
+                          len, STORE_BLOB_MAX);
     size_t pl = len - 4;
     uint32_t want = (uint32_t)data[pl] | (uint32_t)data[pl + 1] << 8 |
                     (uint32_t)data[pl + 2] << 16 | (uint32_t)data[pl + 3] << 24;
     if (store_crc32(0, data, pl) != want)
         return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob checksum mismatch", name);
     if (data[0] != STORE_BLOB_VERSION)
-        return store_fail(err, errlen, STORE_EFORMAT, "%s: blob version %u, expected %u", name,
+        return store_fail(err, errlen, STORE_ECORRUPT, "%s: blob version %u, expected %u", name,
                           data[0], STORE_BLOB_VERSION);
     rbuf r = {data, pl, 1, 0};
     int rc = 0;

@@ -38,15 +38,21 @@ enum {
 };
 
 #define STORE_BLOB_VERSION 1
+/* The largest blob encoded or decoded: 13 times the hand's largest (1,243 bytes). Beyond it a
+ * crafted blob with a valid checksum could make the checked decode (its presplit test pairs
+ * segments) and a render (crossings of one component with itself) quadratic in its size. */
+#define STORE_BLOB_MAX (16u << 10)
 
 /* CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of n bytes, continuing from `crc` (start 0). */
 uint32_t store_crc32(uint32_t crc, const void *data, size_t n);
 
-/* Encodes c into a new buffer (*out, *len). 0, STORE_EINVAL (NULL or non-canonical component; no
- * message: the code says it all) or STORE_ENOMEM. */
+/* Encodes c into a new buffer (*out, *len). 0, STORE_EINVAL (NULL or non-canonical component, or
+ * a blob beyond STORE_BLOB_MAX; no message: the code says it all) or STORE_ENOMEM. */
 int store_blob_encode(const hp_component *c, uint8_t **out, size_t *len);
 
-/* Decodes a blob; `name` (NULL = "") is copied into the component. Only the bytes are checked:
+/* Decodes a blob; `name` (NULL = "") is copied into the component. A blob beyond STORE_BLOB_MAX,
+ * or of another blob version (the file's format version is current, so that is damage), is
+ * STORE_ECORRUPT. Only the bytes are checked:
  * its flags (HP_COMP_PRESPLIT, which the sweep trusts) and geometry are as stored. */
 int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_component **out,
                       char *err, size_t errlen);

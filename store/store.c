@@ -544,11 +544,23 @@ static char *file_uri(const char *path) {
 static int check_header(const char *path, char *err, size_t errlen) {
     uint8_t h[100];
     struct stat sb;
-    FILE *f = fopen(path, "rb");
-    if (!f) return store_fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(errno));
-    size_t got = fread(h, 1, sizeof h, f);
-    int st_ok = fstat(fileno(f), &sb) == 0;
-    fclose(f);
+    /* not blocking: a FIFO would wait for a writer for ever */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return store_fail(err, errlen, STORE_EIO, "%s: %s", path, strerror(errno));
+    int st_ok = fstat(fd, &sb) == 0;
+    if (st_ok && !S_ISREG(sb.st_mode)) {
+        close(fd);
+        return store_fail(err, errlen, STORE_EFORMAT,
+                          "%s: not a regular file; create a database with `handpose build`", path);
+    }
+    size_t got = 0;
+    while (got < sizeof h) {
+        ssize_t n = read(fd, h + got, sizeof h - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        got += (size_t)n;
+    }
+    close(fd);
     if (got != sizeof h || memcmp(h, "SQLite format 3", 16))
         return store_fail(
             err, errlen, STORE_EFORMAT,

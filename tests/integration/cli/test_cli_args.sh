@@ -97,6 +97,10 @@ mkdir "$dir/d"
 check out-dir 1 'Is a directory' "$hp" render --db "$db" --pose "$P" -o "$dir/d"
 check scene-dir 1 'Is a directory' "$hp" render --scene "$dir/d"
 check db-dir 1 'Is a directory' "$hp" render --db "$dir/d" --pose "$P"
+# a FIFO as the database is refused at once (reading its header waited for a writer for ever)
+mkfifo "$dir/fifo.db"
+check db-fifo 1 'not a regular file' timeout 10 "$hp" stats --db "$dir/fifo.db"
+check db-fifo-render 1 'not a regular file' timeout 10 "$hp" render --db "$dir/fifo.db" --pose "$P"
 check build-dir 1 "^handpose build: $dir/d exists and is not a file" "$hp" build --out "$dir/d" --views 4
 leftover=$(find "$dir" -name '.handpose-*' | wc -l)
 [[ $leftover == 0 ]] && ok || bad "$leftover temporary files left"

@@ -1,5 +1,6 @@
 /* test_blob.c - the component codec: bit-exact round trips on real entries and random
  * components, corrupt and truncated blobs rejected with a message, random bytes never crash. */
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -327,11 +328,57 @@ static void test_presplit(void) {
     CHECK(strstr(err, "cross") != NULL);
 }
 
+/* A blob beyond STORE_BLOB_MAX is neither written nor read (a crafted one made the checked
+ * decode quadratic in its size), and another blob version with a valid checksum is damage. */
+static void test_limits(void) {
+    /* a convex loop of 6,000 points: far more bytes than the limit */
+    enum { N = 6000 };
+    hp_vertex *pts = malloc(N * sizeof *pts);
+    REQUIRE(pts);
+    for (int i = 0; i < N; i++) {
+        double a = 2 * 3.14159265358979 * i / N;
+        pts[i] = (hp_vertex){(int32_t)lround(900000 * cos(a)), (int32_t)lround(900000 * sin(a)), 0};
+    }
+    char err[256] = "";
+    hp_builder *bd = hp_builder_new("big");
+    hp_component *c = NULL;
+    REQUIRE(bd && hp_builder_boundary(bd, pts, N, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_finish(bd, &c, err, sizeof err) == 0);
+    hp_builder_free(bd);
+    free(pts);
+    uint8_t *b = NULL;
+    size_t n = 0;
+    CHECK(store_blob_encode(c, &b, &n) == STORE_EINVAL && !b && n == 0);
+    hp_component_free(c);
+
+    size_t len = STORE_BLOB_MAX + 1;
+    uint8_t *q = calloc(len, 1);
+    REQUIRE(q);
+    q[0] = STORE_BLOB_VERSION;
+    uint32_t crc = store_crc32(0, q, len - 4);
+    for (int k = 0; k < 4; k++) q[len - 4 + k] = (uint8_t)(crc >> (8 * k));
+    hp_component *d = NULL;
+    CHECK(store_blob_decode(q, len, "x", &d, err, sizeof err) == STORE_ECORRUPT && !d);
+    CHECKF(strstr(err, "more than 16384") != NULL, "%s", err);
+
+    c = random_component();
+    REQUIRE(store_blob_encode(c, &b, &n) == 0);
+    b[0] = STORE_BLOB_VERSION + 1;
+    crc = store_crc32(0, b, n - 4);
+    for (int k = 0; k < 4; k++) b[n - 4 + k] = (uint8_t)(crc >> (8 * k));
+    CHECK(store_blob_decode(b, n, "x", &d, err, sizeof err) == STORE_ECORRUPT && !d);
+    CHECKF(strstr(err, "blob version 2, expected 1") != NULL, "%s", err);
+    free(b);
+    free(q);
+    hp_component_free(c);
+}
+
 int main(void) {
     test_crc();
     test_presplit();
     test_random();
     test_noncanonical();
+    test_limits();
     test_random_bytes();
     test_real();
     return hp_test_report("store_test_blob");
