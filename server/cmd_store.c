@@ -147,9 +147,17 @@ int hp_cmd_stats(int argc, char **argv) {
                 uint8_t *b = NULL;
                 size_t n = 0;
                 int e = store_blob(st, v, p, s, &b, &n, err, sizeof err);
-                if (e == STORE_ENOTFOUND) {
-                    missing++;
-                    continue;
+                if (e == STORE_ENOTFOUND) { /* recorded as not preprocessed, or damage */
+                    int m = store_entry_missing(st, v, p, s, err, sizeof err);
+                    if (m == 1) {
+                        missing++;
+                        continue;
+                    }
+                    if (m == 0)
+                        snprintf(err, sizeof err,
+                                 "no such entry, and none recorded as not preprocessed: a damaged "
+                                 "database; rebuild it with `handpose build`");
+                    e = m ? m : STORE_ECORRUPT;
                 }
                 hp_component *c = NULL;
                 if (!e)

@@ -1,6 +1,7 @@
 /*
- * corrupt_blob.c DB VIEW PART SETTING - flips one bit in the middle of a component blob in
- * place (the database fault the service must survive: that entry's checksum fails).
+ * corrupt_blob.c DB VIEW PART SETTING [delete] - flips one bit in the middle of a component blob
+ * in place (the database fault the service must survive: that entry's checksum fails), or with
+ * `delete` removes the entry without recording it as not preprocessed (a damaged database).
  */
 #include <sqlite3.h>
 #include <stdio.h>
@@ -11,11 +12,19 @@ int main(int argc, char **argv) {
     sqlite3 *db = NULL;
     sqlite3_stmt *q = NULL;
     int rc = 1;
-    if (argc != 5) {
-        fprintf(stderr, "usage: corrupt_blob DB VIEW PART SETTING\n");
+    if (argc != 5 && !(argc == 6 && !strcmp(argv[5], "delete"))) {
+        fprintf(stderr, "usage: corrupt_blob DB VIEW PART SETTING [delete]\n");
         return 2;
     }
     int key[3] = {atoi(argv[2]), atoi(argv[3]), atoi(argv[4])};
+    if (argc == 6) {
+        char sql[160];
+        snprintf(sql, sizeof sql, "DELETE FROM components WHERE view=%d AND part=%d AND setting=%d",
+                 key[0], key[1], key[2]);
+        rc = sqlite3_open(argv[1], &db) != SQLITE_OK ||
+             sqlite3_exec(db, sql, NULL, NULL, NULL) != SQLITE_OK || sqlite3_changes(db) != 1;
+        goto done;
+    }
     if (sqlite3_open(argv[1], &db) != SQLITE_OK ||
         sqlite3_prepare_v2(db, "SELECT blob FROM components WHERE view=? AND part=? AND setting=?",
                            -1, &q, NULL) != SQLITE_OK)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_db_faults.sh HANDPOSE CORRUPT_BLOB - database faults at the service: a missing file, a
 # wrong format version, a truncated file and a foreign file refuse to start (exit 1, naming
-# `handpose build`); a corrupted blob starts with a warning, the poses needing it answer 500
+# `handpose build`); stats of a database missing an entry it does not record says it is damaged;
+# a corrupted blob starts with a warning, the poses needing it answer 500
 # (logged), everything else keeps answering; 150 bad requests do not grow the resident memory
 # by more than 10%.
 set -u
@@ -28,6 +29,13 @@ head -c 100000 "$dir/h.db" >"$dir/t.db"
 refuse truncated "$dir/t.db" "damaged"
 printf 'not a database at all, just text\n%.0s' $(seq 10) >"$dir/x.db"
 refuse foreign "$dir/x.db" "not a handpose database"
+
+# an entry neither stored nor recorded as not preprocessed: stats says the database is damaged
+cp "$dir/h.db" "$dir/d.db"
+"$corrupt" "$dir/d.db" 1 2 3 delete || bad "corrupt tool (delete)"
+"$hp" stats --db "$dir/d.db" >"$dir/out" 2>&1
+code=$?
+[[ $code == 1 ]] && grep -q 'a damaged database' "$dir/out" && ok || bad "stats of a database without an entry: exit $code: $(cat "$dir/out")"
 
 cp "$dir/h.db" "$dir/c.db"
 "$corrupt" "$dir/c.db" 1 2 3 || bad "corrupt tool"
