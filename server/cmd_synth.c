@@ -137,6 +137,7 @@ static int make_truth(const args *a, hp_synth_truth *t) {
     double roll = 0;
     if (a->roll && parse_num(a->roll, -360, 360, &roll))
         return bad("--roll must be a number of degrees in [-360, 360], not '%s'", a->roll);
+    roll += 0.0; /* -0 reads as 0, as in a pose */
     int rc;
     if (a->pose) {
         hp_pose pose;

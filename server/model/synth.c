@@ -347,6 +347,7 @@ static int place_camera(const hp_synth_truth *t, const hp_synth_options *o, doub
             plo[1] = fmin(plo[1], y), phi[1] = fmax(phi[1], y);
         }
     double ex = phi[0] - plo[0], ey = phi[1] - plo[1];
+    if (!(ex > 0 && ey > 0 && isfinite(ex) && isfinite(ey))) return -2; /* nothing to frame */
     double s = fmin(t->fill * o->width / ex, t->fill * o->height / ey);
     im->pixel_per_mm = s;
     /* the box centre moves within the free margin (kept one pixel clear of the border) */
@@ -627,12 +628,28 @@ static void compose(const hp_synth_options *o, const light *L, const double *bg,
         }
 }
 
+/* What a caller may have overridden in a truth (the roll, say) must still make a picture: a NaN
+ * roll drew nothing and wrote null into the mapping. 0, or -1 with a message. */
+static int truth_check(const hp_synth_truth *t, char *err, size_t errlen) {
+    int finite = isfinite(t->roll_deg) && isfinite(t->fill) && isfinite(t->offset[0]) &&
+                 isfinite(t->offset[1]);
+    for (int i = 0; i < 3; i++) finite &= isfinite(t->dir[i]) && isfinite(t->up[i]);
+    for (int i = 0; i < 9; i++) finite &= isfinite(t->rot[i]);
+    if (!finite) return fail(err, errlen, -1, "the truth holds a number that is not finite");
+    if (!(t->fill > 0 && t->fill <= 1))
+        return fail(err, errlen, -1, "the truth's fill must be in (0, 1]");
+    if (fabs(t->offset[0]) > 1 || fabs(t->offset[1]) > 1)
+        return fail(err, errlen, -1, "the truth's offset must be in [-1, 1]");
+    return 0;
+}
+
 int hp_synth_render(const hp_synth_truth *t, const hp_synth_options *opt, hp_synth_frame *out,
                     char *err, size_t errlen) {
     if (!out) return fail(err, errlen, -1, "no output");
     memset(out, 0, sizeof *out);
     if (!t) return fail(err, errlen, -1, "no truth");
     int rc = hp_synth_options_check(opt, err, errlen);
+    if (!rc) rc = truth_check(t, err, errlen);
     if (rc) return rc;
     hand h;
     memset(&h, 0, sizeof h);
@@ -654,8 +671,11 @@ int hp_synth_render(const hp_synth_truth *t, const hp_synth_options *opt, hp_syn
         for (uint32_t i = 0; i < m->nv; i++) to_view(t, &m->v[3 * i], &vq[p][3 * i]);
     }
     hp_synth_image_info im;
-    if (place_camera(t, opt, vq, nv, &im)) {
-        rc = fail(err, errlen, -1, "camera distance too short for the hand");
+    int placed = place_camera(t, opt, vq, nv, &im);
+    if (placed) {
+        rc = fail(err, errlen, -1,
+                  placed == -1 ? "camera distance too short for the hand"
+                               : "the hand projects to no area: nothing to frame");
         goto done;
     }
     int ss = (size_t)opt->width * (size_t)opt->height <= HP_SYNTH_SUPERSAMPLE_PIXELS ? 3 : 1;

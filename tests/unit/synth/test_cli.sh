@@ -32,6 +32,7 @@ ok jpeg-signature cmp -s -n 3 "$dir/c.jpg" <(printf '\xff\xd8\xff')
 check png-with-jpeg-artefacts 0 '"width":64' "$hp" synth --random 8 --size 64 --jpeg 50 -o "$dir/d.PNG"
 check pose 0 '"source":"pose","view":3' "$hp" synth --pose "$pose" --orthographic --no-clutter --size 64 -o "$dir/e.png"
 check pose-roll 0 '"roll":-45,' "$hp" synth --pose "${pose/roll=30,/}" --roll -45 --seed 3 --size 64 -o "$dir/f.png"
+check roll-minus-zero 0 '"roll":0,' "$hp" synth --random 1 --roll -0 --size 64 -o "$dir/z.png"
 # the image replaces -o only once its truth is out: stdout full, the old file stays
 if [[ -w /dev/full ]]; then
   echo old >"$dir/keep.png"

@@ -114,6 +114,22 @@ static void drawing(void) {
     int rc = hp_synth_render(&close, &o, &f, err, sizeof err);
     CHECK(rc == 0 || (rc == -1 && strstr(err, "camera distance")));
     hp_synth_frame_free(&f);
+    /* a truth a caller changed into one that cannot be drawn (it drew an empty picture and wrote
+     * null into the mapping) */
+    hp_synth_options_default(&o);
+    hp_synth_truth odd = t;
+    odd.roll_deg = NAN;
+    EXPECT(hp_synth_render(&odd, &o, &f, err, sizeof err), "not finite");
+    CHECK(f.rgb == NULL);
+    odd = t;
+    odd.fill = 0;
+    EXPECT(hp_synth_render(&odd, &o, &f, err, sizeof err), "fill must be");
+    odd = t;
+    odd.offset[1] = -1.5;
+    EXPECT(hp_synth_render(&odd, &o, &f, err, sizeof err), "offset must be");
+    odd = t;
+    odd.rot[4] = INFINITY;
+    EXPECT(hp_synth_render(&odd, &o, &f, err, sizeof err), "not finite");
     hp_synth_frame_free(NULL);
     char *json = NULL;
     CHECK(hp_synth_truth_json(NULL, &json) == -1 && json == NULL);
