@@ -1,6 +1,7 @@
 /* cmd_store.c - `handpose build` and `handpose stats` (store_cli.h). Errors go to stderr. */
 #include <errno.h>
 #include <stdint.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,6 +49,27 @@ static int int_opt(const char *cmd, const char *name, const char *v, int lo, int
     return 0;
 }
 
+/* A build stopped by a signal removes its temporary files and lock, then ends as the signal
+ * would have ended it (its exit status tells the shell so). */
+static void on_stop(int sig) {
+    store_build_abandon();
+    signal(sig, SIG_DFL);
+    raise(sig); /* delivered when the handler returns */
+}
+
+static void catch_stops(void) {
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++) {
+        struct sigaction sa, old;
+        if (sigaction(sigs[i], NULL, &old) || old.sa_handler == SIG_IGN)
+            continue; /* ignored (nohup, a background job's SIGINT) stays ignored */
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_stop;
+        sigemptyset(&sa.sa_mask);
+        sigaction(sigs[i], &sa, NULL);
+    }
+}
+
 int hp_cmd_build(int argc, char **argv) {
     const char *out = NULL, *sviews = NULL, *sjobs = NULL, *siviews = NULL, *sstride = NULL;
     int no_index = 0;
@@ -81,6 +103,7 @@ int hp_cmd_build(int argc, char **argv) {
                                   .threads = jobs,
                                   .progress = isatty(2) ? index_progress : NULL}};
     store_index_hook hook = hp_index_hook(&ictx);
+    catch_stops();
     rc = store_build_indexed(out, views, jobs, isatty(2) ? progress : NULL, NULL,
                              index ? &hook : NULL, &st, err, sizeof err);
     clock_gettime(CLOCK_MONOTONIC, &t1);

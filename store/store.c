@@ -229,6 +229,35 @@ static int sink_view(void *ctx, int v, const store_pool_entry *e, int n, char *e
  * keeps beside them (VACUUM INTO writes one next to its target). */
 static const char *const tmp_suffixes[] = {".tmp", ".tmp-journal", ".tmp-wal", ".tmp-shm"};
 
+/* The files of the build in progress in this process, for store_build_abandon: kept in fixed
+ * buffers, so that a signal handler can remove them (unlink is async-signal-safe, free is not). */
+#define ABANDON_MAX 9 /* two temporary files with three journals each, and the lock */
+static char abandon_names[ABANDON_MAX][PATH_MAX];
+static volatile sig_atomic_t abandon_count;
+
+static void abandon_add(const char *name, const char *suffix) {
+    int n = abandon_count;
+    if (n < ABANDON_MAX &&
+        snprintf(abandon_names[n], PATH_MAX, "%s%s", name, suffix) < (int)PATH_MAX)
+        abandon_count = n + 1;
+}
+
+static void abandon_register(const char *tmp, const char *vac, const char *lock_path) {
+    abandon_count = 0;
+    for (size_t i = 1; i < sizeof tmp_suffixes / sizeof *tmp_suffixes; i++) {
+        abandon_add(tmp, tmp_suffixes[i] + 4); /* after ".tmp" */
+        abandon_add(vac, tmp_suffixes[i] + 4);
+    }
+    abandon_add(tmp, "");
+    abandon_add(vac, "");
+    abandon_add(lock_path, ""); /* last: the others are this build's while it is held */
+}
+
+void store_build_abandon(void) {
+    for (int i = 0; i < abandon_count; i++) unlink(abandon_names[i]);
+    abandon_count = 0;
+}
+
 static int is_tmp_suffix(const char *s) {
     for (size_t i = 0; i < sizeof tmp_suffixes / sizeof *tmp_suffixes; i++)
         if (!strcmp(s, tmp_suffixes[i])) return 1;
@@ -371,6 +400,7 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
     snprintf(lock_path, pl + 8, "%s.lock", path);
     if ((rc = lock_build(path, lock_path, &lock_fd, err, errlen))) goto cleanup;
     owns_tmp = 1; /* from here the temporary names are this build's */
+    abandon_register(tmp, vac, lock_path);
     unlink_with_journals(tmp);
     unlink_with_journals(vac);
     remove_stale(path, lock_fd >= 0);
@@ -487,6 +517,7 @@ cleanup:
     sqlite3_finalize(miss);
     sqlite3_finalize(meta);
     if (db) sqlite3_close(db);
+    if (owns_tmp) abandon_count = 0; /* removed below, or renamed into place */
     if (rc && owns_tmp) {
         unlink_with_journals(tmp);
         unlink_with_journals(vac);

@@ -77,6 +77,11 @@ typedef struct store_index_hook {
     void *ctx;
 } store_index_hook;
 
+/* Removes the temporary files and the lock of the build running in this process, if any, and
+ * forgets them: async-signal-safe, for a handler of SIGINT or SIGTERM that then ends the process
+ * (the build's own cleanup does not run then). An earlier database at the path is untouched. */
+void store_build_abandon(void);
+
 /* store_build, then the hook (may be NULL) before the database is checked and renamed. */
 int store_build_indexed(const char *path, int nviews, int jobs, store_progress_fn progress,
                         void *ctx, const store_index_hook *hook, store_build_stats *stats,

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # test_build.sh HANDPOSE - `handpose build` is deterministic for any --jobs (1, 2, 3 give the same
 # bytes), and a build killed midway (kill -9) leaves the previous database intact, or none at all;
-# the next build removes the killed build's temporary files and lock file. While a builder holds
+# the next build removes the killed build's temporary files and lock file; one stopped by SIGTERM,
+# SIGINT or SIGHUP removes its own at once. While a builder holds
 # a path's lock, a second build of it fails at once and touches nothing of the first one's.
 set -u
 hp=$1
@@ -46,6 +47,28 @@ compgen -G "$dir/new.db.build-*.tmp" >/dev/null && ok || bad "no temporary file 
 cmp -s "$dir/h.db" "$dir/ref.db" && cmp -s "$dir/new.db" "$dir/ref.db" && ok || bad "rebuilt databases differ"
 left=$(cd "$dir" && ls *.tmp *.lock 2>/dev/null)
 [[ -z $left ]] && ok || bad "stale temporary or lock files left: $left"
+
+# A build stopped by SIGTERM, SIGINT or SIGHUP (not -9) removes its own temporary files and
+# lock, ends by that signal, and leaves the previous database as it was.
+stop_midway() { # stop_midway SIGNAL
+    env --default-signal="$1" "$hp" build --out "$dir/h.db" --views 400 --jobs 2 --no-index 2>/dev/null &
+    bg=$!
+    for _ in $(seq 600); do
+        compgen -G "$dir/h.db.build-$bg.tmp" >/dev/null && break
+        sleep 0.05
+    done
+    sleep 0.5
+    compgen -G "$dir/h.db.build-$bg.tmp" >/dev/null && ok || bad "$1: no temporary file (stopped too late?)"
+    kill "-$1" $bg
+    wait $bg 2>/dev/null
+    local code=$?
+    bg=
+    [[ $code == $((128 + $(kill -l "$1"))) ]] && ok || bad "$1: exit $code, not by the signal"
+    left=$(cd "$dir" && ls h.db.* 2>/dev/null)
+    [[ -z $left ]] && ok || bad "$1: a stopped build left $left"
+    cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "$1: the previous database changed"
+}
+for sig in TERM INT HUP; do stop_midway $sig; done
 
 # A live builder (flock(1) holding the lock for it) with a temporary file under a live pid.
 touch "$dir/h.db.build-$$.tmp"
