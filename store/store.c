@@ -358,9 +358,21 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
                         char *err, size_t errlen) {
     if (!path || !*path || nviews < 4 || nviews > 10000)
         return store_fail(err, errlen, STORE_EINVAL, "need a path and 4 <= views <= 10000");
+    /* A symbolic link is followed: the file it names is replaced and the link stays. */
     struct stat sb;
-    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) /* found now, not at the final rename */
+    char *real = NULL;
+    if (lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode)) {
+        if (!(real = realpath(path, NULL)))
+            return store_fail(err, errlen, STORE_EIO, "%s: a link to nothing: %s", path,
+                              strerror(errno));
+        path = real;
+    }
+    int exists = stat(path, &sb) == 0;
+    if (exists && !S_ISREG(sb.st_mode)) { /* found now, not at the final rename */
+        free(real);
         return store_fail(err, errlen, STORE_EINVAL, "%s exists and is not a file", path);
+    }
+    mode_t keep_mode = exists ? sb.st_mode & 0777 : 0; /* the replaced file's permission bits */
     int rc = 0;
     sqlite3 *db = NULL;
     sqlite3_stmt *ins = NULL, *miss = NULL, *meta = NULL;
@@ -505,6 +517,10 @@ int store_build_indexed(const char *path, int nviews, int jobs, store_progress_f
         goto cleanup;
     }
     if (stat(vac, &sb) == 0) st.file_bytes = (uint64_t)sb.st_size;
+    if (exists && chmod(vac, keep_mode)) {
+        rc = store_fail(err, errlen, STORE_EIO, "chmod %s: %s", vac, strerror(errno));
+        goto cleanup;
+    }
     if (rename(vac, path)) {
         rc = store_fail(err, errlen, STORE_EIO, "rename %s -> %s: %s", vac, path, strerror(errno));
         goto cleanup;
@@ -531,6 +547,7 @@ cleanup:
     free(vac);
     free(lock_path);
     free(dir);
+    free(real);
     return rc;
 }
 

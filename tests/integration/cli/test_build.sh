@@ -2,7 +2,8 @@
 # test_build.sh HANDPOSE - `handpose build` is deterministic for any --jobs (1, 2, 3 give the same
 # bytes), and a build killed midway (kill -9) leaves the previous database intact, or none at all;
 # the next build removes the killed build's temporary files and lock file; one stopped by SIGTERM,
-# SIGINT or SIGHUP removes its own at once. While a builder holds
+# SIGINT or SIGHUP removes its own at once. A link as the output is followed and the replaced
+# file's mode kept. While a builder holds
 # a path's lock, a second build of it fails at once and touches nothing of the first one's.
 set -u
 hp=$1
@@ -69,6 +70,20 @@ stop_midway() { # stop_midway SIGNAL
     cmp -s "$dir/h.db" "$dir/ref.db" && ok || bad "$1: the previous database changed"
 }
 for sig in TERM INT HUP; do stop_midway $sig; done
+
+# A link is followed (the file it names is replaced, the link stays) and the replaced file's
+# permission bits are kept; a link to nothing is refused.
+cp "$dir/ref.db" "$dir/target.db"
+chmod 0640 "$dir/target.db"
+ln -s target.db "$dir/link.db"
+"$hp" build --out "$dir/link.db" --views 5 --no-index 2>/dev/null || bad "build through a link"
+[[ -L $dir/link.db && $(readlink "$dir/link.db") == target.db ]] && ok || bad "the link was replaced"
+! cmp -s "$dir/target.db" "$dir/ref.db" && [[ $(stat -c %a "$dir/target.db") == 640 ]] && ok ||
+    bad "the linked file: mode $(stat -c %a "$dir/target.db"), or not rebuilt"
+ln -s nothing.db "$dir/dangling.db"
+"$hp" build --out "$dir/dangling.db" --views 4 --no-index 2>"$dir/dangling.log" && bad "a link to nothing was built"
+grep -q 'a link to nothing' "$dir/dangling.log" && [[ ! -e $dir/nothing.db ]] && ok || bad "dangling link: $(cat "$dir/dangling.log")"
+rm -f "$dir/link.db" "$dir/target.db" "$dir/dangling.db"
 
 # A live builder (flock(1) holding the lock for it) with a temporary file under a live pid.
 touch "$dir/h.db.build-$$.tmp"
