@@ -15,7 +15,8 @@
  *    (toward the viewer, hand frame), "up": [x,y,z] (views-table convention, before roll),
  *    "roll": deg (the image turned counter-clockwise), "joints": {"thumb": {"cmc_flex": d, ...},
  *    "index": {"mcp_flex": d, ...}, ...}, "nearest": {"view": V, "view_angle_deg": a,
- *    "thumb": T, "index": I, "middle": M, "ring": G, "pinky": P}, "attempts": n,
+ *    "thumb": T, "index": I, "middle": M, "ring": G, "pinky": P, "roll": r (the roll that view
+ *    needs for the same upright hand: hp_synth_roll_in_view)}, "attempts": n,
  *    "image": {"width", "height", "projection": "perspective"|"orthographic", "pixel_per_mm",
  *    "center": [u, v], "target": [x, y, z], "camera_distance_mm" (perspective only), "fill"}}
  *   "image" appears once a drawing filled t->image; its mapping is the one in hp_synth.h.

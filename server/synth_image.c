@@ -4,6 +4,7 @@
 
 #include <cjson/cJSON.h>
 #include <stdio.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -155,6 +156,12 @@ static int add_joints(cJSON *root, const hp_synth_truth *t) {
         return -2;
     for (int p = 1; p < HP_NPARTS; p++)
         if (!cJSON_AddNumberToObject(n, hp_hand_part_name(p), t->nearest[p])) return -2;
+    const hp_view *vs = hp_synth_views();
+    if (vs && t->nearest_view >= 0 && t->nearest_view < HP_VIEWS_COUNT) {
+        const hp_view *v = &vs[t->nearest_view];
+        double r = round(hp_synth_roll_in_view(t, v->dir, v->up) * 1e6) / 1e6;
+        if (!cJSON_AddNumberToObject(n, "roll", r < 360 ? r : 0)) return -2;
+    }
     return 0;
 }
 

@@ -112,6 +112,12 @@ int hp_synth_random(uint64_t seed, hp_synth_truth *truth, char *err, size_t errl
 int hp_synth_from_pose(const hp_pose *pose, uint64_t seed, hp_synth_truth *truth, char *err,
                        size_t errlen);
 
+/* The truth's roll as a view of direction dir and up vector up (a database view) must be rolled
+ * to show the picture's hand upright alike: the two frames differ by the turn of the truth's
+ * own image axes in that view's image (up to 180 degrees near the poles, where up vectors switch
+ * reference), so an estimate's roll compares with this, not with t->roll_deg. [0, 360). */
+double hp_synth_roll_in_view(const hp_synth_truth *t, const double dir[3], const double up[3]);
+
 /* The 130 database views (computed once; NULL only when out of memory). */
 const hp_view *hp_synth_views(void);
 

@@ -92,6 +92,21 @@ static void frame_of(const double d[3], double up[3], double rot[9]) {
     memcpy(rot + 6, d, 3 * sizeof *d);
 }
 
+double hp_synth_roll_in_view(const hp_synth_truth *t, const double dir[3], const double up[3]) {
+    double x[3];
+    hp_vec3_cross(x, up, dir); /* the view's image x axis, as frame_of builds it */
+    hp_vec3_unit(x);
+    /* How far the truth's unrolled image axes lie turned in that view's image, counter-clockwise:
+     * the mean of the x axis's turn and the y axis's (projected between planes up to 11 degrees
+     * apart they turn by slightly different amounts), which is the rotation that fits both. */
+    double ax = atan2(dot3(up, t->rot), dot3(x, t->rot));
+    double ay = atan2(-dot3(x, t->rot + 3), dot3(up, t->rot + 3));
+    double phi = atan2(sin(ax) + sin(ay), cos(ax) + cos(ay)) / DEG;
+    double r = fmod(t->roll_deg - phi, 360);
+    if (r < 0) r += 360;
+    return r < 360 ? r + 0.0 : 0; /* a tiny negative wraps to 360 in doubles */
+}
+
 /* Nearest view by angle, and per finger the setting nearest in joint angles (lowest on ties). */
 static void fill_nearest(const hp_view *vs, hp_synth_truth *t) {
     double best = -2;

@@ -13,6 +13,7 @@ struct hp_estimator {
     hp_complib *lib;
     hp_vptree *tree;
     double *dirs; /* 3 per view */
+    double *ups;  /* 3 per view */
     int *near;    /* HP_ESTIMATE_NEAR_VIEWS per view: the nearest other views, nearest first */
     int nviews;
 };
@@ -81,14 +82,13 @@ int hp_estimator_open(store *st, size_t cache_entries, hp_estimator **out, char 
     int rc = 0;
     e->nviews = store_nviews(st);
     e->dirs = malloc(3 * (size_t)(e->nviews > 0 ? e->nviews : 1) * sizeof *e->dirs);
-    if (!e->dirs) {
+    e->ups = malloc(3 * (size_t)(e->nviews > 0 ? e->nviews : 1) * sizeof *e->ups);
+    if (!e->dirs || !e->ups) {
         rc = fail(err, errlen, STORE_ENOMEM, "estimator: out of memory");
         goto done;
     }
-    for (int v = 0; v < e->nviews && !rc; v++) {
-        double up[3];
-        rc = store_view(st, v, e->dirs + 3 * v, up, err, errlen);
-    }
+    for (int v = 0; v < e->nviews && !rc; v++)
+        rc = store_view(st, v, e->dirs + 3 * v, e->ups + 3 * v, err, errlen);
     if (!rc && near_views(e)) rc = fail(err, errlen, STORE_ENOMEM, "estimator: out of memory");
     if (rc || (rc = hp_poseset_load(st, &e->ps, err, errlen)) ||
         (rc = hp_complib_load(st, e->nviews, &e->lib, err, errlen)))
@@ -108,6 +108,7 @@ void hp_estimator_free(hp_estimator *e) {
     hp_complib_free(e->lib);
     hp_poseset_free(&e->ps);
     free(e->dirs);
+    free(e->ups);
     free(e->near);
     free(e);
 }
@@ -123,6 +124,10 @@ const hp_vptree *hp_estimator_tree(const hp_estimator *e) {
 }
 const double *hp_estimator_direction(const hp_estimator *e, int view) {
     return e && view >= 0 && view < e->nviews ? e->dirs + 3 * view : NULL;
+}
+
+const double *hp_estimator_up(const hp_estimator *e, int view) {
+    return e && view >= 0 && view < e->nviews ? e->ups + 3 * view : NULL;
 }
 
 static int cand_cmp(const void *pa, const void *pb) {

@@ -52,6 +52,8 @@ const hp_poseset *hp_estimator_poses(const hp_estimator *e);
 const hp_vptree *hp_estimator_tree(const hp_estimator *e); /* NULL without an index */
 /* The view's direction toward the viewer (3 doubles), or NULL when out of range. */
 const double *hp_estimator_direction(const hp_estimator *e, int view);
+/* The view's up vector (its image's y axis before roll; 3 doubles), or NULL when out of range. */
+const double *hp_estimator_up(const hp_estimator *e, int view);
 
 typedef struct hp_estimate_opts {
     int strategy;    /* hp_strategy */

@@ -36,7 +36,7 @@ alive() { [[ $(curl -s -o /dev/null -w '%{http_code}' "$url/healthz") == 200 ]] 
 "$hp" synth --random 7 --jpeg 85 -o "$dir/r.jpg" >/dev/null 2>&1 || bad "synth jpeg"
 "$hp" estimate --db "$dir/h.db" "$dir/q.png" >"$dir/cli.json" 2>"$dir/cli.err" && ok || bad "cli: $(cat "$dir/cli.err")"
 # the answer is the truth's nearest database pose (view and every setting), the roll within 1 degree
-want=$(sed -n 's/.*"nearest":{"view":\([0-9]*\),"view_angle_deg":[^,]*,"thumb":\([0-9]*\),"index":\([0-9]*\),"middle":\([0-9]*\),"ring":\([0-9]*\),"pinky":\([0-9]*\)}.*/\1 \2 \3 \4 \5 \6/p' "$dir/truth.json")
+want=$(sed -n 's/.*"nearest":{"view":\([0-9]*\),"view_angle_deg":[^,]*,"thumb":\([0-9]*\),"index":\([0-9]*\),"middle":\([0-9]*\),"ring":\([0-9]*\),"pinky":\([0-9]*\)[,}].*/\1 \2 \3 \4 \5 \6/p' "$dir/truth.json")
 got=$(sed -n 's/^{"pose":{"view":\([0-9]*\),"roll":\([-0-9.e+]*\),"direction":\[[^]]*\],"thumb":\([0-9]*\),"index":\([0-9]*\),"middle":\([0-9]*\),"ring":\([0-9]*\),"pinky":\([0-9]*\)}.*/\1 \3 \4 \5 \6 \7 \2/p' "$dir/cli.json")
 [[ $want == "1 0 3 3 3 3" && ${got% *} == "$want" ]] && awk -v r="${got##* }" 'BEGIN { exit !(r > 29 && r < 31) }' && ok || bad "cli pose '$got', truth '$want': $(head -c 200 "$dir/cli.json")"
 grep -q '"parts_found":\["palm"' "$dir/cli.json" && grep -q '"renders":[1-9]' "$dir/cli.json" && ok || bad "cli fields"

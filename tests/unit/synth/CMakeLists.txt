@@ -1,7 +1,7 @@
 # Unit tests of the synthetic photographs (server/model/hp_synth.h, server/hp_synth_image.h):
 # one program per file; linked as C++ where the OpenCV shim comes in.
 if(TARGET hp_synth_image AND TARGET rt_support_base)
-  foreach(t determinism ongrid segment errors)
+  foreach(t determinism ongrid segment errors roll_frame)
     add_executable(synth_test_${t} test_${t}.c)
     target_link_libraries(synth_test_${t} PRIVATE hp_synth_image hp_testsupport ${MATH_LIBRARY})
     set_target_properties(synth_test_${t} PROPERTIES LINKER_LANGUAGE CXX)
