@@ -21,15 +21,20 @@ done
 # per view: a palm entry and one per finger setting (thumb 7, index 9, middle 8, ring 9, pinky 9)
 grep -q "$((4 * (1 + 7 + 9 + 8 + 9 + 9))) entries" "$dir/j2.log" && ok || bad "entries: $(cat "$dir/j2.log")"
 
-# kill_midway OUT: starts a long build of OUT, kills it -9 once its temporary file exists.
-kill_midway() {
-    "$hp" build --out "$1" --views 400 --jobs 2 --no-index 2>/dev/null &
+# start_midway OUT [SIGNAL]: starts a long build of OUT (SIGNAL at its default action, which a
+# background job's SIGINT is not) and returns once its temporary file exists; bg is its pid.
+start_midway() {
+    env ${2:+--default-signal="$2"} "$hp" build --out "$1" --views 400 --jobs 2 --no-index 2>/dev/null &
     bg=$!
     for _ in $(seq 600); do
         compgen -G "$1.build-$bg.tmp" >/dev/null && break
         sleep 0.05
     done
     sleep 0.5
+}
+# kill_midway OUT: a long build of OUT killed -9 once its temporary file exists.
+kill_midway() {
+    start_midway "$1"
     kill -9 $bg
     wait $bg 2>/dev/null
     bg=
@@ -52,13 +57,7 @@ left=$(cd "$dir" && ls *.tmp *.lock 2>/dev/null)
 # A build stopped by SIGTERM, SIGINT or SIGHUP (not -9) removes its own temporary files and
 # lock, ends by that signal, and leaves the previous database as it was.
 stop_midway() { # stop_midway SIGNAL
-    env --default-signal="$1" "$hp" build --out "$dir/h.db" --views 400 --jobs 2 --no-index 2>/dev/null &
-    bg=$!
-    for _ in $(seq 600); do
-        compgen -G "$dir/h.db.build-$bg.tmp" >/dev/null && break
-        sleep 0.05
-    done
-    sleep 0.5
+    start_midway "$dir/h.db" "$1"
     compgen -G "$dir/h.db.build-$bg.tmp" >/dev/null && ok || bad "$1: no temporary file (stopped too late?)"
     kill "-$1" $bg
     wait $bg 2>/dev/null
