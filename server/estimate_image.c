@@ -41,10 +41,10 @@ static const char *vision_code(int rc) {
 /*
  * The decode gate. From decoding until the shrink to the work size, an image holds several
  * bytes per pixel of the size it decodes to (the decoder's own buffers, up to 8 for a progressive
- * CMYK JPEG, then two RGB copies; a progressive JPEG keeps coefficients for every block of its
- * full size whatever its scale), and a file of 171 bytes may declare 40 MP. So across all threads
- * at most HP_ESTIMATE_DECODE_BUDGET pixels are in that state at once; a request waits its turn,
- * for the decode wait at most (hp_estimate_set_decode_wait), and is then told to come back.
+ * CMYK JPEG, then two RGB copies; a JPEG of several scans keeps coefficients for every block of
+ * its full size whatever its scale), and a file of 171 bytes may declare 40 MP. So across all
+ * threads at most HP_ESTIMATE_DECODE_BUDGET pixels are in that state at once; a request waits its
+ * turn, for the decode wait at most (hp_estimate_set_decode_wait), and is then told to come back.
  * An image above the budget on its own (a caller's larger max_pixels) goes through alone.
  */
 static pthread_mutex_t gate_mu = PTHREAD_MUTEX_INITIALIZER;

@@ -248,8 +248,10 @@ export function setupEstimate(model, views, onUsePose) {
       el.note.dataset.seed = String(seed);
       await run(blob, `sample ${seed}`);
     } catch (err) {
-      if ((err && err.name === "AbortError") || (sampleCtl && ctl !== sampleCtl)) return;
-      if (ctl === sampleCtl) sampleCtl = null;
+      // a newer click or file took over (an abort can also surface as another error while an
+      // error answer's body is being read)
+      if (ctl !== sampleCtl || ctl.signal.aborted) return;
+      sampleCtl = null;
       el.status.textContent = "";
       showError(err);
     }

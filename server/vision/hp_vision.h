@@ -97,8 +97,9 @@ int hp_vision_decode(const void *bytes, size_t n, uint64_t max_pixels, hp_vision
  * only min_side pixels: a JPEG at 1/scale of its size (libjpeg's DCT scaling: 2, 4 or 8, the
  * largest whose longer side keeps min_side pixels; ceil(width / scale) x ceil(height / scale)),
  * anything else, or min_side <= 0, at full size (scale 1). cost_pixels is what the decode holds
- * at once, in pixels: the output's, but the whole image's for a progressive JPEG, whose
- * coefficients libjpeg keeps for every block.
+ * at once, in pixels: the output's, but the whole image's for a JPEG of several scans
+ * (progressive, or sequential with a first scan of fewer components than the frame, or one whose
+ * first scan cannot be read from the header), whose coefficients libjpeg keeps for every block.
  */
 typedef struct hp_vision_decode_plan {
     int format;        /* HP_VISION_FORMAT_* */

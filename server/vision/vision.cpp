@@ -93,10 +93,27 @@ bool sof_supported(uint8_t m, uint8_t precision) {
 
 // A frame's components: their ids and blocks per MCU (H x V), what a scan of each costs.
 struct jpeg_frame {
-    int nf = 0, total = 0; // components; the sum of their H x V (a whole pass)
-    bool progressive = false;
+    int nf = 0, total = 0;    // components; the sum of their H x V (a whole pass)
+    bool full_buffer = false; // libjpeg keeps every block's coefficients (more than one scan)
     uint8_t id[256] = {}, hv[256] = {};
 };
+
+// The component count of the first scan header after offset `from` (the end of the frame
+// header), walking the marker segments between; -1 when there is none to be read.
+int first_scan_components(const uint8_t *b, size_t n, size_t i) {
+    for (;;) {
+        if (i >= n || b[i] != 0xFF) return -1;
+        while (i < n && b[i] == 0xFF) i++;
+        if (i >= n) return -1;
+        uint8_t m = b[i++];
+        if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;
+        if (n - i < 2) return -1;
+        size_t len = be16(b + i);
+        if (m == 0xDA) return len >= 3 && n - i >= 3 ? b[i + 2] : -1;
+        if (len < 2 || len > n - i) return -1;
+        i += len;
+    }
+}
 
 // Walks the marker segments after SOI up to the first SOFn. Strict: garbage between segments,
 // a scan before the frame header or a segment running past the end is corrupt. *sof_end is the
@@ -127,7 +144,10 @@ int probe_jpeg(const uint8_t *b, size_t n, uint32_t *w, uint32_t *h, size_t *sof
             jpeg_frame own, *f = fr ? fr : &own;
             *f = jpeg_frame();
             f->nf = b[i + 7];
-            f->progressive = m == 0xC2 || m == 0xCA;
+            // Progressive, or sequential with a first scan of fewer components than the frame
+            // (then more scans follow): libjpeg buffers the whole image's coefficients.
+            int ns = first_scan_components(b, n, i + len);
+            f->full_buffer = m == 0xC2 || m == 0xCA || ns < 0 || ns < b[i + 7];
             for (int c = 0; c < f->nf; c++) {
                 uint8_t id = b[i + 8 + 3 * c], hs = b[i + 9 + 3 * c] >> 4,
                         vs = b[i + 9 + 3 * c] & 15;
@@ -230,7 +250,7 @@ int probe(const uint8_t *b, size_t n, int *format, uint32_t *w, uint32_t *h, siz
 // the upsampling and the colour conversion are skipped. The largest f whose longer side still
 // has min_side pixels; 1 for PNG (libpng cannot) and for min_side <= 0.
 void plan_scale(hp_vision_decode_plan *plan, uint32_t w, uint32_t h, int min_side,
-                bool progressive) {
+                bool full_buffer) {
     uint32_t side = w > h ? w : h, f = 1;
     if (plan->format == HP_VISION_FORMAT_JPEG && min_side > 0)
         while (f < 8 && (side + 2 * f - 1) / (2 * f) >= (uint32_t)min_side) f *= 2;
@@ -239,9 +259,9 @@ void plan_scale(hp_vision_decode_plan *plan, uint32_t w, uint32_t h, int min_sid
     plan->scale = (int)f;
     plan->out_width = (int)((w + f - 1) / f);
     plan->out_height = (int)((h + f - 1) / f);
-    // a progressive JPEG's coefficients are kept for every block of the full image
+    // a JPEG of several scans keeps its coefficients for every block of the full image
     plan->cost_pixels =
-        progressive ? (uint64_t)w * h : (uint64_t)plan->out_width * plan->out_height;
+        full_buffer ? (uint64_t)w * h : (uint64_t)plan->out_width * plan->out_height;
 }
 
 int read_flags(int scale) {
@@ -605,7 +625,7 @@ int hp_vision_plan_decode(const void *bytes, size_t n, int min_side, hp_vision_d
     size_t sof_end = 0;
     int rc = probe(static_cast<const uint8_t *>(bytes), n, &plan->format, &w, &h, &sof_end, &fr);
     if (rc != HP_VISION_OK) return rc;
-    plan_scale(plan, w, h, min_side, fr.progressive);
+    plan_scale(plan, w, h, min_side, fr.full_buffer);
     return HP_VISION_OK;
 }
 
@@ -631,7 +651,7 @@ int hp_vision_decode_scaled(const void *bytes, size_t n, uint64_t max_pixels, in
         long limit = (long)hp_vision_jpeg_max_passes((int)w, (int)h) * fr.total;
         if (count_jpeg_scan_blocks(b, n, sof_end, &fr, limit) > limit) return HP_VISION_ERR_CORRUPT;
     }
-    plan_scale(&plan, w, h, min_side, fr.progressive);
+    plan_scale(&plan, w, h, min_side, fr.full_buffer);
     bool alpha = plan.format == HP_VISION_FORMAT_PNG && png_has_alpha(b, n);
     // A decoder failure is the input's fault, so OpenCV errors mean CORRUPT here.
     return guarded(HP_VISION_ERR_CORRUPT, [&]() -> int {

@@ -441,12 +441,23 @@ static void test_scaled_decode(void) {
     CHECK(small->width == 2601 && small->height == 1301 && mean_abs_diff(small, img) == 0.0);
     free(buf);
 
-    /* from headers alone: a progressive JPEG keeps the whole image's coefficients */
+    /* From headers alone: a JPEG of several scans keeps the whole image's coefficients, whether
+     * progressive or sequential with a first scan of fewer components than the frame (a 169-byte
+     * file of that kind declaring 40 MP had been counted at its 1/8 output); one that cannot be
+     * told counts in full too. */
+    static const uint8_t sos3[] = {0xFF, 0xDA, 0x00, 0x0C, 0x03, 0x01, 0x00,
+                                   0x02, 0x11, 0x03, 0x11, 0x00, 0x3F, 0x00};
+    static const uint8_t sos1[] = {0xFF, 0xDA, 0x00, 0x08, 0x01, 0x01, 0x00, 0x00, 0x3F, 0x00};
     uint8_t b[128];
     size_t n = make_jpeg_header(b, 0xC2, 4000, 3000);
-    check_plan(b, n, 640, HP_VISION_FORMAT_JPEG, 4, 1000, 750, 4000u * 3000u);
+    memcpy(b + n, sos3, sizeof sos3);
+    check_plan(b, n + sizeof sos3, 640, HP_VISION_FORMAT_JPEG, 4, 1000, 750, 4000u * 3000u);
     n = make_jpeg_header(b, 0xC0, 3000, 4000);
-    check_plan(b, n, 640, HP_VISION_FORMAT_JPEG, 4, 750, 1000, 750u * 1000u);
+    memcpy(b + n, sos3, sizeof sos3);
+    check_plan(b, n + sizeof sos3, 640, HP_VISION_FORMAT_JPEG, 4, 750, 1000, 750u * 1000u);
+    memcpy(b + n, sos1, sizeof sos1);
+    check_plan(b, n + sizeof sos1, 640, HP_VISION_FORMAT_JPEG, 4, 750, 1000, 3000u * 4000u);
+    check_plan(b, n, 640, HP_VISION_FORMAT_JPEG, 4, 750, 1000, 3000u * 4000u); /* no scan */
     hp_vision_decode_plan p;
     CHECK(hp_vision_plan_decode(b, n - 1, 640, &p) == HP_VISION_ERR_CORRUPT);
     CHECK(p.format == HP_VISION_FORMAT_JPEG && p.scale == 0 && p.cost_pixels == 0);
