@@ -69,13 +69,15 @@ static int same_dir(const char *dir, const char *canon) {
  * name itself is not resolved (that would give the file the descriptor has open). */
 static int named_fd(const char *path) {
     const char *slash = strrchr(path, '/');
-    if (!slash || !slash[1]) return -1;
-    const char *base = slash + 1;
-    char dir[PATH_MAX];
-    size_t dl = slash == path ? 1 : (size_t)(slash - path);
-    if (dl >= sizeof dir) return -1;
-    memcpy(dir, path, dl);
-    dir[dl] = 0;
+    const char *base = slash ? slash + 1 : path; /* a bare name is in "." ("1" in /dev/fd) */
+    if (!*base) return -1;
+    char dir[PATH_MAX] = ".";
+    if (slash) {
+        size_t dl = slash == path ? 1 : (size_t)(slash - path);
+        if (dl >= sizeof dir) return -1;
+        memcpy(dir, path, dl);
+        dir[dl] = 0;
+    }
     if (strspn(base, "0123456789") == strlen(base) && strlen(base) <= 6)
         return same_dir(dir, "/proc/self/fd") ? atoi(base) : -1;
     if (strcmp(base, "stdout") && strcmp(base, "stderr")) return -1;

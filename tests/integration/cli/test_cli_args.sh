@@ -84,7 +84,8 @@ echo first >"$dir/log"
 "$hp" render --db "$db" --pose "$P" -o /dev/./stdout >>"$dir/log" 2>/dev/null
 "$hp" render --db "$db" --pose "$P" -o //dev/stdout >>"$dir/log" 2>/dev/null
 bash -c 'exec "$0" render --db "$1" --pose "$2" -o "/proc/$$/fd/3"' "$hp" "$db" "$P" 3>>"$dir/log" 2>/dev/null
-[[ $(head -1 "$dir/log") == first && $(grep -c '"surface": "palm"' "$dir/log") -ge 5 ]] && ok || bad "appended log replaced: $(head -c 100 "$dir/log")"
+(cd /dev/fd && exec "$hp" render --db "$db" --pose "$P" -o 3) 3>>"$dir/log" 2>/dev/null # a bare name
+[[ $(head -1 "$dir/log") == first && $(grep -c '"surface": "palm"' "$dir/log") -ge 6 ]] && ok || bad "appended log replaced: $(head -c 100 "$dir/log")"
 # set-user-ID is not carried over to the new file
 echo x >"$dir/suid.json"
 chmod 4755 "$dir/suid.json"
