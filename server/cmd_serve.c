@@ -342,6 +342,15 @@ int hp_cmd_serve(int argc, char **argv) {
                                {"--max-budget", NULL, &smax, NULL},
                                {"--vp-cache", NULL, &svp, NULL},
                                {"--decode-wait", NULL, &swait, NULL}};
+    /* A stop asked for while the service starts (the listen address resolves, the database
+     * loads) stays pending until it can drain: unhandled, SIGTERM would kill the start outright,
+     * or, for a container's PID 1, be ignored (docker stop then waits out its grace period).
+     * hp_http_run_until_signal takes it. */
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stops, NULL);
     int prc =
         hp_cli_parse("serve", argc, argv, opts, sizeof opts / sizeof *opts, serve_usage, NULL);
     if (prc) return prc == 1 ? 0 : 2;
@@ -378,14 +387,6 @@ int hp_cmd_serve(int argc, char **argv) {
         fprintf(stderr, "handpose serve: %s\n%s", err, serve_usage);
         return 2;
     }
-    /* A stop asked for while the database loads stays pending until the service can drain:
-     * unhandled, SIGTERM would kill the load outright, or, for a container's PID 1, be ignored
-     * (docker stop then waits out its grace period). hp_http_run_until_signal takes it. */
-    sigset_t stops;
-    sigemptyset(&stops);
-    sigaddset(&stops, SIGINT);
-    sigaddset(&stops, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stops, NULL);
     service sv = {0};
     sv.db = db;
     sv.st = store_open(db, err, sizeof err);
