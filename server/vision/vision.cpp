@@ -98,7 +98,7 @@ struct jpeg_frame {
     uint8_t id[256] = {}, hv[256] = {};
 };
 
-// The component count of the first scan header after offset `from` (the end of the frame
+// The component count of the first scan header at or after offset i (the end of the frame
 // header), walking the marker segments between; -1 when there is none to be read.
 int first_scan_components(const uint8_t *b, size_t n, size_t i) {
     for (;;) {
