@@ -12,61 +12,103 @@ trap 'for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done; rm -rf "$dir"
 pass=0 fail=0
 ok() { pass=$((pass + 1)); }
 bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
-"$hp" build --out "$dir/h.db" --views 4 --index-stride 50 >/dev/null 2>&1 || bad build
+# A tree over every tenth pose: its load gives a start-up window of a fifth of a second or more.
+"$hp" build --out "$dir/h.db" --views 4 --index-stride 10 >/dev/null 2>&1 || bad build
+
+# The polls below use builtins only (no fork per poll), so a loaded machine still samples the
+# window many times; a read with a timeout on a pipe that never gets data is the pause.
+exec {pause}<> <(:)
 
 # Waits (up to 10 s) until process $1 runs handpose (the shell's fork may block signals for a
 # moment) and its main thread blocks SIGINT and SIGTERM (bits 2 and 15 of SigBlk): from then on
-# a stop must not be lost. The load that follows takes a fifth of a second or more.
+# a stop must not be lost.
 wait_blocked() {
-  local mask
-  for _ in $(seq 1000); do
-    if [[ $(cat "/proc/$1/comm" 2>/dev/null) == handpose ]]; then
-      mask=$(sed -n 's/^SigBlk:\t*//p' "/proc/$1/status" 2>/dev/null)
+  local comm key val mask end=$((SECONDS + 10))
+  while ((SECONDS < end)); do
+    comm=
+    read -r comm 2>/dev/null <"/proc/$1/comm"
+    if [[ $comm == handpose ]]; then
+      mask=
+      while IFS=$'\t' read -r key val; do
+        [[ $key == SigBlk: ]] && mask=$val && break
+      done 2>/dev/null <"/proc/$1/status"
       [[ -n $mask ]] && (((16#$mask & 16#4002) == 16#4002)) && return 0
     fi
-    sleep 0.005
+    read -r -t 0.001 -u "$pause" _
   done
   return 1
 }
 
-# stop SIGNAL: a server stopped as soon as its signals are blocked exits 0 after draining.
+# Whether log $1 says the server is listening (a builtin read, no grep).
+listening() {
+  local text=
+  read -r -d '' text <"$1"
+  [[ $text == *listening* ]]
+}
+
+# start_once SIGNAL LOG: a server (pid in $spid) stopped by SIGNAL as soon as its signals are
+# blocked. Returns 2 when the start-up was over before the signal went in (a loaded machine can
+# take the whole of it between two polls), which says nothing about the server: try again.
+spid=
+start_once() {
+  "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$2" &
+  spid=$!
+  pids+=("$spid")
+  wait_blocked "$spid" || return 2
+  listening "$2" && return 2
+  kill "-$1" "$spid"
+}
+
+# stop SIGNAL: a server stopped during its start-up exits 0 after draining.
 stop() {
-  "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log.$1" &
-  local pid=$!
-  pids+=("$pid")
-  wait_blocked "$pid" && ok || bad "$1: SIGINT and SIGTERM never blocked during start-up"
-  kill "-$1" "$pid"
-  grep -q listening "$dir/log.$1" && bad "$1: sent only after the server was listening" || ok
-  local rc=99
+  local log=$dir/log.$1 rc=2
+  for _ in 1 2 3 4 5; do
+    start_once "$1" "$log"
+    rc=$?
+    ((rc == 0)) && break
+    kill -KILL "$spid" 2>/dev/null
+    wait "$spid" 2>/dev/null
+  done
+  ((rc == 0)) && ok || { bad "$1: five start-ups were over before the signal could go in"; return; }
+  rc=99
   for _ in $(seq 100); do
-    kill -0 "$pid" 2>/dev/null || break
+    kill -0 "$spid" 2>/dev/null || break
     sleep 0.1
   done
-  if kill -0 "$pid" 2>/dev/null; then
+  if kill -0 "$spid" 2>/dev/null; then
     bad "$1: still running 10 s after the signal"
   else
-    wait "$pid"
+    wait "$spid"
     rc=$?
   fi
-  ((rc == 0)) && ok || bad "$1 during start-up: exit $rc (killed by the signal if 128+): $(cat "$dir/log.$1")"
-  grep -q "$1 received, draining" "$dir/log.$1" && ok || bad "$1: no drain: $(cat "$dir/log.$1")"
+  ((rc == 0)) && ok || bad "$1 during start-up: exit $rc (killed by the signal if 128+): $(cat "$log")"
+  grep -q "$1 received, draining" "$log" && ok || bad "$1: no drain: $(cat "$log")"
 }
 stop TERM
 stop INT
 
 # As PID 1 of a new PID namespace (the container's case): SIGTERM during start-up stops it.
 if unshare -fp true 2>/dev/null; then
-  unshare -fp --kill-child "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log.pid1" &
-  outer=$!
-  pids+=("$outer")
-  inner=
-  for _ in $(seq 200); do
-    inner=$(pgrep -P "$outer" | head -1)
-    [[ -n $inner ]] && break
-    sleep 0.01
+  caught=0
+  for _ in 1 2 3 4 5; do
+    unshare -fp --kill-child "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log.pid1" &
+    outer=$!
+    pids+=("$outer")
+    inner=
+    for _ in $(seq 200); do
+      inner=$(pgrep -P "$outer" | head -1)
+      [[ -n $inner ]] && break
+      sleep 0.01
+    done
+    if [[ -n $inner ]] && wait_blocked "$inner" && ! listening "$dir/log.pid1"; then
+      kill -TERM "$inner"
+      caught=1
+      break
+    fi
+    kill -KILL "$outer" 2>/dev/null # the start-up was over first: try again
+    wait "$outer" 2>/dev/null
   done
-  [[ -n $inner ]] && wait_blocked "$inner" && ok || bad "PID 1: the server never blocked its signals"
-  [[ -n $inner ]] && kill -TERM "$inner"
+  ((caught)) && ok || bad "PID 1: five start-ups were over before SIGTERM could go in"
   for _ in $(seq 100); do
     kill -0 "$outer" 2>/dev/null || break
     sleep 0.1
