@@ -218,7 +218,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
     }
     size_t nl = strlen(name) + 1;
     size_t size = sizeof(hp_component) + (size_t)nc * sizeof(hp_curve) +
-                  (size_t)nv * sizeof(hp_vertex) + (size_t)nf * sizeof(hp_fold) + nl + 16;
+                  (size_t)nv * sizeof(hp_vertex) + (size_t)nf * sizeof(hp_fold) +
+                  (size_t)nv * sizeof(hp_vevent) + nl + 16;
     blk = calloc(1, size);
     if (!blk) {
         rc = store_fail(err, errlen, STORE_ENOMEM, "%s: out of memory", name);
@@ -228,7 +229,8 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
     hp_curve *curves = (hp_curve *)(k + 1);
     hp_vertex *verts = (hp_vertex *)(curves + nc);
     hp_fold *folds = (hp_fold *)(verts + nv);
-    char *nm = (char *)(folds + nf);
+    hp_vevent *events = (hp_vevent *)(folds + nf);
+    char *nm = (char *)(events + nv);
     memcpy(nm, name, nl);
     uint32_t vo = 0;
     int64_t fx = 0, fy = 0, fz = 0;
@@ -308,6 +310,12 @@ int store_blob_decode(const uint8_t *data, size_t len, const char *name, hp_comp
     k->nfolds = nf;
     k->flags = flags;
     hp_component_bbox(k);
+    if (hp_component_events(k, events)) {
+        rc = store_fail(err, errlen, STORE_ENOMEM, "%s: out of memory", name);
+        goto cleanup;
+    }
+    k->events = events;
+    k->nevents = (uint32_t)hp_component_nevents(k);
     *out = k;
     blk = NULL;
 cleanup:

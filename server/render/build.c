@@ -362,7 +362,7 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     size_t nc = b->ncurves, nv = b->nverts, nf = b->nfolds, nl = strlen(b->name) + 1;
     uint32_t *order = malloc((nc + 1) * sizeof *order);
     size_t size = sizeof(hp_component) + nc * sizeof(hp_curve) + nv * sizeof(hp_vertex) +
-                  nf * sizeof(hp_fold) + nl + 16;
+                  nf * sizeof(hp_fold) + nv * sizeof(hp_vevent) + nl + 16;
     char *blk = calloc(1, size);
     if (!order || !blk) {
         free(order);
@@ -376,7 +376,8 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     hp_curve *curves = (hp_curve *)(k + 1);
     hp_vertex *verts = (hp_vertex *)(curves + nc);
     hp_fold *folds = (hp_fold *)(verts + nv);
-    char *name = (char *)(folds + nf);
+    hp_vevent *events = (hp_vevent *)(folds + nf);
+    char *name = (char *)(events + nv);
     memcpy(name, b->name, nl);
     uint32_t vo = 0, fo = 0;
     for (size_t i = 0; i < nc; i++) {
@@ -408,6 +409,11 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     hp_component_bbox(k);
     /* out of memory (HP_ENOMEM) gives no flag: the sweep then tests every pair */
     k->flags = hp_component_presplit(k) == 1 ? HP_COMP_PRESPLIT : 0;
+    /* and no event list: a render then merges the curves themselves */
+    if (hp_component_events(k, events) == 0) {
+        k->events = events;
+        k->nevents = (uint32_t)hp_component_nevents(k);
+    }
     *out = k;
     return 0;
 }

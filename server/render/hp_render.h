@@ -83,6 +83,12 @@ typedef struct hp_fold {
     int8_t cover_after;
 } hp_fold;
 
+/* A vertex event of a component: a vertex of one of its curves other than the curve's first
+ * (curve: index of the curve in the component; at: index of the vertex in its verts). */
+typedef struct hp_vevent {
+    uint32_t curve, at;
+} hp_vevent;
+
 /* Component flags. */
 enum {
     HP_COMP_PRESPLIT = 1, /* no two boundary curves cross except at shared points */
@@ -103,10 +109,25 @@ typedef struct hp_component {
     uint32_t ncurves, nverts, nfolds;
     uint32_t flags;  /* HP_COMP_* */
     int32_t bbox[4]; /* xmin, ymin, xmax, ymax of its curves' vertices (hp_component_bbox) */
+    /* NULL, or every vertex event of the component sorted by point (x, then y), then curve: the
+     * presorted curves carried down to their vertices, so that a render merges a few sorted lists
+     * where it would keep a priority queue of vertices. Written by hp_component_events; a render
+     * sorts them itself when NULL. Last in the struct: code built before it still reads the rest.
+     */
+    const hp_vevent *events;
+    uint32_t nevents;
 } hp_component;
 
 /* Fills c->bbox from the vertices of its curves: the validator wants exactly that box. */
 void hp_component_bbox(hp_component *c);
+
+/* The number of vertex events of c: its curves' vertices but each curve's first. */
+size_t hp_component_nevents(const hp_component *c);
+
+/* Writes c's vertex events (hp_component_nevents of them) into out in the order of
+ * hp_component.events: for each point the curves in index order (a valid curve has one vertex
+ * at a point). Its curves' vertex ranges must lie inside c->verts. 0 or HP_ENOMEM. */
+int hp_component_events(const hp_component *c, hp_vevent *out);
 
 /*
  * A scene: any subset of components. Surfaces are indices 0 .. nsurfaces-1 shared by all

@@ -16,6 +16,7 @@
 
 typedef struct cursor {
     uint32_t comp, next; /* next curve index in that component */
+    uint32_t base;       /* the component's first slot in r->gcurve_of */
 } cursor;
 
 static const hp_vertex *cursor_vertex(const hp_renderer_int *r, const cursor *c) {
@@ -138,6 +139,99 @@ static int mark_clusters(hp_renderer_int *r, uint32_t n) {
     return 0;
 }
 
+/* Merges sorted runs a and b into out; on equal keys a's event comes first. Each step picks its
+ * source without a branch: which list holds a random pose's next vertex is a coin toss that a
+ * priority queue of vertices mispredicts at every level. */
+static void merge_two(const hp_gevent *a, size_t na, const hp_gevent *b, size_t nb,
+                      hp_gevent *out) {
+    size_t i = 0, j = 0, k = 0;
+    while (i < na && j < nb) {
+        int from_b = b[j].key < a[i].key;
+        const hp_gevent *s = from_b ? &b[j] : &a[i];
+        out[k++] = *s;
+        j += from_b;
+        i += !from_b;
+    }
+    memcpy(out + k, a + i, (na - i) * sizeof *out);
+    memcpy(out + k + (na - i), b + j, (nb - j) * sizeof *out);
+}
+
+hp_gevent *hp_merge_runs(hp_gevent *a, hp_gevent *b, size_t *run, size_t nruns) {
+    size_t end = run[nruns];
+    while (nruns > 1) {
+        size_t out = 0;
+        for (size_t i = 0; i < nruns; i += 2) {
+            size_t lo = run[i], mid = run[i + 1];
+            if (i + 1 == nruns)
+                memcpy(b + lo, a + lo, (mid - lo) * sizeof *b);
+            else
+                merge_two(a + lo, mid - lo, a + mid, run[i + 2] - mid, b + lo);
+            run[out++] = lo; /* out <= i: the bounds still to be read lie beyond */
+        }
+        run[out] = end;
+        nruns = out;
+        hp_gevent *t = a;
+        a = b;
+        b = t;
+    }
+    return a;
+}
+
+/* Appends component k's vertex events to a as global events, one run if the component has its
+ * sorted list, otherwise one run per curve (each curve's vertices are in order). */
+static void add_runs(hp_renderer_int *r, const hp_component *k, const uint32_t *gcurve,
+                     hp_gevent *a, size_t *at, size_t *nruns) {
+    if (k->events) {
+        r->runs[(*nruns)++] = *at;
+        for (uint32_t j = 0; j < k->nevents; j++) {
+            const hp_vertex *v = &k->verts[k->events[j].at];
+            a[(*at)++] = (hp_gevent){hp_vkey(v->x, v->y), gcurve[k->events[j].curve], 0};
+        }
+        return;
+    }
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        const hp_curve *c = &k->curves[i];
+        r->runs[(*nruns)++] = *at;
+        for (uint32_t j = 1; j < c->count; j++) {
+            const hp_vertex *v = &k->verts[c->first + j];
+            a[(*at)++] = (hp_gevent){hp_vkey(v->x, v->y), gcurve[i], 0};
+        }
+    }
+}
+
+/* r->events: every vertex event of the scene in key order, then a sentinel. */
+static int merge_events(hp_renderer_int *r, uint32_t n) {
+    size_t total = 0, maxruns = 1;
+    for (uint32_t i = 0; i < n; i++) {
+        const hp_component *k = r->comps[i];
+        total += k->events ? k->nevents : hp_component_nevents(k);
+        maxruns += k->events ? 1 : k->ncurves;
+    }
+    if (total >= UINT32_MAX)
+        return hp_fail(r, HP_EINVAL, "the scene has %zu curve vertices, more than 2^32 - 2", total);
+    if (hp_grow(&r->events, &r->events_cap, total + 1, sizeof *r->events) ||
+        hp_grow(&r->events_tmp, &r->events_tmp_cap, total + 1, sizeof *r->events_tmp) ||
+        hp_grow(&r->runs, &r->runs_cap, maxruns, sizeof *r->runs))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    size_t at = 0, base = 0, nruns = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        add_runs(r, r->comps[i], r->gcurve_of + base, r->events, &at, &nruns);
+        base += r->comps[i]->ncurves;
+    }
+    r->runs[nruns] = at;
+    hp_gevent *done = hp_merge_runs(r->events, r->events_tmp, r->runs, nruns);
+    if (done != r->events) { /* the result is in the scratch array: trade the two */
+        size_t cap = r->events_cap;
+        r->events_tmp = r->events;
+        r->events_cap = r->events_tmp_cap;
+        r->events_tmp_cap = cap;
+        r->events = done;
+    }
+    r->events[total] = (hp_gevent){INT64_MAX, UINT32_MAX, 0};
+    r->nevents = (uint32_t)total;
+    return 0;
+}
+
 int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
     uint32_t n = scene->ncomponents;
     uint64_t total = 0; /* components may share curve arrays: the sum can pass 2^32 */
@@ -171,15 +265,18 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
     for (uint32_t i = 0; i < n; i++) r->comp_flat[i] = is_flat(r->comps[i]);
     int rc = mark_clusters(r, n);
     if (rc) return rc;
-    if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves))
+    if (hp_grow(&r->curves, &r->curves_cap, total ? total : 1, sizeof *r->curves) ||
+        hp_grow(&r->gcurve_of, &r->gcurve_of_cap, total ? total : 1, sizeof *r->gcurve_of))
         return hp_fail(r, HP_ENOMEM, "out of memory");
 
     if (hp_grow(&r->merge_tmp, &r->merge_tmp_cap, (n ? n : 1) * sizeof(cursor), 1))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     cursor *heap = r->merge_tmp;
-    uint32_t hn = 0;
-    for (uint32_t i = 0; i < n; i++)
-        if (r->comps[i]->ncurves) heap[hn++] = (cursor){i, 0};
+    uint32_t hn = 0, base = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        if (r->comps[i]->ncurves) heap[hn++] = (cursor){i, 0, base};
+        base += r->comps[i]->ncurves;
+    }
     for (uint32_t i = hn / 2; i-- > 0;) sift_down(r, heap, hn, i);
 
     uint32_t out = 0;
@@ -196,9 +293,10 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         g->above = c->above;
         g->below = c->below;
         g->aux = (c->flags & HP_CURVE_AUX) != 0;
+        r->gcurve_of[top->base + top->next] = out - 1;
         if (++top->next == k->ncurves) heap[0] = heap[--hn];
         sift_down(r, heap, hn, 0);
     }
     r->ncurves = out;
-    return 0;
+    return merge_events(r, n);
 }

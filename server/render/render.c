@@ -52,6 +52,37 @@ void hp_component_bbox(hp_component *c) {
     memcpy(c->bbox, b, sizeof b);
 }
 
+size_t hp_component_nevents(const hp_component *c) {
+    size_t n = 0;
+    for (uint32_t i = 0; i < c->ncurves; i++) n += c->curves[i].count ? c->curves[i].count - 1 : 0;
+    return n;
+}
+
+/* Each curve's vertices are already in order: merging the curves as runs costs a few passes. */
+int hp_component_events(const hp_component *c, hp_vevent *out) {
+    size_t n = hp_component_nevents(c), at = 0;
+    hp_gevent *buf = malloc(2 * (n ? n : 1) * sizeof *buf);
+    size_t *run = malloc(((size_t)c->ncurves + 1) * sizeof *run);
+    if (!buf || !run) {
+        free(buf);
+        free(run);
+        return HP_ENOMEM;
+    }
+    for (uint32_t i = 0; i < c->ncurves; i++) {
+        run[i] = at;
+        for (uint32_t k = 1; k < c->curves[i].count; k++) {
+            const hp_vertex *v = &c->verts[c->curves[i].first + k];
+            buf[at++] = (hp_gevent){hp_vkey(v->x, v->y), i, c->curves[i].first + k};
+        }
+    }
+    run[c->ncurves] = at;
+    const hp_gevent *s = hp_merge_runs(buf, buf + n, run, c->ncurves);
+    for (size_t j = 0; j < n; j++) out[j] = (hp_vevent){s[j].curve, s[j].at};
+    free(buf);
+    free(run);
+    return 0;
+}
+
 const char *hp_strerror(int code) {
     switch (code) {
     case HP_OK:
@@ -82,6 +113,10 @@ void hp_renderer_free(hp_renderer *r) {
     hp_polygons_free(r);
     free(r->comps);
     free(r->merge_tmp);
+    free(r->events);
+    free(r->events_tmp);
+    free(r->gcurve_of);
+    free(r->runs);
     free(r->comp_cluster);
     free(r->cluster_seen);
     free(r->comp_flat);

@@ -35,6 +35,23 @@ typedef struct hp_gcurve {
     uint8_t aux;
 } hp_gcurve;
 
+/* A vertex event keyed by its point packed into one integer, lexicographic (x, then y; hp_vkey):
+ * in the renderer's list (merge.c), curve is a global curve; in hp_component_events, a curve of
+ * the component and `at` its vertex. */
+typedef struct hp_gevent {
+    int64_t key;
+    uint32_t curve, at;
+} hp_gevent;
+
+static inline int64_t hp_vkey(int32_t x, int32_t y) {
+    return (int64_t)x * 4294967296 + ((int64_t)y + 2147483648);
+}
+
+/* Merges the sorted runs a[run[i] .. run[i + 1]), i < nruns, pairwise through b (as large as a);
+ * returns whichever of a and b holds the result. Equal keys keep the order of their runs. The
+ * run bounds are overwritten. */
+hp_gevent *hp_merge_runs(hp_gevent *a, hp_gevent *b, size_t *run, size_t nruns);
+
 typedef struct hp_node {
     hp_pt p;
     uint32_t rot_first; /* rotation slots rot[rot_first .. rot_first+deg) */
@@ -71,6 +88,13 @@ typedef struct hp_renderer {
     size_t comps_cap, curves_cap, comp_cluster_cap, cluster_seen_cap, comp_flat_cap;
     void *merge_tmp; /* merge.c scratch (bounding-box spans, then the cursor heap) */
     size_t merge_tmp_cap;
+    /* every vertex event of the scene in key order, then one with key INT64_MAX (merge.c) */
+    hp_gevent *events;
+    uint32_t nevents;
+    hp_gevent *events_tmp; /* merge.c scratch: the runs being merged */
+    uint32_t *gcurve_of;   /* merge.c scratch: global curve id by (component offset + local) */
+    size_t *runs;          /* merge.c scratch: run bounds */
+    size_t events_cap, events_tmp_cap, gcurve_of_cap, runs_cap;
 
     /* arrangement */
     hp_node *nodes;

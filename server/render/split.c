@@ -162,14 +162,15 @@ static int find_cuts(const hp_component *k, cuts *out) {
 static hp_component *apply_cuts(const hp_component *k, const cut *c, size_t nc) {
     size_t nv = k->nverts + nc, nl = strlen(k->name) + 1;
     size_t size = sizeof(hp_component) + k->ncurves * sizeof(hp_curve) + nv * sizeof(hp_vertex) +
-                  k->nfolds * sizeof(hp_fold) + nl + 16;
+                  k->nfolds * sizeof(hp_fold) + nv * sizeof(hp_vevent) + nl + 16;
     char *blk = calloc(1, size);
     if (!blk) return NULL;
     hp_component *o = (hp_component *)blk;
     hp_curve *curves = (hp_curve *)(o + 1);
     hp_vertex *verts = (hp_vertex *)(curves + k->ncurves);
     hp_fold *folds = (hp_fold *)(verts + nv);
-    char *name = (char *)(folds + k->nfolds);
+    hp_vevent *events = (hp_vevent *)(folds + k->nfolds);
+    char *name = (char *)(events + nv);
     memcpy(name, k->name, nl);
     memcpy(folds, k->folds, k->nfolds * sizeof *folds);
     uint32_t w = 0;
@@ -198,6 +199,10 @@ static hp_component *apply_cuts(const hp_component *k, const cut *c, size_t nc) 
     hp_component_bbox(o);
     /* out of memory (HP_ENOMEM) gives no flag: the sweep then tests every pair */
     o->flags = hp_component_presplit(o) == 1 ? HP_COMP_PRESPLIT : 0;
+    if (hp_component_events(o, events) == 0) { /* else a render merges the curves themselves */
+        o->events = events;
+        o->nevents = (uint32_t)hp_component_nevents(o);
+    }
     return o;
 }
 

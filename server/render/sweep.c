@@ -5,8 +5,8 @@
  * Out: the arrangement graph of render_int.h: nodes at every event point in lexicographic order,
  *      edges (bundles of collinear curve pieces) between them, and each node's rotation.
  *
- * X-structure: the merged start list plus two binary heaps, one of vertex events (the next
- * vertex of every active curve: a change of direction or its end, integer points) and one of
+ * X-structure: the merged start list, the merged list of vertex events (every curve vertex but
+ * the first: changes of direction and ends, integer points; merge.c) and a binary heap of
  * crossings of neighbouring curves (rational points). Every event at one point is handled as a
  * group: the active curves through the point are contiguous in the Y-structure, found from any
  * one of them (curve -> position back-pointers) by growing the range while neighbours pass
@@ -24,15 +24,7 @@
 
 #include "render_int.h"
 
-/* A vertex event keyed by its point packed into one integer (lexicographic: x, then y). */
-typedef struct vevent {
-    int64_t key;
-    uint32_t curve;
-} vevent;
-
-static inline int64_t vkey(int32_t x, int32_t y) {
-    return (int64_t)x * 4294967296 + ((int64_t)y + 2147483648);
-}
+#define vkey hp_vkey
 
 static inline hp_pt vkey_pt(int64_t k) {
     /* y + 2^31 is in [0, 2^32): the high half is x (arithmetic shift), the low half y + 2^31 */
@@ -60,10 +52,11 @@ typedef struct cstate {
 #define NO_SELF UINT32_MAX
 
 typedef struct sweep_ws {
-    vevent *vh;
+    const hp_gevent *ev; /* r->events */
+    uint32_t nev, evn;   /* their number; the next one */
     xevent *xh;
-    size_t vh_cap, xh_cap;
-    uint32_t nvh, nxh;
+    size_t xh_cap;
+    uint32_t nxh;
     cstate *cs;
     size_t cs_cap;
     uint32_t *y;
@@ -73,44 +66,7 @@ typedef struct sweep_ws {
     size_t block_cap, list_cap;
 } sweep_ws;
 
-/* ---- heaps ---- */
-
-static int vpush(sweep_ws *w, const hp_vertex *v, uint32_t curve) {
-    /* one slot beyond the last event for vreplace_top's sentinel */
-    if (hp_grow(&w->vh, &w->vh_cap, w->nvh + 2, sizeof *w->vh)) return HP_ENOMEM;
-    uint32_t i = w->nvh++;
-    vevent e = {vkey(v->x, v->y), curve};
-    while (i > 0) {
-        uint32_t p = (i - 1) / 2;
-        if (e.key >= w->vh[p].key) break;
-        w->vh[i] = w->vh[p];
-        i = p;
-    }
-    w->vh[i] = e;
-    return 0;
-}
-
-/* Replaces the smallest event by e and restores the heap (a pop and a push in one pass). The
- * smaller child is chosen without a branch, which a random sweep would mispredict every other
- * level: a sentinel after the last event stands in for a missing right child. */
-static void vreplace_top(sweep_ws *w, vevent e) {
-    uint32_t n = w->nvh, i = 0;
-    w->vh[n].key = INT64_MAX;
-    for (;;) {
-        uint32_t l = 2 * i + 1;
-        if (l >= n) break;
-        l += w->vh[l + 1].key < w->vh[l].key;
-        if (w->vh[l].key >= e.key) break;
-        w->vh[i] = w->vh[l];
-        i = l;
-    }
-    w->vh[i] = e;
-}
-
-static void vpop(sweep_ws *w) {
-    vevent e = w->vh[--w->nvh];
-    if (w->nvh) vreplace_top(w, e);
-}
+/* ---- the crossing heap ---- */
 
 static int xpush(sweep_ws *w, const hp_pt *p, uint32_t a, uint32_t b) {
     if (hp_grow(&w->xh, &w->xh_cap, w->nxh + 1, sizeof *w->xh)) return HP_ENOMEM;
@@ -371,8 +327,6 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             cstate *cs = &w->cs[known];
             cs->seg++;
             cs->a++;
-            const hp_vertex *a = seg_a(r, w, known);
-            if (vpush(w, a + 1, known)) return HP_ENOMEM;
             int rc = lo > 0 ? test_pair(w, w->y[lo - 1], known, p) : 0;
             if (!rc && hi < w->ny) rc = test_pair(w, known, w->y[hi], p);
             return rc;
@@ -450,8 +404,6 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         w->cs[c].last_node = node;
         w->cs[c].last_slot = slot;
         w->cs[c].piece_seg = w->cs[c].seg;
-        const hp_vertex *a = seg_a(r, w, c);
-        if (hp_vert_pt_cmp(a, p) == 0 && vpush(w, a + 1, c)) return HP_ENOMEM;
     }
     if (crossing) r->ncrossings++;
 
@@ -470,10 +422,10 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
  * a plain change of direction with no other curve through p, advances the curve in place (no
  * node) and returns 1; otherwise returns 0 and the event is handled as a group. */
 static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
-    uint32_t c = w->vh[0].curve;
+    uint32_t c = w->ev[w->evn].curve;
     cstate *cs = &w->cs[c];
     uint32_t k = cs->seg + 1; /* the vertex at p */
-    if (cs->seg >= cs->last_seg || vkey(cs->a[1].x, cs->a[1].y) != w->vh[0].key) return 0;
+    if (cs->seg >= cs->last_seg || vkey(cs->a[1].x, cs->a[1].y) != w->ev[w->evn].key) return 0;
     for (uint32_t i = 0; i < cs->nfolds; i++)
         if (r->curves[c].folds[i].vertex == k) return 0;
     uint32_t lo = cs->pos;
@@ -481,7 +433,7 @@ static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     if (lo + 1 < w->ny && through(r, w, w->y[lo + 1], p)) return 0;
     cs->seg++;
     cs->a++;
-    vreplace_top(w, (vevent){vkey(cs->a[1].x, cs->a[1].y), c});
+    w->evn++;
     int rc = lo > 0 ? test_pair(w, w->y[lo - 1], c, p) : 0;
     if (!rc && lo + 1 < w->ny) rc = test_pair(w, c, w->y[lo + 1], p);
     return rc ? rc : 1;
@@ -493,7 +445,10 @@ int hp_sweep(hp_renderer_int *r) {
         w = r->sweep = calloc(1, sizeof *w);
         if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
     }
-    w->nvh = w->nxh = w->ny = 0;
+    w->nxh = w->ny = 0;
+    w->ev = r->events;
+    w->nev = r->nevents;
+    w->evn = 0;
     r->nnodes = r->nedges = r->npieces = r->nrot = r->ncrossings = r->nseeds = 0;
     r->nsegments = 0;
     if (hp_grow(&w->cs, &w->cs_cap, r->ncurves ? r->ncurves : 1, sizeof *w->cs) ||
@@ -511,8 +466,8 @@ int hp_sweep(hp_renderer_int *r) {
                      ? vkey(r->curves[next_start].v->x, r->curves[next_start].v->y)
                      : INT64_MAX;
         }
-        int64_t kv = ks;
-        if (w->nvh && w->vh[0].key < kv) kv = w->vh[0].key;
+        int64_t kv = ks, ke = w->ev[w->evn].key; /* INT64_MAX past the last */
+        if (ke < kv) kv = ke;
         hp_pt p;
         int xc = 1; /* sign of (next crossing - p) */
         if (kv != INT64_MAX) {
@@ -525,8 +480,7 @@ int hp_sweep(hp_renderer_int *r) {
         } else {
             break;
         }
-        if (xc > 0 && ks != kv && w->nvh && w->vh[0].key == kv &&
-            (w->nvh < 2 || w->vh[1].key != kv) && (w->nvh < 3 || w->vh[2].key != kv)) {
+        if (xc > 0 && ks != kv && ke == kv && w->ev[w->evn + 1].key != kv) {
             int rc = lone_bend(r, w, &p);
             if (rc < 0) return hp_fail(r, rc, "out of memory in the sweep");
             if (rc) continue;
@@ -534,9 +488,9 @@ int hp_sweep(hp_renderer_int *r) {
 
         uint32_t known = UINT32_MAX;
         int crossing = 0, alone = kv == INT64_MAX || xc < 0; /* no vertex, no start at p */
-        while (w->nvh && xc >= 0 && w->vh[0].key == kv) {
-            known = w->vh[0].curve;
-            vpop(w);
+        while (w->evn < w->nev && xc >= 0 && w->ev[w->evn].key == kv) {
+            known = w->ev[w->evn].curve;
+            w->evn++;
         }
         while (w->nxh && hp_pt_cmp(&w->xh[0].p, &p) == 0) {
             known = w->xh[0].a;
@@ -554,7 +508,6 @@ int hp_sweep(hp_renderer_int *r) {
 void hp_sweep_free(hp_renderer_int *r) {
     sweep_ws *w = r->sweep;
     if (!w) return;
-    free(w->vh);
     free(w->xh);
     free(w->cs);
     free(w->y);

@@ -7,7 +7,8 @@
  * and not the same on both sides, an auxiliary curve with none; curves sorted by first vertex;
  * folds in range, sorted, not on two-sided boundaries; boundaries that close: at every 3-D point,
  * for every surface, as many boundary ends leave as arrive (walking with the surface on the
- * left). What only the arrangement shows (a loop no curve connects, depth orders that contradict
+ * left); a component's own list of vertex events, if it has one, is the one its curves give. What
+ * only the arrangement shows (a loop no curve connects, depth orders that contradict
  * each other) is reported by the QI and polygon steps.
  */
 #include <stdio.h>
@@ -133,6 +134,29 @@ done:
     return rc;
 }
 
+/* A component's own event list drives the sweep in place of its curves: it must be theirs. */
+static int check_events(const hp_component *k, char *err, size_t errlen) {
+    int rc = 0;
+    size_t n = hp_component_nevents(k);
+    hp_vevent *want = NULL;
+    if (k->nevents != n)
+        FAIL("component '%s': %u vertex events, where its curves have %zu", k->name, k->nevents, n);
+    want = malloc((n ? n : 1) * sizeof *want);
+    if (!want || hp_component_events(k, want)) {
+        if (err && errlen) snprintf(err, errlen, "out of memory");
+        rc = HP_ENOMEM;
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (k->events[i].curve != want[i].curve || k->events[i].at != want[i].at)
+            FAIL("component '%s': vertex event %zu is not curve %u's vertex %u, as "
+                 "hp_component_events orders them",
+                 k->name, i, want[i].curve, want[i].at - k->curves[want[i].curve].first);
+done:
+    free(want);
+    return rc;
+}
+
 static int check_component(const hp_component *k, uint32_t nsurf, char *err, size_t errlen) {
     int rc = 0;
     if (!k->name || !k->name[0]) FAIL("a component has no name");
@@ -161,6 +185,10 @@ static int check_component(const hp_component *k, uint32_t nsurf, char *err, siz
         }
         if (!presplit)
             FAIL("component '%s': marked presplit, but two of its boundary curves cross", k->name);
+    }
+    if (k->events) {
+        rc = check_events(k, err, errlen);
+        if (rc) goto done;
     }
     rc = check_closure(k, err, errlen);
 done:

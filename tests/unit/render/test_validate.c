@@ -1,9 +1,11 @@
 /*
  * test_validate.c - what the renderer's validator demands of a component beyond well-formed
  * curves: a presplit flag that holds, a bounding box that is exactly its curves' box (the seeds of
- * QI come from groups of overlapping boxes), and fold data where folds are counted. Each case
+ * QI come from groups of overlapping boxes), fold data where folds are counted, and a list of
+ * vertex events that is the curves' own. Each case
  * also renders, so a scene the validator passes must render and one it refuses must not.
  */
+#include <stdlib.h>
 #include <string.h>
 
 #include "hp_build.h"
@@ -118,7 +120,93 @@ static void folds_without_data(void) {
     hp_component_free(a);
 }
 
+/* An event list against the oracle: every curve vertex but the first exactly once, in order of
+ * (x, y), then curve. */
+static void check_events_oracle(const hp_component *k) {
+    size_t n = 0;
+    for (uint32_t i = 0; i < k->ncurves; i++) n += k->curves[i].count - 1;
+    CHECKF(k->events && k->nevents == n, "%u events for %zu vertices", k->nevents, n);
+    if (!k->events || k->nevents != n) return;
+    uint8_t *seen = calloc(k->nverts ? k->nverts : 1, 1);
+    REQUIRE(seen);
+    for (size_t j = 0; j < n; j++) {
+        const hp_vevent *e = &k->events[j];
+        REQUIRE(e->curve < k->ncurves);
+        const hp_curve *c = &k->curves[e->curve];
+        CHECKF(e->at > c->first && e->at < c->first + c->count && !seen[e->at]++,
+               "event %zu: vertex %u of curve %u", j, e->at, e->curve);
+        if (j == 0) continue;
+        const hp_vevent *d = &k->events[j - 1];
+        const hp_vertex *u = &k->verts[d->at], *v = &k->verts[e->at];
+        int order = u->x != v->x   ? (u->x < v->x ? -1 : 1)
+                    : u->y != v->y ? (u->y < v->y ? -1 : 1)
+                                   : 0;
+        CHECKF(order < 0 || (order == 0 && d->curve < e->curve), "events %zu and %zu out of order",
+               j - 1, j);
+    }
+    free(seen);
+}
+
+/* The builder gives a component its vertex events; the validator refuses a list that is not the
+ * curves' own (the sweep would then never reach a curve's vertex), and a scene renders the same
+ * with the list as without it. */
+static void event_lists(void) {
+    hp_builder *b = hp_builder_new("K");
+    REQUIRE(b);
+    char err[256] = "";
+    /* two boundaries meeting at shared points (ties of one point on two curves) and an aux curve */
+    hp_vertex s1[5] = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {50, 150, 0}, {0, 100, 0}};
+    hp_vertex s2[4] = {{100, 0, 2}, {200, 0, 2}, {200, 100, 2}, {100, 100, 2}};
+    hp_vertex a1[2] = {{-10, -10, 0}, {0, 0, 0}}, a2[2] = {{-10, -10, 0}, {100, 0, 2}};
+    REQUIRE(hp_builder_boundary(b, s1, 5, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_boundary(b, s2, 4, 1, 1, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_aux(b, a1, 2, err, sizeof err) == 0);
+    REQUIRE(hp_builder_aux(b, a2, 2, err, sizeof err) == 0);
+    hp_component *k = NULL;
+    REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
+    hp_builder_free(b);
+    check_events_oracle(k);
+    int tie = 0; /* the case the order's second key is for */
+    for (uint32_t j = 1; j < k->nevents; j++) {
+        const hp_vertex *u = &k->verts[k->events[j - 1].at], *v = &k->verts[k->events[j].at];
+        tie |= u->x == v->x && u->y == v->y;
+    }
+    CHECK(tie);
+
+    const hp_component *cs[1] = {k};
+    int rrc;
+    uint32_t np;
+    CHECK(check_scene(cs, 1, 2, &rrc, &np, err, sizeof err) == 0);
+    CHECKF(rrc == 0 && np == 2, "with its events: render %d, %u polygons", rrc, np);
+    hp_component plain = *k;
+    plain.events = NULL;
+    plain.nevents = 0;
+    cs[0] = &plain;
+    CHECK(check_scene(cs, 1, 2, &rrc, &np, err, sizeof err) == 0);
+    CHECKF(rrc == 0 && np == 2, "without: render %d, %u polygons", rrc, np);
+
+    hp_vevent *bad = malloc(k->nevents * sizeof *bad);
+    REQUIRE(bad && k->nevents >= 2);
+    hp_component wrong = *k;
+    wrong.events = bad;
+    cs[0] = &wrong;
+    memcpy(bad, k->events, k->nevents * sizeof *bad);
+    wrong.nevents = k->nevents - 1; /* one left out */
+    int vrc = check_scene(cs, 1, 2, &rrc, &np, err, sizeof err);
+    CHECKF(vrc == HP_EINVAL && strstr(err, "vertex events"), "short list: %d '%s'", vrc, err);
+    CHECK(rrc == HP_EINVAL);
+    wrong.nevents = k->nevents;
+    bad[0] = k->events[1]; /* two swapped */
+    bad[1] = k->events[0];
+    vrc = check_scene(cs, 1, 2, &rrc, &np, err, sizeof err);
+    CHECKF(vrc == HP_EINVAL && strstr(err, "vertex event 0"), "swapped: %d '%s'", vrc, err);
+    CHECK(rrc == HP_EINVAL);
+    free(bad);
+    hp_component_free(k);
+}
+
 int main(void) {
+    event_lists();
     false_presplit_flag();
     boxes();
     folds_without_data();
