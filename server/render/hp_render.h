@@ -112,8 +112,10 @@ typedef struct hp_component {
     /* NULL, or every vertex event of the component sorted by point (x, then y), then curve: the
      * presorted curves carried down to their vertices, so that a render merges a few sorted lists
      * where it would keep a priority queue of vertices. Written by hp_component_events; a render
-     * sorts them itself when NULL. Last in the struct: code built before it still reads the rest.
-     */
+     * merges the curves themselves when NULL. A copy whose curves or vertices change must set it
+     * to NULL (the validator refuses a list that is not its curves'; HP_RENDER_NO_VALIDATE trusts
+     * it). Last in the struct, so that a renderer built without it (the A/B benchmark's baseline)
+     * reads the fields before it unchanged. */
     const hp_vevent *events;
     uint32_t nevents;
 } hp_component;

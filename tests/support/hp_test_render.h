@@ -12,9 +12,11 @@
 static inline int hp_test_same_result(const hp_result *a, const hp_result *b) {
     if (a->npolygons != b->npolygons || a->nrings != b->nrings || a->npoints != b->npoints)
         return 0;
-    return !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
-           !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy);
+    /* an empty result may hold NULL arrays, which memcmp must not be given */
+    return (!a->npolygons ||
+            !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons)) &&
+           (!a->nrings || !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings)) &&
+           (!a->npoints || !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy));
 }
 
 #endif

@@ -14,47 +14,6 @@ const char *rt_stage_name(int stage) {
     return stage >= 0 && stage <= RT_CRASH ? names[stage] : "?";
 }
 
-static int same_result(const hp_result *a, const hp_result *b) {
-    return a->npolygons == b->npolygons && a->nrings == b->nrings && a->npoints == b->npoints &&
-           !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
-           !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy);
-}
-
-/* The scene rendered again from copies of its components without their sorted vertex events
- * (the sweep then merges the curves themselves) must give the same code and the same output. */
-static int same_without_events(const rt_built *b, int rc, const hp_result *res, char *msg,
-                               size_t len) {
-    hp_component *plain = calloc(b->n ? b->n : 1, sizeof *plain);
-    const hp_component **ptrs = calloc(b->n ? b->n : 1, sizeof *ptrs);
-    hp_renderer *r2 = hp_renderer_new();
-    int same = -1;
-    if (plain && ptrs && r2) {
-        for (size_t i = 0; i < b->n; i++) {
-            plain[i] = *b->comps[i];
-            plain[i].events = NULL;
-            plain[i].nevents = 0;
-            ptrs[i] = &plain[i];
-        }
-        hp_scene sc = b->scene;
-        sc.components = ptrs;
-        hp_result res2;
-        char err2[400] = "";
-        int rc2 = hp_render(r2, &sc, 0, &res2, err2, sizeof err2);
-        same = rc2 == rc && (rc || same_result(res, &res2));
-        if (!same)
-            snprintf(msg, len,
-                     "without the components' vertex event lists: code %d (%s), with them %d", rc2,
-                     err2, rc);
-    } else {
-        snprintf(msg, len, "out of memory");
-    }
-    hp_renderer_free(r2);
-    free(ptrs);
-    free(plain);
-    return same;
-}
-
 int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_options, rt_oracle *o,
                 rt_case_result *out) {
     memset(out, 0, sizeof *out);
@@ -70,14 +29,6 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
     hp_result res;
     err[0] = 0;
     rc = hp_render(r, &b.scene, 0, &res, err, sizeof err);
-    char msg[400] = "";
-    int same = same_without_events(&b, rc, &res, msg, sizeof msg);
-    if (same != 1) {
-        out->stage = RT_CHECK, out->code = rc;
-        snprintf(out->msg, sizeof out->msg, "%s", msg);
-        rt_built_free(&b);
-        return out->stage;
-    }
     if (rc) {
         out->stage = RT_RENDER, out->code = rc;
         snprintf(out->msg, sizeof out->msg, "%s (%s)", err, hp_strerror(rc));
@@ -85,6 +36,7 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
         return out->stage;
     }
     out->stats = res.stats;
+    char msg[400] = "";
     /* The invariants of rt_check_flat that the oracle below does not imply: it compares every
      * surface with its expected visible region (those regions tile the footprint), and checks
      * that the polygons of one surface are disjoint and each connected. */

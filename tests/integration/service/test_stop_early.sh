@@ -19,26 +19,6 @@ bad() { fail=$((fail + 1)); echo "FAIL $*" >&2; }
 # window many times; a read with a timeout on a pipe that never gets data is the pause.
 exec {pause}<> <(:)
 
-# Waits (up to 10 s) until process $1 runs handpose (the shell's fork may block signals for a
-# moment) and its main thread blocks SIGINT and SIGTERM (bits 2 and 15 of SigBlk): from then on
-# a stop must not be lost.
-wait_blocked() {
-  local comm key val mask end=$((SECONDS + 10))
-  while ((SECONDS < end)); do
-    comm=
-    read -r comm 2>/dev/null <"/proc/$1/comm"
-    if [[ $comm == handpose ]]; then
-      mask=
-      while IFS=$'\t' read -r key val; do
-        [[ $key == SigBlk: ]] && mask=$val && break
-      done 2>/dev/null <"/proc/$1/status"
-      [[ -n $mask ]] && (((16#$mask & 16#4002) == 16#4002)) && return 0
-    fi
-    read -r -t 0.001 -u "$pause" _
-  done
-  return 1
-}
-
 # Whether log $1 says the server is listening (a builtin read, no grep).
 listening() {
   local text=
@@ -46,16 +26,37 @@ listening() {
   [[ $text == *listening* ]]
 }
 
+# wait_blocked PID LOG: waits (up to 10 s) until the process runs handpose (the shell's fork may
+# block signals for a moment) and its main thread blocks SIGINT and SIGTERM (bits 2 and 15 of
+# SigBlk): from then on a stop must not be lost. 0 then; 2 if the log says it listens first (a
+# loaded machine can take the whole start-up between two polls: that says nothing about the
+# server, try again); 1 if it never blocks them, or dies.
+wait_blocked() {
+  local comm key val mask end=$((SECONDS + 10))
+  while ((SECONDS < end)); do
+    comm=
+    read -r comm 2>/dev/null <"/proc/$1/comm" || return 1
+    if [[ $comm == handpose ]]; then
+      mask=
+      while IFS=$'\t' read -r key val; do
+        [[ $key == SigBlk: ]] && mask=$val && break
+      done 2>/dev/null <"/proc/$1/status"
+      [[ -n $mask ]] && (((16#$mask & 16#4002) == 16#4002)) && ! listening "$2" && return 0
+      listening "$2" && return 2
+    fi
+    read -r -t 0.001 -u "$pause" _
+  done
+  return 1
+}
+
 # start_once SIGNAL LOG: a server (pid in $spid) stopped by SIGNAL as soon as its signals are
-# blocked. Returns 2 when the start-up was over before the signal went in (a loaded machine can
-# take the whole of it between two polls), which says nothing about the server: try again.
+# blocked; wait_blocked's code.
 spid=
 start_once() {
   "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$2" &
   spid=$!
-  pids+=("$spid")
-  wait_blocked "$spid" || return 2
-  listening "$2" && return 2
+  pids=("$spid")
+  wait_blocked "$spid" "$2" || return
   kill "-$1" "$spid"
 }
 
@@ -65,11 +66,17 @@ stop() {
   for _ in 1 2 3 4 5; do
     start_once "$1" "$log"
     rc=$?
-    ((rc == 0)) && break
+    ((rc == 2)) || break
     kill -KILL "$spid" 2>/dev/null
     wait "$spid" 2>/dev/null
   done
-  ((rc == 0)) && ok || { bad "$1: five start-ups were over before the signal could go in"; return; }
+  if ((rc != 0)); then
+    kill -KILL "$spid" 2>/dev/null
+    ((rc == 1)) && bad "$1: SIGINT and SIGTERM never blocked during start-up: $(cat "$log")"
+    ((rc == 2)) && bad "$1: five start-ups were over before the signal could go in"
+    return
+  fi
+  ok
   rc=99
   for _ in $(seq 100); do
     kill -0 "$spid" 2>/dev/null || break
@@ -89,26 +96,30 @@ stop INT
 
 # As PID 1 of a new PID namespace (the container's case): SIGTERM during start-up stops it.
 if unshare -fp true 2>/dev/null; then
-  caught=0
+  caught=2
   for _ in 1 2 3 4 5; do
     unshare -fp --kill-child "$hp" serve --db "$dir/h.db" --listen 127.0.0.1:0 --threads 2 2>"$dir/log.pid1" &
     outer=$!
-    pids+=("$outer")
+    pids=("$outer")
     inner=
     for _ in $(seq 200); do
       inner=$(pgrep -P "$outer" | head -1)
       [[ -n $inner ]] && break
       sleep 0.01
     done
-    if [[ -n $inner ]] && wait_blocked "$inner" && ! listening "$dir/log.pid1"; then
-      kill -TERM "$inner"
-      caught=1
-      break
+    caught=1
+    if [[ -n $inner ]]; then
+      wait_blocked "$inner" "$dir/log.pid1"
+      caught=$?
     fi
+    ((caught == 2)) || break
     kill -KILL "$outer" 2>/dev/null # the start-up was over first: try again
     wait "$outer" 2>/dev/null
   done
-  ((caught)) && ok || bad "PID 1: five start-ups were over before SIGTERM could go in"
+  ((caught == 0)) && kill -TERM "$inner"
+  ((caught == 0)) && ok
+  ((caught == 1)) && bad "PID 1: the server never blocked its signals: $(cat "$dir/log.pid1")"
+  ((caught == 2)) && bad "PID 1: five start-ups were over before SIGTERM could go in"
   for _ in $(seq 100); do
     kill -0 "$outer" 2>/dev/null || break
     sleep 0.1

@@ -11,6 +11,7 @@
 #include "hp_build.h"
 #include "hp_render.h"
 #include "hp_test.h"
+#include "hp_test_render.h"
 
 /* A square of `surf` with its lower left corner at (x0, y0), at depth z. */
 static hp_component *square(const char *name, int32_t surf, int32_t x0, int32_t y0, int32_t z) {
@@ -178,12 +179,20 @@ static void event_lists(void) {
     uint32_t np;
     CHECK(check_scene(cs, 1, 2, &rrc, &np, err, sizeof err) == 0);
     CHECKF(rrc == 0 && np == 2, "with its events: render %d, %u polygons", rrc, np);
+    /* without its list the render merges the curves themselves, to the same output */
     hp_component plain = *k;
     plain.events = NULL;
     plain.nevents = 0;
-    cs[0] = &plain;
-    CHECK(check_scene(cs, 1, 2, &rrc, &np, err, sizeof err) == 0);
-    CHECKF(rrc == 0 && np == 2, "without: render %d, %u polygons", rrc, np);
+    const hp_component *pcs[1] = {&plain};
+    hp_scene with = {cs, 1, 2, NULL}, without = {pcs, 1, 2, NULL};
+    hp_renderer *r1 = hp_renderer_new(), *r2 = hp_renderer_new();
+    REQUIRE(r1 && r2);
+    hp_result res1, res2;
+    CHECK(hp_render(r1, &with, 0, &res1, NULL, 0) == 0);
+    CHECK(hp_render(r2, &without, 0, &res2, NULL, 0) == 0);
+    CHECK(res1.npolygons == 2 && hp_test_same_result(&res1, &res2));
+    hp_renderer_free(r1);
+    hp_renderer_free(r2);
 
     hp_vevent *bad = malloc(k->nevents * sizeof *bad);
     REQUIRE(bad && k->nevents >= 2);
