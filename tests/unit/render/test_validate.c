@@ -41,22 +41,30 @@ static int check_scene(const hp_component **cs, uint32_t n, uint32_t nsurf, int 
     return vrc;
 }
 
-/* Two squares of one component that overlap: honest, it renders both; flagged presplit (so the
- * sweep would skip their crossings) it is refused, not drawn wrong. */
-static void false_presplit_flag(void) {
+/* Component "K": closed boundaries s1 of surface 0 and s2 of surface 1, each joined by an
+ * auxiliary curve from (-10, -10) to its first vertex. */
+static hp_component *two_sheets(const hp_vertex *s1, size_t n1, const hp_vertex *s2, size_t n2) {
     hp_builder *b = hp_builder_new("K");
     REQUIRE(b);
     char err[256] = "";
-    hp_vertex s1[4] = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0}};
-    hp_vertex s2[4] = {{50, 50, 4}, {150, 50, 4}, {150, 150, 4}, {50, 150, 4}};
-    hp_vertex a1[2] = {{-10, -10, 0}, {0, 0, 0}}, a2[2] = {{-10, -10, 0}, {50, 50, 4}};
-    REQUIRE(hp_builder_boundary(b, s1, 4, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
-    REQUIRE(hp_builder_boundary(b, s2, 4, 1, 1, HP_NONE, NULL, err, sizeof err) == 0);
+    hp_vertex a1[2] = {{-10, -10, 0}, s1[0]}, a2[2] = {{-10, -10, 0}, s2[0]};
+    REQUIRE(hp_builder_boundary(b, s1, n1, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
+    REQUIRE(hp_builder_boundary(b, s2, n2, 1, 1, HP_NONE, NULL, err, sizeof err) == 0);
     REQUIRE(hp_builder_aux(b, a1, 2, err, sizeof err) == 0);
     REQUIRE(hp_builder_aux(b, a2, 2, err, sizeof err) == 0);
     hp_component *k = NULL;
     REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
     hp_builder_free(b);
+    return k;
+}
+
+/* Two squares of one component that overlap: honest, it renders both; flagged presplit (so the
+ * sweep would skip their crossings) it is refused, not drawn wrong. */
+static void false_presplit_flag(void) {
+    char err[256] = "";
+    hp_vertex s1[4] = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0}};
+    hp_vertex s2[4] = {{50, 50, 4}, {150, 50, 4}, {150, 150, 4}, {50, 150, 4}};
+    hp_component *k = two_sheets(s1, 4, s2, 4);
     CHECK(!(k->flags & HP_COMP_PRESPLIT));
     const hp_component *cs[1] = {k};
     int rrc;
@@ -152,20 +160,11 @@ static void check_events_oracle(const hp_component *k) {
  * curves' own (the sweep would then never reach a curve's vertex), and a scene renders the same
  * with the list as without it. */
 static void event_lists(void) {
-    hp_builder *b = hp_builder_new("K");
-    REQUIRE(b);
     char err[256] = "";
-    /* two boundaries meeting at shared points (ties of one point on two curves) and an aux curve */
+    /* two boundaries meeting at shared points: ties of one point on two curves */
     hp_vertex s1[5] = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {50, 150, 0}, {0, 100, 0}};
     hp_vertex s2[4] = {{100, 0, 2}, {200, 0, 2}, {200, 100, 2}, {100, 100, 2}};
-    hp_vertex a1[2] = {{-10, -10, 0}, {0, 0, 0}}, a2[2] = {{-10, -10, 0}, {100, 0, 2}};
-    REQUIRE(hp_builder_boundary(b, s1, 5, 1, 0, HP_NONE, NULL, err, sizeof err) == 0);
-    REQUIRE(hp_builder_boundary(b, s2, 4, 1, 1, HP_NONE, NULL, err, sizeof err) == 0);
-    REQUIRE(hp_builder_aux(b, a1, 2, err, sizeof err) == 0);
-    REQUIRE(hp_builder_aux(b, a2, 2, err, sizeof err) == 0);
-    hp_component *k = NULL;
-    REQUIRE(hp_builder_finish(b, &k, err, sizeof err) == 0);
-    hp_builder_free(b);
+    hp_component *k = two_sheets(s1, 5, s2, 4);
     check_events_oracle(k);
     int tie = 0; /* the case the order's second key is for */
     for (uint32_t j = 1; j < k->nevents; j++) {
