@@ -329,7 +329,10 @@ int store_blob_decode_checked(const uint8_t *data, size_t len, const char *name,
     if (rc) return rc;
     /* the checksum only proves the bytes are the ones written: what they say must still be a
      * component the pipeline can take without its validator */
-    const hp_component *one[1] = {*out};
+    hp_component plain = **out; /* its event list was made from these very curves */
+    plain.events = NULL;
+    plain.nevents = 0;
+    const hp_component *one[1] = {&plain};
     hp_scene sc = {one, 1, nsurfaces, NULL};
     char em[256];
     if (hp_validate(&sc, em, sizeof em) == 0) return 0;

@@ -58,14 +58,17 @@ size_t hp_component_nevents(const hp_component *c) {
     return n;
 }
 
-/* Each curve's vertices are already in order: merging the curves as runs costs a few passes. */
+/* Each curve's vertices are already in order: merging the curves as runs costs a few passes.
+ * A component of the hand fits the stack buffers (a decode makes six for a cold pose). */
 int hp_component_events(const hp_component *c, hp_vevent *out) {
+    hp_gevent stack_buf[512];
+    size_t stack_run[64];
     size_t n = hp_component_nevents(c), at = 0;
-    hp_gevent *buf = malloc(2 * (n ? n : 1) * sizeof *buf);
-    size_t *run = malloc(((size_t)c->ncurves + 1) * sizeof *run);
+    hp_gevent *buf = 2 * n <= 512 ? stack_buf : malloc(2 * n * sizeof *buf);
+    size_t *run = c->ncurves < 64 ? stack_run : malloc(((size_t)c->ncurves + 1) * sizeof *run);
     if (!buf || !run) {
-        free(buf);
-        free(run);
+        if (buf != stack_buf) free(buf);
+        if (run != stack_run) free(run);
         return HP_ENOMEM;
     }
     for (uint32_t i = 0; i < c->ncurves; i++) {
@@ -78,8 +81,8 @@ int hp_component_events(const hp_component *c, hp_vevent *out) {
     run[c->ncurves] = at;
     const hp_gevent *s = hp_merge_runs(buf, buf + n, run, c->ncurves);
     for (size_t j = 0; j < n; j++) out[j] = (hp_vevent){s[j].curve, s[j].at};
-    free(buf);
-    free(run);
+    if (buf != stack_buf) free(buf);
+    if (run != stack_run) free(run);
     return 0;
 }
 
