@@ -5,9 +5,11 @@
  * Out: r->comps in canonical order (component names, so that nothing depends on input order),
  *      r->comp_cluster (the connected groups of components whose bounding boxes overlap: curves of
  *      different groups are never intersected with each other, and each group's first event is
- *      a point of known QI), and r->curves, every curve of the scene in lexicographic order of its
- * first vertex - the sweep's start events. The components are only read (non-destructive): a k-way
- * merge over per-component cursors kept in a small binary heap.
+ *      a point of known QI), r->curves, every curve of the scene in lexicographic order of its
+ *      first vertex - the sweep's start events - and r->events, every other curve vertex in
+ *      lexicographic order - its vertex events. The components are only read (non-destructive):
+ *      the curves by a k-way merge over per-component cursors kept in a small binary heap, the
+ *      vertices by merging the components' sorted event lists pairwise.
  */
 #include <stdlib.h>
 #include <string.h>

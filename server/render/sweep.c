@@ -24,8 +24,6 @@
 
 #include "render_int.h"
 
-#define vkey hp_vkey
-
 static inline hp_pt vkey_pt(int64_t k) {
     /* y + 2^31 is in [0, 2^32): the high half is x (arithmetic shift), the low half y + 2^31 */
     return hp_pt_of((int32_t)(k >> 32), (int32_t)((k & 0xffffffff) - 2147483648));
@@ -425,7 +423,7 @@ static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     uint32_t c = w->ev[w->evn].curve;
     cstate *cs = &w->cs[c];
     uint32_t k = cs->seg + 1; /* the vertex at p */
-    if (cs->seg >= cs->last_seg || vkey(cs->a[1].x, cs->a[1].y) != w->ev[w->evn].key) return 0;
+    if (cs->seg >= cs->last_seg || hp_vkey(cs->a[1].x, cs->a[1].y) != w->ev[w->evn].key) return 0;
     for (uint32_t i = 0; i < cs->nfolds; i++)
         if (r->curves[c].folds[i].vertex == k) return 0;
     uint32_t lo = cs->pos;
@@ -463,7 +461,7 @@ int hp_sweep(hp_renderer_int *r) {
         if (ks_of != next_start) { /* the next start's key, recomputed when a curve starts */
             ks_of = next_start;
             ks = next_start < r->ncurves
-                     ? vkey(r->curves[next_start].v->x, r->curves[next_start].v->y)
+                     ? hp_vkey(r->curves[next_start].v->x, r->curves[next_start].v->y)
                      : INT64_MAX;
         }
         int64_t kv = ks, ke = w->ev[w->evn].key; /* INT64_MAX past the last */
