@@ -605,7 +605,8 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     *kept = 1;
     if (nrounded) {
         *kept = hp_round_ring(xy, &ring->count, outer,
-                              hp_round_tight(xy, ring->count, w->rounded, nrounded));
+                              hp_round_tight(xy, ring->count, w->rounded, nrounded), w->rounded,
+                              nrounded);
         r->nout_xy = 2 * (size_t)(ring->first + ring->count);
         if (!*kept) {
             r->nout_xy = 2 * (size_t)ring->first;

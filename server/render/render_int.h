@@ -149,8 +149,11 @@ int hp_polygons(hp_renderer_int *r);                     /* polygons.c */
 /* round.c: repairs an output ring of *count points after rounding (repeats and fold-back
  * spikes removed, *count updated; with `tight`, also a pair of points that rounding swapped);
  * 1 if it keeps an area of its orientation (counter-clockwise when outer), 0 if it collapsed and
- * must be left out. */
-int hp_round_ring(double *xy, uint32_t *count, int outer, int tight);
+ * must be left out. at[0 .. nat) are the positions of the rounded points of a ring that is simple
+ * before its rounding, so that repeats and spikes are looked for beside them only; with at NULL,
+ * anywhere. */
+int hp_round_ring(double *xy, uint32_t *count, int outer, int tight, const uint32_t *at,
+                  uint32_t nat);
 /* Whether rounding can have swapped two points of a ring of m points: an edge at one of its
  * rounded points (positions at[0 .. n)) is short enough (between grid points, edges are 1 or
  * longer). The `tight` of hp_round_ring. */

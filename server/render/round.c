@@ -223,9 +223,34 @@ static void drop_spikes(double *xy, uint32_t *m) {
     }
 }
 
-int hp_round_ring(double *xy, uint32_t *count, int outer, int tight) {
+/* Whether ring point i repeats its predecessor or is a fold-back spike (what drop_spikes looks
+ * for), asked at one place. */
+static int defect_at(const double *xy, uint32_t m, uint32_t i) {
+    const double *a = xy + 2 * (size_t)(i ? i - 1 : m - 1), *b = xy + 2 * (size_t)i,
+                 *c = xy + 2 * (size_t)(i + 1 < m ? i + 1 : 0);
+    if (same(a, b)) return 1;
+    return lex_cmp(a, b) == -lex_cmp(b, c) && orient(a, b, c) == 0;
+}
+
+/* Whether a repeat or a spike can be anywhere: only beside a point that moved. The exact ring
+ * is simple, so two of its points are never equal and it never folds back; a defect needs a
+ * moved point among the two or three it is decided on, so points i - 1, i and i + 1 of each
+ * moved point i are asked. */
+static int defect_near(const double *xy, uint32_t m, const uint32_t *at, uint32_t n) {
+    if (!at || m < 3) return 1;
+    for (uint32_t q = 0; q < n; q++) {
+        uint32_t i = at[q];
+        if (defect_at(xy, m, i) || defect_at(xy, m, i ? i - 1 : m - 1) ||
+            defect_at(xy, m, i + 1 < m ? i + 1 : 0))
+            return 1;
+    }
+    return 0;
+}
+
+int hp_round_ring(double *xy, uint32_t *count, int outer, int tight, const uint32_t *at,
+                  uint32_t nat) {
     uint32_t m = *count;
-    drop_spikes(xy, &m);
+    if (defect_near(xy, m, at, nat)) drop_spikes(xy, &m);
     for (uint32_t i; tight && (i = find_flip(xy, m)) < m;) {
         /* one of the two points goes, a rounded one rather than an input vertex */
         uint32_t j = i + 1 < m ? i + 1 : 0;

@@ -99,14 +99,97 @@ static int same_points(const double *a, const double *b, uint32_t n) {
     return memcmp(a, b, 2 * n * sizeof *a) == 0;
 }
 
+/* ---- the local search beside rounded points against the search over the whole ring ---- */
+
+static uint64_t rng_state = 0x2545f4914f6cdd1dull;
+
+static uint32_t rnd(uint32_t n) {
+    rng_state ^= rng_state << 13, rng_state ^= rng_state >> 7, rng_state ^= rng_state << 17;
+    return (uint32_t)(rng_state % n);
+}
+
+/* A simple ring: grid points at increasing angles around the origin (star-shaped), redrawn
+ * until the full search finds nothing to repair in it, as in an exact ring of the renderer. */
+static uint32_t simple_ring(double *xy, uint32_t max) {
+    for (;;) {
+        uint32_t m = 4 + rnd(max - 3);
+        for (uint32_t i = 0; i < m; i++) {
+            double t = 2 * M_PI * (i + 0.1 + 0.8 * rnd(1000) / 1000.0) / m, rad = 5 + rnd(400);
+            xy[2 * i] = round(rad * cos(t));
+            xy[2 * i + 1] = round(rad * sin(t));
+        }
+        double copy[64];
+        uint32_t n = m;
+        memcpy(copy, xy, 2 * m * sizeof *xy);
+        if (hp_round_ring(copy, &n, 1, 0, NULL, 0) && n == m && same_points(copy, xy, m)) return m;
+    }
+}
+
+/* Moves ring point i (neighbours a, c; theirs z, d) as a rounding might leave it: onto a
+ * neighbour, onto the line of a neighbour's other edge so that the neighbour becomes a spike,
+ * beyond a neighbour on the line a-c so that the other becomes one, or by an ulp or two. */
+static void move_point(double *xy, uint32_t m, uint32_t i) {
+    uint32_t h = i ? i - 1 : m - 1, j = i + 1 < m ? i + 1 : 0;
+    const double *a = xy + 2 * h, *c = xy + 2 * j;
+    const double *z = xy + 2 * (h ? h - 1 : m - 1), *d = xy + 2 * (j + 1 < m ? j + 1 : 0);
+    double *b = xy + 2 * i;
+    switch (rnd(7)) {
+    case 0:
+        b[0] = a[0], b[1] = a[1];
+        break;
+    case 1:
+        b[0] = c[0], b[1] = c[1];
+        break;
+    case 2:
+        b[0] = a[0] + (z[0] - a[0]) / 2, b[1] = a[1] + (z[1] - a[1]) / 2;
+        break;
+    case 3:
+        b[0] = c[0] + (d[0] - c[0]) / 2, b[1] = c[1] + (d[1] - c[1]) / 2;
+        break;
+    case 4:
+        b[0] = a[0] + (a[0] - c[0]) / 4, b[1] = a[1] + (a[1] - c[1]) / 4;
+        break;
+    case 5:
+        b[0] = c[0] + (c[0] - a[0]) / 2, b[1] = c[1] + (c[1] - a[1]) / 2;
+        break;
+    default:
+        b[0] = nextafter(b[0], 1e9), b[1] = nextafter(b[1], -1e9);
+        break;
+    }
+}
+
+static void local_search_agrees(void) {
+    uint32_t repaired = 0, trials = 20000;
+    for (uint32_t t = 0; t < trials; t++) {
+        double xy[64], full[64];
+        uint32_t m = simple_ring(xy, 30), at[4], nat = 1 + rnd(3);
+        for (uint32_t q = 0; q < nat; q++) {
+            at[q] = rnd(m);
+            move_point(xy, m, at[q]);
+        }
+        memcpy(full, xy, sizeof xy);
+        uint32_t n_local = m, n_full = m;
+        int tight = (int)rnd(2);
+        int k_local = hp_round_ring(xy, &n_local, 1, tight, at, nat);
+        int k_full = hp_round_ring(full, &n_full, 1, tight, NULL, 0);
+        CHECKF(k_local == k_full && n_local == n_full && same_points(xy, full, n_full),
+               "trial %u: the local search kept %d (%u points), the full one %d (%u)", t, k_local,
+               n_local, k_full, n_full);
+        repaired += n_full != m;
+    }
+    /* the moves must have made rings to repair, or nothing was compared */
+    CHECKF(repaired > trials / 4, "only %u of %u rings needed a repair", repaired, trials);
+}
+
 int main(void) {
+    local_search_agrees();
     size_t ncases = sizeof cases / sizeof cases[0];
     for (size_t i = 0; i < ncases; i++) {
         const round_case *c = &cases[i];
         double xy[16];
         memcpy(xy, c->xy, sizeof xy);
         uint32_t n = c->n;
-        int kept = hp_round_ring(xy, &n, c->outer, 1);
+        int kept = hp_round_ring(xy, &n, c->outer, 1, NULL, 0);
         CHECKF(kept == c->kept, "%s: kept %d, want %d", c->name, kept, c->kept);
         if (kept && c->kept)
             CHECKF(n == c->n_after && same_points(xy, c->after, n), "%s: %u points after, want %u",
