@@ -59,7 +59,7 @@ typedef struct qi_ws {
     uint32_t nmembers;
     at_node *an;
     size_t an_cap;
-    int32_t *acc, *wsum;
+    int32_t *acc, *wsum; /* wsum: d slots' own winding, then d + 1 prefix sums of acc */
     size_t acc_cap, wsum_cap;
     uint32_t *stack;
     size_t stack_cap;
@@ -142,13 +142,6 @@ static int self_overlap(hp_renderer_int *r, uint32_t piece, uint32_t node) {
                    name, hp_ratio_to_double(p->x, p->w), hp_ratio_to_double(p->y, p->w));
 }
 
-/* Prefix sum of acc over slots [0, gap). */
-static int32_t prefix(const int32_t *acc, uint32_t gap) {
-    int32_t s = 0;
-    for (uint32_t t = 0; t < gap; t++) s += acc[t];
-    return s;
-}
-
 /* The common node of two piece ends of one class: one level, offsets are just the covers. */
 static int prepare_pair(qi_ws *w, uint32_t n, hp_node *nd) {
     if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 1, sizeof *w->lv) ||
@@ -197,10 +190,9 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
     if (hp_grow(&w->lv, &w->lv_cap, w->nlv + 2, sizeof *w->lv) ||
         hp_grow(&w->members, &w->members_cap, w->nmembers + 4, sizeof *w->members))
         return HP_ENOMEM;
-    int32_t t = (g[f]->above != HP_NONE) - (g[f]->below != HP_NONE); /* its tail's contribution */
-    int32_t acc[4] = {0, 0, 0, 0};
-    acc[f] = t;
-    acc[f + 2] = -t;
+    /* its tail's contribution at slot f, the head's (-t) at slot f + 2: the winding of the
+     * slots before gap g is t (g > f) - t (g > f + 2) */
+    int32_t t = (g[f]->above != HP_NONE) - (g[f]->below != HP_NONE);
     int32_t tsum = c != 0 ? 0 : (t < 0 ? -t : 0); /* the nearer layers at gap 0, same depth */
     nd->qi_first = w->nlv;
     w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0, 0};
@@ -211,8 +203,8 @@ static int prepare_crossing(hp_renderer_int *r, qi_ws *w, uint32_t n, hp_node *n
         int32_t ca = 0, cb = 0;
         if (k >= 2) {
             uint32_t ga = is_tail ? s + 1 : s, gb = is_tail ? s : (s + 1) & 3;
-            ca = tsum + prefix(acc, ga);
-            cb = tsum + prefix(acc, gb);
+            ca = tsum + t * ((ga > f) - (ga > f + 2));
+            cb = tsum + t * ((gb > f) - (gb > f + 2));
         }
         w->pe[id] = (pend){w->nlv - 1, ca, cb};
         w->members[w->nmembers++] = id;
@@ -240,11 +232,14 @@ static inline __attribute__((always_inline)) void class_offsets(qi_ws *w, uint32
                                                                 uint32_t j, int32_t *acc,
                                                                 int32_t *tsum, int32_t *out,
                                                                 int32_t *lowest, int32_t *highest) {
+    int32_t *pre = w->wsum + d; /* pre[g]: the winding of slots [0, g) */
+    pre[0] = 0;
+    for (uint32_t t = 0; t < d; t++) pre[t + 1] = pre[t] + acc[t];
     for (uint32_t m = i; m < j; m++) {
         const at_node *x = &w->an[m];
         /* a fold's lap lies across the piece's ray: it covers both sides */
-        out[2 * (m - i)] = *tsum + prefix(acc, x->gap_above) + x->cover;
-        out[2 * (m - i) + 1] = *tsum + prefix(acc, x->gap_below) + x->cover;
+        out[2 * (m - i)] = *tsum + pre[x->gap_above] + x->cover;
+        out[2 * (m - i) + 1] = *tsum + pre[x->gap_below] + x->cover;
     }
     /* this class's own winding, for the classes behind it at the same depth */
     memset(w->wsum, 0, d * sizeof *w->wsum);
@@ -331,7 +326,7 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
     }
     uint32_t d = nd->deg;
     if (hp_grow(&w->acc, &w->acc_cap, d, sizeof *w->acc) ||
-        hp_grow(&w->wsum, &w->wsum_cap, d, sizeof *w->wsum) ||
+        hp_grow(&w->wsum, &w->wsum_cap, 2 * (size_t)d + 1, sizeof *w->wsum) ||
         hp_grow(&w->offs, &w->offs_cap, 2 * (size_t)k, sizeof *w->offs))
         return HP_ENOMEM;
     memset(w->acc, 0, d * sizeof *w->acc);

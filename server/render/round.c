@@ -104,6 +104,11 @@ static int lex_cmp(const double *a, const double *b) {
     return (a[1] > b[1]) - (a[1] < b[1]);
 }
 
+static inline int lex_sign(const double *a, const double *b) { /* lex_cmp as selects */
+    int sx = (a[0] > b[0]) - (a[0] < b[0]), sy = (a[1] > b[1]) - (a[1] < b[1]);
+    return sx ? sx : sy;
+}
+
 static void remove_point(double *xy, uint32_t *m, uint32_t i) {
     memmove(xy + 2 * (size_t)i, xy + 2 * (size_t)(i + 1), 2 * (size_t)(*m - i - 1) * sizeof *xy);
     (*m)--;
@@ -228,8 +233,11 @@ static void drop_spikes(double *xy, uint32_t *m) {
 static int defect_at(const double *xy, uint32_t m, uint32_t i) {
     const double *a = xy + 2 * (size_t)(i ? i - 1 : m - 1), *b = xy + 2 * (size_t)i,
                  *c = xy + 2 * (size_t)(i + 1 < m ? i + 1 : 0);
-    if (same(a, b)) return 1;
-    return lex_cmp(a, b) == -lex_cmp(b, c) && orient(a, b, c) == 0;
+    /* the comparisons without branches: whether a point is an extreme is not predictable */
+    int repeat = (a[0] == b[0]) & (a[1] == b[1]);
+    int extreme = lex_sign(a, b) == -lex_sign(b, c);
+    if (!(repeat | extreme)) return 0;
+    return repeat || orient(a, b, c) == 0;
 }
 
 /* Whether a repeat or a spike can be anywhere: only beside a point that moved. The exact ring
