@@ -36,6 +36,7 @@ typedef struct xevent {
 
 typedef struct cstate {
     const hp_vertex *a; /* the current segment's first vertex (hot: every comparison reads it) */
+    int32_t ylo, yhi;   /* the current segment's y range: the pair test's box */
     uint32_t seg;       /* current segment: vertices seg, seg+1 */
     uint32_t piece_seg; /* segment the current piece began on */
     uint32_t pos;       /* position in the Y array while active */
@@ -96,6 +97,13 @@ static void xpop(sweep_ws *w) {
 
 /* ---- segments of curves ---- */
 
+/* Makes the segment from vertex a the curve's current one. */
+static inline void set_segment(cstate *cs, const hp_vertex *a) {
+    cs->a = a;
+    cs->ylo = a[0].y < a[1].y ? a[0].y : a[1].y;
+    cs->yhi = a[0].y ^ a[1].y ^ cs->ylo;
+}
+
 static inline const hp_vertex *seg_a(const hp_renderer_int *r, const sweep_ws *w, uint32_t c) {
     (void)r;
     return w->cs[c].a;
@@ -124,17 +132,15 @@ static __attribute__((noinline)) int schedule_crossing(sweep_ws *w, uint32_t a, 
 }
 
 /* Tests neighbours a (below) and b (above) for a crossing after p and schedules it. Inline: most
- * pairs are rejected by the filters or the segments' bounding boxes. */
+ * pairs are rejected by the filters or the segments' y ranges. Their x ranges need no test: both
+ * segments are active at p, so both hold p's x. */
 static inline int test_pair(sweep_ws *w, uint32_t a, uint32_t b, const hp_pt *p) {
     const cstate *ca = &w->cs[a], *cb = &w->cs[b];
-    const hp_vertex *sa = ca->a, *sb = cb->a;
-    int32_t aylo = sa[0].y < sa[1].y ? sa[0].y : sa[1].y, ayhi = sa[0].y ^ sa[1].y ^ aylo;
-    int32_t bylo = sb[0].y < sb[1].y ? sb[0].y : sb[1].y, byhi = sb[0].y ^ sb[1].y ^ bylo;
-    /* one unpredictable decision instead of six: the bitwise operators evaluate every test */
+    /* one unpredictable decision instead of four: the bitwise operators evaluate every test */
     int skip = ((ca->self == cb->self) & (ca->self != NO_SELF)) | (ca->cluster != cb->cluster) |
-               (sa[1].x < sb[0].x) | (sb[1].x < sa[0].x) | (ayhi < bylo) | (byhi < aylo);
+               (ca->yhi < cb->ylo) | (cb->yhi < ca->ylo);
     if (skip) return 0;
-    return schedule_crossing(w, a, b, sa, sb, p);
+    return schedule_crossing(w, a, b, ca->a, cb->a, p);
 }
 
 /* ---- one event group ---- */
@@ -324,7 +330,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             /* one curve changes direction and nothing else happens here: no node */
             cstate *cs = &w->cs[known];
             cs->seg++;
-            cs->a++;
+            set_segment(cs, cs->a + 1);
             int rc = lo > 0 ? test_pair(w, w->y[lo - 1], known, p) : 0;
             if (!rc && hi < w->ny) rc = test_pair(w, known, w->y[hi], p);
             return rc;
@@ -349,7 +355,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         if (hp_vert_pt_cmp(a + 1, p) == 0) {
             if (w->cs[c].seg + 2 == r->curves[c].c->count) continue; /* ends here */
             w->cs[c].seg++;
-            w->cs[c].a++;
+            set_segment(&w->cs[c], a + 1);
         }
         w->list[n++] = c;
     }
@@ -359,7 +365,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         const hp_gcurve *g = &r->curves[c];
         cstate *cs = &w->cs[c];
         cs->seg = 0;
-        cs->a = g->v;
+        set_segment(cs, g->v);
         cs->last_seg = g->c->count - 2;
         cs->cluster = r->comp_cluster[g->comp];
         cs->self = !g->aux && (r->comps[g->comp]->flags & HP_COMP_PRESPLIT) ? g->comp : NO_SELF;
@@ -430,7 +436,7 @@ static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     if (lo > 0 && through(r, w, w->y[lo - 1], p)) return 0;
     if (lo + 1 < w->ny && through(r, w, w->y[lo + 1], p)) return 0;
     cs->seg++;
-    cs->a++;
+    set_segment(cs, cs->a + 1);
     w->evn++;
     int rc = lo > 0 ? test_pair(w, w->y[lo - 1], c, p) : 0;
     if (!rc && lo + 1 < w->ny) rc = test_pair(w, c, w->y[lo + 1], p);
