@@ -47,6 +47,30 @@ static inline int64_t hp_vkey(int32_t x, int32_t y) {
     return (int64_t)x * 4294967296 + ((int64_t)y + 2147483648);
 }
 
+/* floor(n / w) for w > 0 and a quotient far inside int64: a double's estimate, made exact. */
+static inline int64_t hp_floor_div(hp_i128 n, int64_t w) {
+    int64_t f = (int64_t)((double)n / (double)w);
+    while ((hp_i128)f * w > n) f--;
+    while ((hp_i128)(f + 1) * w <= n) f++;
+    return f;
+}
+
+/*
+ * A sweep point (on the grid's range) as one integer that compares with a grid point's key v as
+ * the points do: 2 v + 1 for a grid point; otherwise 2 hp_vkey of the smallest grid point after
+ * it, which no grid point's 2 v + 1 equals. Keys of two points are in the points' order or
+ * equal, so the sweep's crossing heap orders by key and then exactly, and the sweep compares its
+ * next vertex with its next crossing without 128-bit arithmetic or a branch on the kind of point.
+ */
+static inline int64_t hp_pt_key(const hp_pt *q) {
+    if (q->w == 1) return 2 * hp_vkey((int32_t)q->x, (int32_t)q->y) + 1;
+    int64_t fx = hp_floor_div(q->x, q->w);
+    if ((hp_i128)fx * q->w != q->x) return 2 * hp_vkey((int32_t)(fx + 1), INT32_MIN);
+    int64_t fy = hp_floor_div(q->y, q->w);
+    if ((hp_i128)fy * q->w != q->y) return 2 * hp_vkey((int32_t)fx, (int32_t)(fy + 1));
+    return 2 * hp_vkey((int32_t)fx, (int32_t)fy) + 1;
+}
+
 /* Merges the sorted runs a[run[i] .. run[i + 1]), i < nruns, pairwise through b (as large as a);
  * returns whichever of a and b holds the result. Equal keys keep the order of their runs. The
  * run bounds are overwritten. */

@@ -31,6 +31,7 @@ static inline hp_pt vkey_pt(int64_t k) {
 
 typedef struct xevent {
     hp_pt p;
+    int64_t k; /* hp_pt_key(p): the heap orders by it, then exactly */
     uint32_t a, b;
 } xevent;
 
@@ -67,13 +68,18 @@ typedef struct sweep_ws {
 
 /* ---- the crossing heap ---- */
 
+static inline int xless(const xevent *a, const xevent *b) {
+    if (a->k != b->k) return a->k < b->k;
+    return hp_pt_cmp(&a->p, &b->p) < 0;
+}
+
 static int xpush(sweep_ws *w, const hp_pt *p, uint32_t a, uint32_t b) {
     if (hp_grow(&w->xh, &w->xh_cap, w->nxh + 1, sizeof *w->xh)) return HP_ENOMEM;
     uint32_t i = w->nxh++;
-    xevent e = {*p, a, b};
+    xevent e = {*p, hp_pt_key(p), a, b};
     while (i > 0) {
         uint32_t q = (i - 1) / 2;
-        if (hp_pt_cmp(&e.p, &w->xh[q].p) >= 0) break;
+        if (!xless(&e, &w->xh[q])) break;
         w->xh[i] = w->xh[q];
         i = q;
     }
@@ -87,8 +93,8 @@ static void xpop(sweep_ws *w) {
     for (;;) {
         uint32_t l = 2 * i + 1;
         if (l >= n) break;
-        if (l + 1 < n && hp_pt_cmp(&w->xh[l + 1].p, &w->xh[l].p) < 0) l++;
-        if (hp_pt_cmp(&w->xh[l].p, &e.p) >= 0) break;
+        if (l + 1 < n && xless(&w->xh[l + 1], &w->xh[l])) l++;
+        if (!xless(&w->xh[l], &e)) break;
         w->xh[i] = w->xh[l];
         i = l;
     }
@@ -473,10 +479,11 @@ int hp_sweep(hp_renderer_int *r) {
         int64_t kv = ks, ke = w->ev[w->evn].key; /* INT64_MAX past the last */
         if (ke < kv) kv = ke;
         hp_pt p;
-        int xc = 1; /* sign of (next crossing - p) */
+        int xc; /* sign of (next crossing - p) */
         if (kv != INT64_MAX) {
             p = vkey_pt(kv);
-            if (w->nxh) xc = hp_pt_cmp(&w->xh[0].p, &p);
+            int64_t pk = 2 * kv + 1, xk = w->nxh ? w->xh[0].k : INT64_MAX;
+            xc = (xk > pk) - (xk < pk);
             if (xc < 0) p = w->xh[0].p;
         } else if (w->nxh) {
             p = w->xh[0].p;

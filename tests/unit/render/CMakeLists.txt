@@ -10,6 +10,11 @@ add_executable(test_round test_round.c)
 target_link_libraries(test_round hp_render hp_testsupport)
 add_test(NAME render_round COMMAND test_round)
 
+# The sweep's integer key of a point against the exact order of points (internals of render/).
+add_executable(test_exact test_exact.c)
+target_link_libraries(test_exact hp_render hp_testsupport)
+add_test(NAME render_exact COMMAND test_exact)
+
 # What the validator demands beyond well-formed curves: presplit flag, exact box, fold data.
 add_executable(test_validate test_validate.c)
 target_link_libraries(test_validate hp_render hp_testsupport)
