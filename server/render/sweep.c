@@ -16,7 +16,9 @@
  * crossings. Curves of one component are not tested against each other when the component is
  * presplit, and curves of components in different bounding-box groups (merge.c) never are.
  *
- * The Y-structure is an array of curve ids from bottom to top with a position per curve.
+ * The Y-structure is an array of curve ids from bottom to top with a position per curve, between
+ * two sentinel lines (ids ncurves and ncurves + 1) outside the grid. The crossing heap is ordered
+ * by hp_pt_key, so the next crossing is compared with the next vertex as two integers.
  */
 #define _GNU_SOURCE /* qsort_r */
 #include <stdlib.h>
@@ -199,7 +201,7 @@ static int pure_bend(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, co
 }
 
 static uint32_t find_lower(const hp_renderer_int *r, const sweep_ws *w, const hp_pt *p) {
-    uint32_t lo = 0, hi = w->ny; /* first position whose segment p is not above */
+    uint32_t lo = 1, hi = w->ny - 1; /* first position whose segment p is not above */
     while (lo < hi) {
         uint32_t mid = (lo + hi) / 2;
         const hp_vertex *a = seg_a(r, w, w->y[mid]);
@@ -314,8 +316,8 @@ static int cross_two(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_t l
     cb->piece_seg = cb->seg;
     ca->piece_seg = ca->seg;
     r->ncrossings++;
-    int rc = lo > 0 ? test_pair(w, w->y[lo - 1], b, p) : 0;
-    if (!rc && lo + 2 < w->ny) rc = test_pair(w, a, w->y[lo + 2], p);
+    int rc = test_pair(w, w->y[lo - 1], b, p);
+    if (!rc) rc = test_pair(w, a, w->y[lo + 2], p);
     return rc ? rc : 1;
 }
 
@@ -326,8 +328,8 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
     if (known != UINT32_MAX) {
         lo = w->cs[known].pos;
         hi = lo + 1;
-        while (lo > 0 && through(r, w, w->y[lo - 1], p)) lo--;
-        while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+        while (through(r, w, w->y[lo - 1], p)) lo--;
+        while (through(r, w, w->y[hi], p)) hi++;
         if (crossing == 2 && hi - lo == 2) {
             int rc = cross_two(r, w, p, lo);
             if (rc) return rc < 0 ? rc : 0;
@@ -337,13 +339,13 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
             cstate *cs = &w->cs[known];
             cs->seg++;
             set_segment(cs, cs->a + 1);
-            int rc = lo > 0 ? test_pair(w, w->y[lo - 1], known, p) : 0;
-            if (!rc && hi < w->ny) rc = test_pair(w, known, w->y[hi], p);
+            int rc = test_pair(w, w->y[lo - 1], known, p);
+            if (!rc) rc = test_pair(w, known, w->y[hi], p);
             return rc;
         }
     } else {
         lo = hi = find_lower(r, w, p);
-        while (hi < w->ny && through(r, w, w->y[hi], p)) hi++;
+        while (through(r, w, w->y[hi], p)) hi++;
     }
 
     /* incoming block, bottom to top, for the rotation (reversed there) */
@@ -419,12 +421,8 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
 
     /* new neighbours */
     int rc = 0;
-    if (n) {
-        if (lo > 0) rc = test_pair(w, w->y[lo - 1], w->y[lo], p);
-        if (!rc && lo + n < w->ny) rc = test_pair(w, w->y[lo + n - 1], w->y[lo + n], p);
-    } else if (lo > 0 && lo < w->ny) {
-        rc = test_pair(w, w->y[lo - 1], w->y[lo], p);
-    }
+    rc = test_pair(w, w->y[lo - 1], w->y[lo], p);
+    if (!rc && n) rc = test_pair(w, w->y[lo + n - 1], w->y[lo + n], p);
     return rc;
 }
 
@@ -439,14 +437,33 @@ static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     for (uint32_t i = 0; i < cs->nfolds; i++)
         if (r->curves[c].folds[i].vertex == k) return 0;
     uint32_t lo = cs->pos;
-    if (lo > 0 && through(r, w, w->y[lo - 1], p)) return 0;
-    if (lo + 1 < w->ny && through(r, w, w->y[lo + 1], p)) return 0;
+    if (through(r, w, w->y[lo - 1], p) | through(r, w, w->y[lo + 1], p)) return 0;
     cs->seg++;
     set_segment(cs, cs->a + 1);
     w->evn++;
-    int rc = lo > 0 ? test_pair(w, w->y[lo - 1], c, p) : 0;
-    if (!rc && lo + 1 < w->ny) rc = test_pair(w, c, w->y[lo + 1], p);
+    int rc = test_pair(w, w->y[lo - 1], c, p);
+    if (!rc) rc = test_pair(w, c, w->y[lo + 1], p);
     return rc ? rc : 1;
+}
+
+/* Lines below and above the whole grid, never tested against a curve (clusters of their own) and
+ * never through an event point, at the two ends of the Y-structure: every active curve has a
+ * neighbour on either side, and the loops need no bounds tests. */
+static const hp_vertex sentinel_v[2][2] = {
+    {{.x = -(1 << 22), .y = -(1 << 22)}, {.x = 1 << 22, .y = -(1 << 22)}},
+    {{.x = -(1 << 22), .y = 1 << 22}, {.x = 1 << 22, .y = 1 << 22}}};
+
+static void add_sentinels(const hp_renderer_int *r, sweep_ws *w) {
+    for (uint32_t i = 0; i < 2; i++) {
+        cstate *cs = &w->cs[r->ncurves + i];
+        memset(cs, 0, sizeof *cs);
+        set_segment(cs, sentinel_v[i]);
+        cs->cluster = UINT32_MAX - i;
+        cs->self = NO_SELF;
+        cs->pos = i;
+        w->y[i] = r->ncurves + i;
+    }
+    w->ny = 2;
 }
 
 int hp_sweep(hp_renderer_int *r) {
@@ -455,15 +472,16 @@ int hp_sweep(hp_renderer_int *r) {
         w = r->sweep = calloc(1, sizeof *w);
         if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
     }
-    w->nxh = w->ny = 0;
+    w->nxh = 0;
     w->ev = r->events;
     w->nev = r->nevents;
     w->evn = 0;
     r->nnodes = r->nedges = r->npieces = r->nrot = r->ncrossings = r->nseeds = 0;
     r->nsegments = 0;
-    if (hp_grow(&w->cs, &w->cs_cap, r->ncurves ? r->ncurves : 1, sizeof *w->cs) ||
-        hp_grow(&w->y, &w->y_cap, r->ncurves ? r->ncurves : 1, sizeof *w->y))
+    if (hp_grow(&w->cs, &w->cs_cap, (size_t)r->ncurves + 2, sizeof *w->cs) ||
+        hp_grow(&w->y, &w->y_cap, (size_t)r->ncurves + 2, sizeof *w->y))
         return hp_fail(r, HP_ENOMEM, "out of memory");
+    add_sentinels(r, w);
     for (uint32_t i = 0; i < r->ncurves; i++) r->nsegments += r->curves[i].c->count - 1;
 
     uint32_t next_start = 0, ks_of = UINT32_MAX;
