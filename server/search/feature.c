@@ -85,11 +85,11 @@ int hp_feature_frame_of(const hp_feature_moments *m, int nlabels, hp_feature_fra
 
 /* ---- moments of polygons (Green's theorem over each ring edge) ---- */
 
+/* Area, first and second moments of one ring. Each edge's terms are summed raw and divided once
+ * per ring: ten divisions an edge were most of the feature's cost. */
 static void ring_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int l,
                          hp_feature_moments *m) {
-    /* Each edge's terms summed raw and divided once per ring: ten divisions an edge were most
-     * of the feature's cost. */
-    double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
+    double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
     if (!n) return;
     double x0 = xy[2 * (n - 1)] * scale - ox, y0 = xy[2 * (n - 1) + 1] * scale - oy;
     for (uint32_t i = 0; i < n; i++) {
@@ -102,10 +102,6 @@ static void ring_moments(const double *xy, uint32_t n, double scale, double ox, 
         sxx += xx * c;
         syy += yy * c;
         sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
-        sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
-        syyy += (y0 + y1) * (y0 * y0 + y1 * y1) * c;
-        sxxy += (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c;
-        sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
         x0 = x1, y0 = y1;
     }
     m->a[l] += a / 2;
@@ -114,10 +110,47 @@ static void ring_moments(const double *xy, uint32_t n, double scale, double ox, 
     m->sxx += sxx / 12;
     m->syy += syy / 12;
     m->sxy += sxy / 24;
+}
+
+/* Third moments of one ring: only a frame without the palm-to-fingers direction reads them. */
+static void ring_third_moments(const double *xy, uint32_t n, double scale, double ox, double oy,
+                               hp_feature_moments *m) {
+    double sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
+    if (!n) return;
+    double x0 = xy[2 * (n - 1)] * scale - ox, y0 = xy[2 * (n - 1) + 1] * scale - oy;
+    for (uint32_t i = 0; i < n; i++) {
+        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
+        double c = x0 * y1 - x1 * y0;
+        sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
+        syyy += (y0 + y1) * (y0 * y0 + y1 * y1) * c;
+        sxxy += (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c;
+        sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
+        x0 = x1, y0 = y1;
+    }
     m->sxxx += sxxx / 20;
     m->syyy += syyy / 20;
     m->sxxy += sxxy / 60;
     m->sxyy += sxyy / 60;
+}
+
+/* Every ring's moments (third too when `third`); -1 if a polygon's label is out of range. */
+static int result_moments(const hp_result *res, double scale, double ox, double oy, int third,
+                          hp_feature_moments *m, int *nlabels) {
+    for (uint32_t i = 0; i < res->npolygons; i++) {
+        const hp_polygon *p = &res->polygons[i];
+        int l = p->surface + 1;
+        if (l < 1 || l > HP_FEATURE_MAX_LABELS) return -1;
+        if (l > *nlabels) *nlabels = l;
+        for (uint32_t r = 0; r < p->ring_count; r++) {
+            const hp_ring *ring = &res->rings[p->ring_first + r];
+            const double *xy = res->xy + 2 * (size_t)ring->first;
+            if (third)
+                ring_third_moments(xy, ring->count, scale, ox, oy, m);
+            else
+                ring_moments(xy, ring->count, scale, ox, oy, l, m);
+        }
+    }
+    return 0;
 }
 
 /* The low nibbles of 8 bytes, byte i's at bits 4i: pairs, then quads, then halves gathered. */
@@ -185,17 +218,12 @@ int hp_feature_from_result(const hp_result *res, double scale, hp_feature *out,
     memset(&m, 0, sizeof m);
     /* a reference point near the shape keeps the third moments well conditioned */
     double ox = res->npoints ? res->xy[0] * scale : 0, oy = res->npoints ? res->xy[1] * scale : 0;
-    for (uint32_t i = 0; i < res->npolygons; i++) {
-        const hp_polygon *p = &res->polygons[i];
-        int l = p->surface + 1;
-        if (l < 1 || l > HP_FEATURE_MAX_LABELS) return -1;
-        if (l > nlabels) nlabels = l;
-        for (uint32_t r = 0; r < p->ring_count; r++) {
-            const hp_ring *ring = &res->rings[p->ring_first + r];
-            ring_moments(res->xy + 2 * (size_t)ring->first, ring->count, scale, ox, oy, l, &m);
-        }
-    }
+    if (result_moments(res, scale, ox, oy, 0, &m, &nlabels)) return -1;
     if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
+    if (!f.by_fingers) { /* the principal axis: its sign needs the third moments */
+        result_moments(res, scale, ox, oy, 1, &m, &nlabels);
+        if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
+    }
     f.cx += ox, f.cy += oy;
     uint8_t grid[HP_FEATURE_CELLS];
     if (hp_feature_sample_result(res, scale, &f, HP_FEATURE_SIDE, grid)) return -1;
