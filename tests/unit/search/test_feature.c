@@ -105,6 +105,45 @@ static void test_moments_and_roll(void) {
     hp_renderer_free(r);
 }
 
+/* One finger alone: with no palm the frame falls back to the principal axis, whose sign the
+ * third moments decide. The exact polygons' frame turned by a roll must agree with the frame of
+ * their turned raster, sign included (a wrong sign is a half-turn). */
+static void test_principal_axis(void) {
+    uint64_t s = 11;
+    hp_renderer *r = hp_renderer_new();
+    enum { SIDE = 512 };
+    uint8_t *lab = malloc(SIDE * SIDE);
+    REQUIRE(lab);
+    double worst = 0;
+    for (int i = 0; i < 40; i++) {
+        hp_pose pose;
+        hp_pose_of_id(
+            hp_pose_id((int)(fixture_rand(&s) % 4), ps.codes[fixture_rand(&s) % ps.ncodes]), &pose);
+        double roll = (double)(fixture_rand(&s) % 3600) / 10;
+        unsigned finger = 1 + (unsigned)(fixture_rand(&s) % (HP_NPARTS - 1));
+        char err[256];
+        hp_result res;
+        hp_feature fe, fl;
+        hp_feature_frame fre, frl;
+        int rc = hp_complib_render(lib, r, &pose, 1u << finger, &res, err, sizeof err);
+        CHECKF(!rc, "pose %d, part %u alone: %s", i, finger, err);
+        if (rc) continue;
+        REQUIRE(!hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, &fe, &fre));
+        hp_polyfill_map m = {fre.cx, fre.cy, -roll * M_PI / 180, SIDE / (5 * fre.rg)};
+        memset(lab, 0, SIDE * SIDE);
+        REQUIRE(!hp_polyfill_result(&res, 1 / HP_MODEL_SCALE, &m, lab, SIDE, SIDE));
+        REQUIRE(!hp_feature_from_labels(lab, SIDE, SIDE, HP_NPARTS, &fl, &frl));
+        CHECK(!fre.by_fingers && !frl.by_fingers);
+        double e = fabs(hp_feature_roll_deg(&frl, &fre) - (roll > 180 ? roll - 360 : roll));
+        if (e > 180) e = 360 - e;
+        if (e > worst) worst = e;
+        CHECKF(e < 2, "pose %d, part %u alone, roll %.1f: roll error %.2f", i, finger, roll, e);
+    }
+    printf("feature: principal axis of one finger, worst roll error %.3f deg\n", worst);
+    free(lab);
+    hp_renderer_free(r);
+}
+
 static void test_bad_input(void) {
     hp_feature f;
     uint8_t empty[16] = {0};
@@ -125,6 +164,7 @@ int main(void) {
     CHECK(ps.ncodes > 20000 && ps.ncodes < HP_POSE_NCODES);
     test_metric();
     test_moments_and_roll();
+    test_principal_axis();
     test_bad_input();
     hp_complib_free(lib);
     hp_poseset_free(&ps);
