@@ -28,6 +28,15 @@ static void to_pixel(const frame *f, double x, double y, double *px, double *py)
     *py = f->h2 - v * f->k;
 }
 
+/* ceil(v) clamped to [lo, hi], lo for NaN. Without SSE4.1 a library ceil is a call of some twenty
+ * instructions, twice per ring edge; inside the range the truncation is exact. */
+static inline int clamp_ceil(double v, int lo, int hi) {
+    if (!(v > lo)) return lo;
+    if (!(v < hi)) return hi;
+    int t = (int)v;
+    return t + (t < v);
+}
+
 static int grow(xing **buf, size_t *cap, xing *stack) {
     size_t nc = *cap * 2;
     xing *nb = *buf == stack ? malloc(nc * sizeof *nb) : realloc(*buf, nc * sizeof *nb);
@@ -55,10 +64,8 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
             /* rows whose centre line y = j + 0.5 lies in [min, max) */
             double lo = ay < by ? ay : by, hi = ay < by ? by : ay;
             /* clamped as doubles, so that far (or NaN) points never convert out of int range */
-            double c0 = ceil(lo - 0.5), c1 = ceil(hi - 0.5) - 1;
-            int j0 = c0 > 0 ? (c0 < height ? (int)c0 : height) : 0;
-            int j1 = c1 < height - 1 ? (c1 >= 0 ? (int)c1 : -1) : height - 1;
-            if (c0 != c0 || c1 != c1) j1 = -1; /* NaN: no row */
+            int j0 = clamp_ceil(lo - 0.5, 0, height), j1 = clamp_ceil(hi - 0.5, 0, height) - 1;
+            if (lo != lo || hi != hi) j1 = -1; /* NaN: no row */
             /* by != ay whenever a row is crossed; one division per edge, not per row */
             double slope = j0 <= j1 ? (bx - ax) / (by - ay) : 0;
             for (int j = j0; j <= j1; j++) {
@@ -76,9 +83,7 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
 static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int label) {
     for (size_t i = 0; i + 1 < n; i += 2) {
         if (x[i].row != x[i + 1].row) continue; /* closed rings pair up within a row */
-        double ca = ceil(x[i].x - 0.5), cb = ceil(x[i + 1].x - 0.5);
-        int a = ca > 0 ? (ca < width ? (int)ca : width) : 0; /* NaN: 0 */
-        int b = cb > 0 ? (cb < width ? (int)cb : width) : 0;
+        int a = clamp_ceil(x[i].x - 0.5, 0, width), b = clamp_ceil(x[i + 1].x - 0.5, 0, width);
         uint8_t *row = labels + (size_t)x[i].row * (size_t)width;
         for (int c = a; c < b; c++) row[c] = (uint8_t)label;
     }
