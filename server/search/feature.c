@@ -155,8 +155,11 @@ static int result_moments(const hp_result *res, double scale, double ox, double 
 
 /* The low nibbles of 8 bytes, byte i's at bits 4i: pairs, then quads, then halves gathered. */
 static uint64_t nibbles8(const uint8_t *b) {
-    uint64_t x = 0;
-    for (int i = 7; i >= 0; i--) x = x << 8 | b[i]; /* one load where bytes are little-endian */
+    uint64_t x;
+    memcpy(&x, b, sizeof x); /* byte i at bits 8i */
+#if __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    x = __builtin_bswap64(x);
+#endif
     x &= 0x0F0F0F0F0F0F0F0Full;
     x = (x | x >> 4) & 0x00FF00FF00FF00FFull;
     x = (x | x >> 8) & 0x0000FFFF0000FFFFull;
