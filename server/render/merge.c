@@ -246,8 +246,13 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
         return hp_fail(r, HP_ENOMEM, "out of memory");
     memset(r->cluster_seen, 0, n ? n : 1);
     for (uint32_t i = 0; i < n; i++) {
-        r->comps[i] = scene->components[i];
-        total += r->comps[i]->ncurves;
+        const hp_component *k = r->comps[i] = scene->components[i];
+        total += k->ncurves;
+        /* asked even of a trusted scene: the sweep's sentinel lines lie just outside the grid */
+        if (k->ncurves && (k->bbox[0] < -HP_GRID_MAX || k->bbox[1] < -HP_GRID_MAX ||
+                           k->bbox[2] > HP_GRID_MAX || k->bbox[3] > HP_GRID_MAX))
+            return hp_fail(r, HP_EINVAL, "component '%s' reaches beyond the grid (|x|, |y| <= %d)",
+                           k->name ? k->name : "", HP_GRID_MAX);
     }
     if (total > UINT32_MAX)
         return hp_fail(r, HP_EINVAL, "the scene has %llu curves, more than 2^32 - 1",

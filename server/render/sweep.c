@@ -328,8 +328,10 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
     if (known != UINT32_MAX) {
         lo = w->cs[known].pos;
         hi = lo + 1;
-        while (through(r, w, w->y[lo - 1], p)) lo--;
-        while (through(r, w, w->y[hi], p)) hi++;
+        /* the bounds are asked after through(), which is false at a sentinel for a scene on
+         * the grid, so they are predictable and keep an unvalidated scene off it in bounds */
+        while (through(r, w, w->y[lo - 1], p) && lo > 1) lo--;
+        while (through(r, w, w->y[hi], p) && hi + 1 < w->ny) hi++;
         if (crossing == 2 && hi - lo == 2) {
             int rc = cross_two(r, w, p, lo);
             if (rc) return rc < 0 ? rc : 0;
@@ -345,7 +347,7 @@ static int handle_group(hp_renderer_int *r, sweep_ws *w, const hp_pt *p, uint32_
         }
     } else {
         lo = hi = find_lower(r, w, p);
-        while (through(r, w, w->y[hi], p)) hi++;
+        while (through(r, w, w->y[hi], p) && hi + 1 < w->ny) hi++;
     }
 
     /* incoming block, bottom to top, for the rotation (reversed there) */

@@ -157,7 +157,7 @@ static int result_moments(const hp_result *res, double scale, double ox, double 
 static uint64_t nibbles8(const uint8_t *b) {
     uint64_t x;
     memcpy(&x, b, sizeof x); /* byte i at bits 8i */
-#if __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
     x = __builtin_bswap64(x);
 #endif
     x &= 0x0F0F0F0F0F0F0F0Full;

@@ -115,6 +115,35 @@ static void boxes(void) {
     hp_component_free(b);
 }
 
+/* A square beyond the grid rendered as trusted (HP_RENDER_NO_VALIDATE): refused by the merge
+ * with a message, never swept past the sentinel lines that bound the sweep's Y-structure (it
+ * read and wrote outside that array when its top edge lay on the upper sentinel). */
+static void off_grid_trusted(void) {
+    const int32_t ys[3] = {1 << 22, (1 << 22) + 6, HP_GRID_MAX + 1};
+    for (int t = 0; t < 3; t++) {
+        int32_t y = ys[t];
+        hp_vertex v[4] = {{0, y - 10, 0}, {10, y - 10, 0}, {0, y, 0}, {10, y, 0}};
+        hp_curve c[2] = {{.first = 0, .count = 2, .above = 0, .below = HP_NONE},
+                         {.first = 2, .count = 2, .above = HP_NONE, .below = 0}};
+        hp_component k = {.name = "sq",
+                          .curves = c,
+                          .verts = v,
+                          .ncurves = 2,
+                          .nverts = 4,
+                          .flags = HP_COMP_PRESPLIT,
+                          .bbox = {0, y - 10, 10, y}};
+        const hp_component *cs[1] = {&k};
+        hp_scene sc = {cs, 1, 1, NULL};
+        hp_renderer *r = hp_renderer_new();
+        REQUIRE(r);
+        hp_result res;
+        char err[256] = "";
+        int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+        CHECKF(rc == HP_EINVAL && strstr(err, "beyond the grid"), "y = %d: %d '%s'", y, rc, err);
+        hp_renderer_free(r);
+    }
+}
+
 /* Folds counted without fold data: refused with a message, not read through NULL. */
 static void folds_without_data(void) {
     hp_component *a = square("A", 0, 0, 0, 0);
@@ -218,5 +247,6 @@ int main(void) {
     false_presplit_flag();
     boxes();
     folds_without_data();
+    off_grid_trusted();
     return hp_test_report("render_validate");
 }
