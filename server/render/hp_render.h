@@ -187,6 +187,10 @@ typedef struct hp_result {
 /* Render options. */
 enum {
     HP_RENDER_NO_VALIDATE = 1, /* skip the input validator (data already validated at build) */
+    /* for tests: also take the long way where the renderer takes a shortcut whose equivalence
+     * rests on an argument (the ring repair beside rounded points only, the sweep's integer key
+     * of its next crossing), and fail with HP_EINTERNAL where the two differ */
+    HP_RENDER_SELF_CHECK = 2,
 };
 
 typedef struct hp_renderer hp_renderer;

@@ -82,6 +82,8 @@ typedef struct poly_ws {
     size_t comp_mark_cap;
     uint32_t *rounded; /* emit_ring: positions of the ring's rounded points */
     size_t rounded_cap;
+    double *check_xy; /* HP_RENDER_SELF_CHECK: two copies of a ring being repaired */
+    size_t check_xy_cap;
 } poly_ws;
 
 /* ---- half-edges ---- */
@@ -566,6 +568,25 @@ static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
     return 0;
 }
 
+/* HP_RENDER_SELF_CHECK: the repair of a rounded ring of m points, searched beside its rounded
+ * points only, against the same repair searched over the whole ring. */
+static int check_round(hp_renderer_int *r, poly_ws *w, const double *xy, uint32_t m, int outer,
+                       uint32_t nrounded) {
+    if (hp_grow(&w->check_xy, &w->check_xy_cap, 4 * (size_t)m, sizeof *w->check_xy))
+        return HP_ENOMEM;
+    double *local = w->check_xy, *full = w->check_xy + 2 * (size_t)m;
+    memcpy(local, xy, 2 * (size_t)m * sizeof *xy);
+    memcpy(full, xy, 2 * (size_t)m * sizeof *xy);
+    uint32_t nl = m, nf = m;
+    int tight = hp_round_tight(xy, m, w->rounded, nrounded);
+    int kl = hp_round_ring(local, &nl, outer, tight, w->rounded, nrounded);
+    int kf = hp_round_ring(full, &nf, outer, tight, NULL, 0);
+    if (kl != kf || nl != nf || memcmp(local, full, 2 * (size_t)nl * sizeof *xy))
+        return hp_fail(r, HP_EINTERNAL,
+                       "a ring's repair beside its rounded points differs from the full search");
+    return 0;
+}
+
 /*
  * Emits one ring, rounded to doubles. A ring with a crossing among its points is repaired after
  * the rounding (round.c); *kept is 0 when it collapsed, and then nothing of it is emitted.
@@ -604,6 +625,10 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     double *xy = r->out_xy + 2 * (size_t)ring->first;
     *kept = 1;
     if (nrounded) {
+        int rc = r->options & HP_RENDER_SELF_CHECK
+                     ? check_round(r, w, xy, ring->count, outer, nrounded)
+                     : 0;
+        if (rc) return rc;
         *kept = hp_round_ring(xy, &ring->count, outer,
                               hp_round_tight(xy, ring->count, w->rounded, nrounded), w->rounded,
                               nrounded);
@@ -750,6 +775,7 @@ void hp_polygons_free(hp_renderer_int *r) {
     free(w->ops);
     free(w->comp_mark);
     free(w->rounded);
+    free(w->check_xy);
     free(w);
     r->poly = NULL;
 }

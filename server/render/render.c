@@ -149,6 +149,7 @@ int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result
     r->errlen = err ? errlen : sizeof scratch;
     if (err && errlen) err[0] = 0;
     memset(out, 0, sizeof *out);
+    r->options = options;
     int rc = 0;
     if (!(options & HP_RENDER_NO_VALIDATE)) rc = hp_validate(scene, err, errlen);
     /* the steps' times: four clock reads, a fraction of a percent of a hand pose's render */

@@ -101,6 +101,7 @@ typedef struct hp_piece {
 } hp_piece;
 
 typedef struct hp_renderer {
+    unsigned options; /* of the render under way: HP_RENDER_* */
     /* scene after merge */
     const hp_scene *scene;
     const hp_component **comps; /* canonical (name) order */

@@ -504,6 +504,8 @@ int hp_sweep(hp_renderer_int *r) {
             p = vkey_pt(kv);
             int64_t pk = 2 * kv + 1, xk = w->nxh ? w->xh[0].k : INT64_MAX;
             xc = (xk > pk) - (xk < pk);
+            if ((r->options & HP_RENDER_SELF_CHECK) && w->nxh && xc != hp_pt_cmp(&w->xh[0].p, &p))
+                return hp_fail(r, HP_EINTERNAL, "sweep: a crossing's key misorders it");
             if (xc < 0) p = w->xh[0].p;
         } else if (w->nxh) {
             p = w->xh[0].p;

@@ -28,7 +28,7 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
     }
     hp_result res;
     err[0] = 0;
-    rc = hp_render(r, &b.scene, 0, &res, err, sizeof err);
+    rc = hp_render(r, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
     if (rc) {
         out->stage = RT_RENDER, out->code = rc;
         snprintf(out->msg, sizeof out->msg, "%s (%s)", err, hp_strerror(rc));

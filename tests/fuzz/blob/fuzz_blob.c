@@ -63,7 +63,8 @@ static void check_component(const hp_component *c, const uint8_t *blob, size_t n
     const hp_component *ks[1] = {k};
     hp_scene sk = {ks, 1, sc.nsurfaces, NULL};
     hp_result res;
-    rc = hp_render(renderer, &sk, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
+    rc = hp_render(renderer, &sk, HP_RENDER_NO_VALIDATE | HP_RENDER_SELF_CHECK, &res, err,
+                   sizeof err);
     hp_component_free(k);
     /* corpus/presplit-flag-false-curves-cross.fuzzblob: a false HP_COMP_PRESPLIT used to pass
      * to the sweep and end in HP_EINTERNAL; the checked decoder (the validator) refuses it */

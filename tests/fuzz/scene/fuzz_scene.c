@@ -67,7 +67,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     }
     hp_result res;
     err[0] = 0;
-    rc = hp_render(renderer, sc, 0, &res, err, sizeof err);
+    rc = hp_render(renderer, sc, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
     if (rc) {
         /* HP_EINTERNAL is a broken invariant of the renderer: a finding */
         EXPECT(rc < 0 && rc != HP_EINTERNAL && err[0] != 0);

@@ -252,7 +252,7 @@ static void run_case(const char *name, const rt_gfile *in, size_t ninputs, const
     char err[512] = "";
     int rc = rt_flat_build(&s, 0, &b, err, sizeof err);
     hp_result res;
-    if (rc == 0) rc = hp_render(renderer, &b.scene, 0, &res, err, sizeof err);
+    if (rc == 0) rc = hp_render(renderer, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
     if (rc == 0) { /* the oracle again, in this process, for the largest difference */
         char msg[512];
         rt_geos_oracle(geos, &s, &res, &oracle, msg, sizeof msg);

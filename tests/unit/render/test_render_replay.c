@@ -100,7 +100,8 @@ static void replay(const char *path, const char *name, rt_geos *g, hp_renderer *
     char err[512] = "";
     int rc = hp_scenefile_parse(text, len, &sf, err, sizeof err);
     hp_result res;
-    if (rc == 0) rc = hp_render(r, hp_scenefile_scene(sf), 0, &res, err, sizeof err);
+    if (rc == 0)
+        rc = hp_render(r, hp_scenefile_scene(sf), HP_RENDER_SELF_CHECK, &res, err, sizeof err);
     if (verbose) printf("%s: rc %d %s\n", name, rc, err);
     if (invalid) {
         CHECKF(rc < 0 && err[0], "%s: an invalid scene was accepted", name);

@@ -571,12 +571,12 @@ int st_metamorphic(hp_renderer *r, const rt_flat *s, const st_map *map, uint64_t
     } else {
         hp_result res;
         st_canon want = {0}, got = {0};
-        rc = hp_render(r, &a.scene, 0, &res, err, sizeof err);
+        rc = hp_render(r, &a.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
         if (rc) {
             snprintf(msg, msglen, "render: %s", err);
         } else {
             st_canon_make(&want, &res, map);
-            rc = hp_render(r, &b.scene, 0, &res, err, sizeof err);
+            rc = hp_render(r, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
             if (rc) {
                 snprintf(msg, msglen, "render of the transformed scene: %s", err);
             } else {

@@ -175,7 +175,7 @@ static void expect_ok(rt_flat *s, const char *name, int exact) {
         char err[256];
         REQUIRE(rt_flat_build(s, 0, &b, err, sizeof err) == 0);
         hp_result res;
-        REQUIRE(hp_render(renderer, &b.scene, 0, &res, err, sizeof err) == 0);
+        REQUIRE(hp_render(renderer, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err) == 0);
         exact_vertices(s, &res, name);
         rt_built_free(&b);
     }
@@ -362,7 +362,7 @@ static void many_through_one_point(void) {
         char err[256];
         REQUIRE(rt_flat_build(&s, 0, &b, err, sizeof err) == 0);
         hp_result res;
-        int rc = hp_render(renderer, &b.scene, 0, &res, err, sizeof err);
+        int rc = hp_render(renderer, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
         CHECKF(rc == 0, "fan variant %d: %s", variant, err);
         if (rc == 0) {
             char msg[256];
@@ -508,7 +508,7 @@ static void expect_ok_border(rt_flat *s, const char *name) {
     b.scene = (hp_scene){b.cptrs, (uint32_t)b.n, (uint32_t)s->npolys, NULL};
     CHECKF(rc == 0, "%s: build: %s", name, err);
     hp_result res;
-    if (!rc) rc = hp_render(renderer, &b.scene, 0, &res, err, sizeof err);
+    if (!rc) rc = hp_render(renderer, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
     CHECKF(rc == 0, "%s: render: %s", name, err);
     if (!rc) {
         char msg[400];

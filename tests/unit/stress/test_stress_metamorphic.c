@@ -65,8 +65,8 @@ int main(void) {
             REQUIRE(st_build_mapped(&s, &id, perm, 1, &b, err, sizeof err) == 0);
             hp_result ra, rb;
             hp_renderer *r2 = hp_renderer_new();
-            int ok = hp_render(r, &a.scene, 0, &ra, err, sizeof err) == 0 &&
-                     hp_render(r2, &b.scene, 0, &rb, err, sizeof err) == 0;
+            int ok = hp_render(r, &a.scene, HP_RENDER_SELF_CHECK, &ra, err, sizeof err) == 0 &&
+                     hp_render(r2, &b.scene, HP_RENDER_SELF_CHECK, &rb, err, sizeof err) == 0;
             CHECKF(ok, "%s scene %d: render: %s", st_family_name(fam), k, err);
             if (ok) {
                 int same = ra.npolygons == rb.npolygons && ra.nrings == rb.nrings &&
