@@ -127,35 +127,22 @@ static uint32_t simple_ring(double *xy, uint32_t max) {
 
 /* Moves ring point i (neighbours a, c; theirs z, d) as a rounding might leave it: onto a
  * neighbour, onto the line of a neighbour's other edge so that the neighbour becomes a spike,
- * beyond a neighbour on the line a-c so that the other becomes one, or by an ulp or two. */
+ * beyond a neighbour on the line a-c so that the other becomes one, or by an ulp or two. Each
+ * move puts it at p + t (q - p). */
 static void move_point(double *xy, uint32_t m, uint32_t i) {
     uint32_t h = i ? i - 1 : m - 1, j = i + 1 < m ? i + 1 : 0;
     const double *a = xy + 2 * h, *c = xy + 2 * j;
     const double *z = xy + 2 * (h ? h - 1 : m - 1), *d = xy + 2 * (j + 1 < m ? j + 1 : 0);
+    const double *moves[6][2] = {{a, a}, {c, c}, {a, z}, {c, d}, {a, c}, {c, a}};
+    const double t[6] = {0, 0, 0.5, 0.5, -0.25, -0.5};
     double *b = xy + 2 * i;
-    switch (rnd(7)) {
-    case 0:
-        b[0] = a[0], b[1] = a[1];
-        break;
-    case 1:
-        b[0] = c[0], b[1] = c[1];
-        break;
-    case 2:
-        b[0] = a[0] + (z[0] - a[0]) / 2, b[1] = a[1] + (z[1] - a[1]) / 2;
-        break;
-    case 3:
-        b[0] = c[0] + (d[0] - c[0]) / 2, b[1] = c[1] + (d[1] - c[1]) / 2;
-        break;
-    case 4:
-        b[0] = a[0] + (a[0] - c[0]) / 4, b[1] = a[1] + (a[1] - c[1]) / 4;
-        break;
-    case 5:
-        b[0] = c[0] + (c[0] - a[0]) / 2, b[1] = c[1] + (c[1] - a[1]) / 2;
-        break;
-    default:
+    uint32_t k = rnd(7);
+    if (k == 6) {
         b[0] = nextafter(b[0], 1e9), b[1] = nextafter(b[1], -1e9);
-        break;
+        return;
     }
+    const double *p = moves[k][0], *q = moves[k][1];
+    b[0] = p[0] + (q[0] - p[0]) * t[k], b[1] = p[1] + (q[1] - p[1]) * t[k];
 }
 
 static void local_search_agrees(void) {
