@@ -254,8 +254,8 @@ int hp_merge(hp_renderer_int *r, const hp_scene *scene) {
             return hp_fail(r, HP_EINVAL, "component '%s' reaches beyond the grid (|x|, |y| <= %d)",
                            k->name ? k->name : "", HP_GRID_MAX);
     }
-    if (total > UINT32_MAX)
-        return hp_fail(r, HP_EINVAL, "the scene has %llu curves, more than 2^32 - 1",
+    if (total > UINT32_MAX - 2) /* the sweep's two sentinel lines take the next two ids */
+        return hp_fail(r, HP_EINVAL, "the scene has %llu curves, more than 2^32 - 3",
                        (unsigned long long)total);
     prefetch_components(r->comps, n);
     if (n > 16) {
