@@ -571,14 +571,13 @@ static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
 /* HP_RENDER_SELF_CHECK: the repair of a rounded ring of m points, searched beside its rounded
  * points only, against the same repair searched over the whole ring. */
 static int check_round(hp_renderer_int *r, poly_ws *w, const double *xy, uint32_t m, int outer,
-                       uint32_t nrounded) {
+                       int tight, uint32_t nrounded) {
     if (hp_grow(&w->check_xy, &w->check_xy_cap, 4 * (size_t)m, sizeof *w->check_xy))
         return HP_ENOMEM;
     double *local = w->check_xy, *full = w->check_xy + 2 * (size_t)m;
     memcpy(local, xy, 2 * (size_t)m * sizeof *xy);
     memcpy(full, xy, 2 * (size_t)m * sizeof *xy);
     uint32_t nl = m, nf = m;
-    int tight = hp_round_tight(xy, m, w->rounded, nrounded);
     int kl = hp_round_ring(local, &nl, outer, tight, w->rounded, nrounded);
     int kf = hp_round_ring(full, &nf, outer, tight, NULL, 0);
     if (kl != kf || nl != nf || memcmp(local, full, 2 * (size_t)nl * sizeof *xy))
@@ -625,13 +624,12 @@ static int emit_ring(hp_renderer_int *r, poly_ws *w, const ring_rec *rr, int out
     double *xy = r->out_xy + 2 * (size_t)ring->first;
     *kept = 1;
     if (nrounded) {
+        int tight = hp_round_tight(xy, ring->count, w->rounded, nrounded);
         int rc = r->options & HP_RENDER_SELF_CHECK
-                     ? check_round(r, w, xy, ring->count, outer, nrounded)
+                     ? check_round(r, w, xy, ring->count, outer, tight, nrounded)
                      : 0;
         if (rc) return rc;
-        *kept = hp_round_ring(xy, &ring->count, outer,
-                              hp_round_tight(xy, ring->count, w->rounded, nrounded), w->rounded,
-                              nrounded);
+        *kept = hp_round_ring(xy, &ring->count, outer, tight, w->rounded, nrounded);
         r->nout_xy = 2 * (size_t)(ring->first + ring->count);
         if (!*kept) {
             r->nout_xy = 2 * (size_t)ring->first;

@@ -99,12 +99,8 @@ static int same(const double *a, const double *b) {
     return a[0] == b[0] && a[1] == b[1];
 }
 
-static int lex_cmp(const double *a, const double *b) {
-    if (a[0] != b[0]) return a[0] < b[0] ? -1 : 1;
-    return (a[1] > b[1]) - (a[1] < b[1]);
-}
-
-static inline int lex_sign(const double *a, const double *b) { /* lex_cmp as selects */
+/* by selects: whether a ring point is a lexicographic extreme is not predictable */
+static inline int lex_cmp(const double *a, const double *b) {
     int sx = (a[0] > b[0]) - (a[0] < b[0]), sy = (a[1] > b[1]) - (a[1] < b[1]);
     return sx ? sx : sy;
 }
@@ -233,9 +229,8 @@ static void drop_spikes(double *xy, uint32_t *m) {
 static int defect_at(const double *xy, uint32_t m, uint32_t i) {
     const double *a = xy + 2 * (size_t)(i ? i - 1 : m - 1), *b = xy + 2 * (size_t)i,
                  *c = xy + 2 * (size_t)(i + 1 < m ? i + 1 : 0);
-    /* the comparisons without branches: whether a point is an extreme is not predictable */
     int repeat = (a[0] == b[0]) & (a[1] == b[1]);
-    int extreme = lex_sign(a, b) == -lex_sign(b, c);
+    int extreme = lex_cmp(a, b) == -lex_cmp(b, c);
     if (!(repeat | extreme)) return 0;
     return repeat || orient(a, b, c) == 0;
 }
