@@ -9,6 +9,14 @@
 #include "hp_feature.h"
 #include "hp_polyfill.h"
 
+/* The tree build measures some 140 million distances: where the processor has AVX2 the same
+ * loop runs four words to an instruction (chosen once, at load time). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define HP_DISTANCE_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define HP_DISTANCE_CLONES
+#endif
+
 #define HALF_WIDTH_RG 2.0 /* the grid spans [-2 rg, 2 rg]^2 */
 #define MIN_SHARE 0.03
 #define MIN_ARM 0.05
@@ -17,7 +25,7 @@
  * words at a time (a nibble holds 15), then in byte and 16-bit lanes. No popcount: the baseline
  * x86-64 target has no instruction for it, and the library call it becomes had been a sixth of
  * a whole database build. */
-uint32_t hp_feature_distance(const hp_feature *a, const hp_feature *b) {
+HP_DISTANCE_CLONES uint32_t hp_feature_distance(const hp_feature *a, const hp_feature *b) {
     const uint64_t low = 0x1111111111111111ull, nib = 0x0F0F0F0F0F0F0F0Full;
     const uint64_t byte = 0x00FF00FF00FF00FFull;
     uint64_t bytes = 0; /* 8 lanes, each at most 5 * 30 */
@@ -26,7 +34,8 @@ uint32_t hp_feature_distance(const hp_feature *a, const hp_feature *b) {
         int end = w + 15 < HP_FEATURE_WORDS ? w + 15 : HP_FEATURE_WORDS;
         for (int k = w; k < end; k++) {
             uint64_t x = a->cells[k] ^ b->cells[k];
-            acc += (x | x >> 1 | x >> 2 | x >> 3) & low;
+            x |= x >> 2; /* a nibble's bit 0 gathers its four bits in two steps */
+            acc += (x | x >> 1) & low;
         }
         bytes += (acc & nib) + (acc >> 4 & nib);
     }

@@ -20,12 +20,16 @@ typedef struct frame {
     double cx, cy, c, s, k, w2, h2;
 } frame;
 
-/* Source point -> pixel coordinates (x right, y down; pixel centres at +0.5). */
-static void to_pixel(const frame *f, double x, double y, double *px, double *py) {
+/* Source point -> pixel coordinates (x right, y down; pixel centres at +0.5), one axis at a
+ * time: most ring edges cross no row's centre line, and those need only their rows. */
+static inline double pixel_x(const frame *f, double x, double y) {
     double dx = x - f->cx, dy = y - f->cy;
-    double u = f->c * dx + f->s * dy, v = -f->s * dx + f->c * dy;
-    *px = u * f->k + f->w2;
-    *py = f->h2 - v * f->k;
+    return (f->c * dx + f->s * dy) * f->k + f->w2;
+}
+
+static inline double pixel_y(const frame *f, double x, double y) {
+    double dx = x - f->cx, dy = y - f->cy;
+    return f->h2 - (-f->s * dx + f->c * dy) * f->k;
 }
 
 /* ceil(v) clamped to [lo, hi], lo for NaN. Without SSE4.1 a library ceil is a call of some twenty
@@ -47,6 +51,13 @@ static int grow(xing **buf, size_t *cap, xing *stack) {
     return 0;
 }
 
+/* The first row whose centre line y = j + 0.5 lies at or below pixel y, clamped to [0, height]:
+ * an edge from y0 to y1 crosses rows [min(r0, r1), max(r0, r1)). NOROW for NaN. */
+#define NOROW (-1)
+static inline int first_row(double y, int height) {
+    return y != y ? NOROW : clamp_ceil(y - 0.5, 0, height);
+}
+
 /* Crossings of one polygon's ring edges with the rows' centre lines, into buf. */
 static long polygon_xings(const hp_result *res, const hp_polygon *p, double scale, const frame *f,
                           int height, xing **buf, size_t *cap, xing *stack) {
@@ -55,26 +66,25 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
         const hp_ring *ring = &res->rings[p->ring_first + r];
         const double *xy = res->xy + 2 * (size_t)ring->first;
         if (!ring->count) continue;
-        double ax, ay;
-        to_pixel(f, xy[2 * (ring->count - 1)] * scale, xy[2 * (ring->count - 1) + 1] * scale, &ax,
-                 &ay);
+        double sx = xy[2 * (ring->count - 1)] * scale, sy = xy[2 * (ring->count - 1) + 1] * scale;
+        double ay = pixel_y(f, sx, sy);
+        int ra = first_row(ay, height);
         for (uint32_t i = 0; i < ring->count; i++) {
-            double bx, by;
-            to_pixel(f, xy[2 * i] * scale, xy[2 * i + 1] * scale, &bx, &by);
-            /* rows whose centre line y = j + 0.5 lies in [min, max) */
-            double lo = ay < by ? ay : by, hi = ay < by ? by : ay;
-            /* clamped as doubles, so that far (or NaN) points never convert out of int range */
-            int j0 = clamp_ceil(lo - 0.5, 0, height), j1 = clamp_ceil(hi - 0.5, 0, height) - 1;
-            if (lo != lo || hi != hi) j1 = -1; /* NaN: no row */
-            /* by != ay whenever a row is crossed; one division per edge, not per row */
-            double slope = j0 <= j1 ? (bx - ax) / (by - ay) : 0;
-            for (int j = j0; j <= j1; j++) {
-                if (n == *cap && grow(buf, cap, stack)) return -1;
-                (*buf)[n].row = j;
-                (*buf)[n].x = ax + (j + 0.5 - ay) * slope;
-                n++;
+            double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
+            double by = pixel_y(f, tx, ty);
+            int rb = first_row(by, height);
+            if (ra != rb && ra != NOROW && rb != NOROW) {
+                int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
+                double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
+                double slope = (bx - ax) / (by - ay); /* one division per edge, not per row */
+                for (int j = j0; j <= j1; j++) {
+                    if (n == *cap && grow(buf, cap, stack)) return -1;
+                    (*buf)[n].row = j;
+                    (*buf)[n].x = ax + (j + 0.5 - ay) * slope;
+                    n++;
+                }
             }
-            ax = bx, ay = by;
+            sx = tx, sy = ty, ay = by, ra = rb;
         }
     }
     return (long)n;

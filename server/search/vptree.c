@@ -205,6 +205,13 @@ typedef struct subtree {
 
 static void *build_node(void *arg);
 
+/* The features are read in tree order, which is scattered over gigabytes: fetching a few
+ * poses ahead keeps many misses in flight instead of waiting on each in turn. */
+#define PREFETCH_AHEAD 8
+static inline void prefetch_feature(const hp_feature *f) {
+    for (size_t o = 0; o < sizeof *f; o += 64) __builtin_prefetch((const char *)f + o);
+}
+
 static void build_range(builder *b, uint32_t lo, uint32_t n, uint32_t idx, int depth) {
     subtree t = {b, lo, n, idx, depth};
     build_node(&t);
@@ -219,9 +226,11 @@ static void *build_node(void *arg) {
     choose_vantage(b, lo, n);
     const hp_feature *v = &b->feats[b->pos[lo]];
     uint64_t *key = b->key + lo; /* subtrees use disjoint ranges of the scratch */
-    for (uint32_t i = 1; i < n; i++)
+    for (uint32_t i = 1; i < n; i++) {
+        if (i + PREFETCH_AHEAD < n) prefetch_feature(&b->feats[b->pos[lo + i + PREFETCH_AHEAD]]);
         key[i - 1] =
             (uint64_t)hp_feature_distance(v, &b->feats[b->pos[lo + i]]) << 32 | b->pos[lo + i];
+    }
     select_kth(key, n - 1, m);
     uint64_t in_min = UINT64_MAX, in_max = 0, out_max = 0;
     for (uint32_t i = 0; i < m; i++) {
