@@ -3,6 +3,7 @@
  * (hp_vptree.h).
  */
 #include <pthread.h>
+#include <sys/mman.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -134,6 +135,33 @@ static int render_all(const hp_complib *lib, const uint32_t *ids, hp_feature *fe
     if (!atomic_load(&j.failed)) return 0;
     if (err && errlen) snprintf(err, errlen, "%s", j.err); /* a message, not a format */
     return j.code;
+}
+
+/* The build's features, gigabytes written once each: on 2 MB pages where the system grants
+ * them (madvise mode), so that filling them takes a page fault per 4,096 poses, not per 8.
+ * Falls back to malloc; big_free takes what big_alloc gave, with its size. */
+#define BIG_BYTES (2u << 20) /* a large page */
+static void *big_alloc(size_t bytes) {
+#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
+    if (bytes >= BIG_BYTES) {
+        void *p = mmap(NULL, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) return NULL;
+        madvise(p, bytes, MADV_HUGEPAGE); /* advice only: refused, the pages stay small */
+        return p;
+    }
+#endif
+    return malloc(bytes);
+}
+
+static void big_free(void *p, size_t bytes) {
+    if (!p) return;
+#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
+    if (bytes >= BIG_BYTES) {
+        munmap(p, bytes);
+        return;
+    }
+#endif
+    free(p);
 }
 
 typedef struct builder {
@@ -299,7 +327,7 @@ int hp_vptree_build(const hp_complib *lib, const hp_poseset *ps, const hp_vptree
     size_memo memo = {0};
     uint32_t ninternal = internal_count(&memo, n);
     uint32_t *ids = malloc((size_t)n * sizeof *ids);
-    hp_feature *feats = malloc((size_t)n * sizeof *feats);
+    hp_feature *feats = big_alloc((size_t)n * sizeof *feats);
     builder b = {.feats = feats, .seed = o->seed ^ 0x6870767074726565ull, .memo = memo};
     b.pos = malloc((size_t)n * sizeof *b.pos);
     b.key = malloc((size_t)n * sizeof *b.key);
@@ -324,7 +352,7 @@ int hp_vptree_build(const hp_complib *lib, const hp_poseset *ps, const hp_vptree
     }
 done:
     free(ids);
-    free(feats);
+    big_free(feats, (size_t)n * sizeof *feats);
     free(b.pos);
     free(b.key);
     free(b.bounds);
