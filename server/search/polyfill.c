@@ -6,13 +6,13 @@
 #include "hp_polyfill.h"
 
 typedef struct xing {
-    int row;
+    int32_t row;
+    uint32_t poly; /* its polygon's index: polygons paint in that order */
     double x;
 } xing;
 
-static int xing_cmp(const void *pa, const void *pb) {
+static int xing_x_cmp(const void *pa, const void *pb) {
     const xing *a = pa, *b = pb;
-    if (a->row != b->row) return a->row < b->row ? -1 : 1;
     return (a->x > b->x) - (a->x < b->x);
 }
 
@@ -58,10 +58,10 @@ static inline int first_row(double y, int height) {
     return y != y ? NOROW : clamp_ceil(y - 0.5, 0, height);
 }
 
-/* Crossings of one polygon's ring edges with the rows' centre lines, into buf. */
-static long polygon_xings(const hp_result *res, const hp_polygon *p, double scale, const frame *f,
-                          int height, xing **buf, size_t *cap, xing *stack) {
-    size_t n = 0;
+/* Crossings of polygon `poly`'s ring edges with the rows' centre lines, appended to buf at *n. */
+static int polygon_xings(const hp_result *res, uint32_t poly, double scale, const frame *f,
+                         int height, xing **buf, size_t *cap, xing *stack, size_t *n) {
+    const hp_polygon *p = &res->polygons[poly];
     for (uint32_t r = 0; r < p->ring_count; r++) {
         const hp_ring *ring = &res->rings[p->ring_first + r];
         const double *xy = res->xy + 2 * (size_t)ring->first;
@@ -78,45 +78,52 @@ static long polygon_xings(const hp_result *res, const hp_polygon *p, double scal
                 double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
                 double slope = (bx - ax) / (by - ay); /* one division per edge, not per row */
                 for (int j = j0; j <= j1; j++) {
-                    if (n == *cap && grow(buf, cap, stack)) return -1;
-                    (*buf)[n].row = j;
-                    (*buf)[n].x = ax + (j + 0.5 - ay) * slope;
-                    n++;
+                    if (*n == *cap && grow(buf, cap, stack)) return -1;
+                    (*buf)[*n] = (xing){j, poly, ax + (j + 0.5 - ay) * slope};
+                    ++*n;
                 }
             }
             sx = tx, sy = ty, ay = by, ra = rb;
         }
     }
-    return (long)n;
+    return 0;
 }
 
-static void fill_spans(uint8_t *labels, int width, const xing *x, size_t n, int label) {
-    for (size_t i = 0; i + 1 < n; i += 2) {
-        if (x[i].row != x[i + 1].row) continue; /* closed rings pair up within a row */
-        int a = clamp_ceil(x[i].x - 0.5, 0, width), b = clamp_ceil(x[i + 1].x - 0.5, 0, width);
-        uint8_t *row = labels + (size_t)x[i].row * (size_t)width;
-        for (int c = a; c < b; c++) row[c] = (uint8_t)label;
-    }
-}
-
-/* Orders crossings by row, then x, from x into out: counted by row (count: height + 1 zeroed
- * entries), then each row's few sorted by insertion (qsort for a long row). The same order as
- * one qsort by (row, x) up to crossings equal in both, which paint the same. */
-static void sort_xings(const xing *x, size_t n, xing *out, uint32_t *count, int height) {
+/* Orders crossings by row, keeping their order within a row (counting sort: count holds
+ * height + 1 zeroed entries, and ends as each row's end in out). A row's crossings then come
+ * polygon by polygon, each polygon's in the order its rings gave them. */
+static void sort_rows(const xing *x, size_t n, xing *out, uint32_t *count, int height) {
     for (size_t i = 0; i < n; i++) count[x[i].row + 1]++;
     for (int j = 0; j < height; j++) count[j + 1] += count[j];
     for (size_t i = 0; i < n; i++) out[count[x[i].row]++] = x[i];
-    for (size_t a = 0; a < n;) { /* count[row] is now the end of that row */
-        size_t b = count[out[a].row];
-        if (b - a > 32) {
-            qsort(out + a, b - a, sizeof *out, xing_cmp);
-        } else {
-            for (size_t i = a + 1; i < b; i++) {
-                xing t = out[i];
-                size_t k = i;
-                for (; k > a && out[k - 1].x > t.x; k--) out[k] = out[k - 1];
-                out[k] = t;
-            }
+}
+
+/* Sorts one polygon's few crossings in a row by x: insertion, or qsort for a long row. */
+static void sort_x(xing *x, size_t n) {
+    if (n > 32) {
+        qsort(x, n, sizeof *x, xing_x_cmp);
+        return;
+    }
+    for (size_t i = 1; i < n; i++) {
+        xing t = x[i];
+        size_t k = i;
+        for (; k > 0 && x[k - 1].x > t.x; k--) x[k] = x[k - 1];
+        x[k] = t;
+    }
+}
+
+/* Paints one row: each polygon's crossings, sorted by x, pair up into spans (even-odd; a closed
+ * ring crosses a row's centre line an even number of times), in polygon order. */
+static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, size_t n) {
+    for (size_t a = 0; a < n;) {
+        size_t b = a + 1;
+        while (b < n && x[b].poly == x[a].poly) b++;
+        sort_x(x + a, b - a);
+        uint8_t label = (uint8_t)(res->polygons[x[a].poly].surface + 1);
+        for (size_t i = a; i + 1 < b; i += 2) {
+            int c0 = clamp_ceil(x[i].x - 0.5, 0, width),
+                c1 = clamp_ceil(x[i + 1].x - 0.5, 0, width);
+            for (int c = c0; c < c1; c++) row[c] = label;
         }
         a = b;
     }
@@ -130,23 +137,17 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
     xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
     uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
-    size_t cap = sizeof stack / sizeof stack[0], scap = cap;
+    size_t cap = sizeof stack / sizeof stack[0], n = 0;
     int rc = count ? 0 : -1;
-    for (uint32_t i = 0; i < res->npolygons && !rc; i++) {
-        const hp_polygon *p = &res->polygons[i];
-        long n = polygon_xings(res, p, scale, &f, height, &buf, &cap, stack);
-        if (n > 0 && (size_t)n > scap) {
-            if (sorted != sstack) free(sorted);
-            scap = cap;
-            sorted = malloc(scap * sizeof *sorted);
-        }
-        if (n < 0 || !sorted) {
-            rc = -1;
-            break;
-        }
+    for (uint32_t i = 0; i < res->npolygons && !rc; i++)
+        rc = polygon_xings(res, i, scale, &f, height, &buf, &cap, stack, &n);
+    if (!rc && n > sizeof sstack / sizeof sstack[0] && !(sorted = malloc(n * sizeof *sorted)))
+        rc = -1;
+    if (!rc) {
         memset(count, 0, (height + 1) * sizeof *count);
-        sort_xings(buf, (size_t)n, sorted, count, height);
-        fill_spans(labels, width, sorted, (size_t)n, p->surface + 1);
+        sort_rows(buf, n, sorted, count, height);
+        for (int j = 0, a = 0; j < height; a = (int)count[j++])
+            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a);
     }
     if (buf != stack) free(buf);
     if (sorted != sstack) free(sorted);
