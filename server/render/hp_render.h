@@ -176,12 +176,25 @@ typedef struct hp_stats {
     uint64_t step_ns[4]; /* of it: merge, sweep, QI, polygons (the rest is validation) */
 } hp_stats;
 
+/* A piece of the visible boundary (HP_RENDER_BOUNDARY): a polyline of hp_result.bxy points,
+ * an edge of the arrangement from node to node, with the surface shown on its left and the one
+ * on its right (HP_NONE: nothing). Every edge whose two sides show different things is one. */
+typedef struct hp_bedge {
+    uint32_t first, count; /* points [first, first + count) of bxy, count >= 2 */
+    int32_t left, right;
+} hp_bedge;
+
 typedef struct hp_result {
     const hp_polygon *polygons;
     const hp_ring *rings;
     const double *xy; /* x0, y0, x1, y1, ... */
     uint32_t npolygons, nrings, npoints;
     hp_stats stats;
+    /* with HP_RENDER_BOUNDARY only (boundary = 1; else 0, NULL and 0) */
+    int boundary;
+    const hp_bedge *bedges;
+    const double *bxy; /* the edges' points, pairs of doubles as in xy */
+    uint32_t nbedges, nbpoints;
 } hp_result;
 
 /* Render options. */
@@ -191,6 +204,11 @@ enum {
      * rests on an argument (the ring repair beside rounded points only, the sweep's integer key
      * of its next crossing), and fail with HP_EINTERNAL where the two differ */
     HP_RENDER_SELF_CHECK = 2,
+    /* also return the visible boundary as labelled edges (hp_bedge): what the pose feature
+     * reads. The edges' node points are the doubles the rings have there. */
+    HP_RENDER_BOUNDARY = 4,
+    /* with HP_RENDER_BOUNDARY: the edges only, no polygons (a feature needs no rings) */
+    HP_RENDER_NO_POLYGONS = 8,
 };
 
 typedef struct hp_renderer hp_renderer;

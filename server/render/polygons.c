@@ -443,15 +443,10 @@ static int split_walk(hp_renderer_int *r, poly_ws *w, uint32_t root, uint32_t n)
     return rc;
 }
 
-static int trace_rings(hp_renderer_int *r, poly_ws *w) {
-    uint32_t nh = 2 * r->nedges, nf = w->nfaces;
-    if (hp_grow(&w->top, &w->top_cap, nf + 1, sizeof *w->top) ||
-        hp_grow(&w->uf, &w->uf_cap, nf + 1, sizeof *w->uf) ||
-        hp_grow(&w->used, &w->used_cap, nh + 1, 1) ||
-        hp_grow(&w->walk, &w->walk_cap, nh + 1, sizeof *w->walk) ||
-        hp_grow(&w->stack, &w->stack_cap, nh + 1, sizeof *w->stack) ||
-        hp_grow(&w->node_pos, &w->node_pos_cap, r->nnodes + 1, sizeof *w->node_pos))
-        return HP_ENOMEM;
+/* The surface each face shows: the first of its list that is not hidden. */
+static int show_tops(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nf = w->nfaces;
+    if (hp_grow(&w->top, &w->top_cap, nf + 1, sizeof *w->top)) return HP_ENOMEM;
     const uint8_t *hidden = r->scene->hidden;
     for (uint32_t f = 0; f < nf; f++) {
         const layer *l = w->pool + w->list_off[f];
@@ -459,8 +454,19 @@ static int trace_rings(hp_renderer_int *r, poly_ws *w) {
         if (hidden)
             while (k < n && hidden[l[k].surf]) k++;
         w->top[f] = k < n ? l[k].surf : HP_NONE;
-        w->uf[f] = f;
     }
+    return 0;
+}
+
+static int trace_rings(hp_renderer_int *r, poly_ws *w) {
+    uint32_t nh = 2 * r->nedges, nf = w->nfaces;
+    if (hp_grow(&w->uf, &w->uf_cap, nf + 1, sizeof *w->uf) ||
+        hp_grow(&w->used, &w->used_cap, nh + 1, 1) ||
+        hp_grow(&w->walk, &w->walk_cap, nh + 1, sizeof *w->walk) ||
+        hp_grow(&w->stack, &w->stack_cap, nh + 1, sizeof *w->stack) ||
+        hp_grow(&w->node_pos, &w->node_pos_cap, r->nnodes + 1, sizeof *w->node_pos))
+        return HP_ENOMEM;
+    for (uint32_t f = 0; f < nf; f++) w->uf[f] = f;
     for (uint32_t e = 0; e < r->nedges; e++) {
         uint32_t a = w->face[2 * e], b = w->face[2 * e + 1];
         if (w->top[a] == w->top[b]) {
@@ -548,23 +554,37 @@ static void rotate_points(double *xy, uint32_t m, uint32_t lo) {
     reverse_points(xy, 0, m);
 }
 
-/* The vertices inside a single curve's edge, in the half-edge's direction (turns only). */
-static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
-    const hp_edge *e = &r->edges[h >> 1];
-    const hp_piece *pc = &r->pieces[e->piece_first];
-    uint32_t nb = pc->seg_head - pc->seg;
-    if (!nb) return 0;
-    if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2 * (size_t)nb, sizeof *r->out_xy))
-        return HP_ENOMEM;
+/* How many vertices lie inside half-edge h's curve run (its bends, turns or not). */
+static uint32_t bend_room(const hp_renderer_int *r, uint32_t h) {
+    const hp_piece *pc = &r->pieces[r->edges[h >> 1].piece_first];
+    return pc->seg_head - pc->seg;
+}
+
+/* The vertices inside a single curve's edge, in the half-edge's direction (turns only), into
+ * dst (room for bend_room of them); returns how many. */
+static uint32_t put_bends(const hp_renderer_int *r, uint32_t h, double *dst) {
+    const hp_piece *pc = &r->pieces[r->edges[h >> 1].piece_first];
+    uint32_t nb = pc->seg_head - pc->seg, n = 0;
     const hp_vertex *v = r->curves[pc->curve].v;
     for (uint32_t j = 0; j < nb; j++) {
         uint32_t k = (h & 1) ? pc->seg_head - j : pc->seg + 1 + j;
         const hp_vertex *a = &v[k - 1], *b = &v[k], *c = &v[k + 1];
         if (hp_cross(b->x - a->x, b->y - a->y, c->x - b->x, c->y - b->y) == 0) continue;
-        r->out_xy[r->nout_xy++] = b->x;
-        r->out_xy[r->nout_xy++] = b->y;
-        ring->count++;
+        dst[2 * n] = b->x;
+        dst[2 * n + 1] = b->y;
+        n++;
     }
+    return n;
+}
+
+static int emit_bends(hp_renderer_int *r, uint32_t h, hp_ring *ring) {
+    uint32_t nb = bend_room(r, h);
+    if (!nb) return 0;
+    if (hp_grow(&r->out_xy, &r->out_xy_cap, r->nout_xy + 2 * (size_t)nb, sizeof *r->out_xy))
+        return HP_ENOMEM;
+    uint32_t n = put_bends(r, h, r->out_xy + r->nout_xy);
+    r->nout_xy += 2 * n;
+    ring->count += n;
     return 0;
 }
 
@@ -732,6 +752,34 @@ static int emit(hp_renderer_int *r, poly_ws *w) {
     return rc;
 }
 
+static void put_node(const hp_renderer_int *r, uint32_t v, double *dst) {
+    const hp_pt *p = &r->nodes[v].p;
+    dst[0] = hp_ratio_to_double(p->x, p->w);
+    dst[1] = hp_ratio_to_double(p->y, p->w);
+}
+
+/* HP_RENDER_BOUNDARY: every edge whose sides show different surfaces, tail to head, with its
+ * node points and its turning bends. No rounding repair: a feature sums and samples these, and
+ * needs no simple rings. */
+static int emit_boundary(hp_renderer_int *r, const poly_ws *w) {
+    for (uint32_t e = 0; e < r->nedges; e++) {
+        int32_t left = w->top[w->face[2 * e]], right = w->top[w->face[2 * e + 1]];
+        if (left == right) continue;
+        size_t room = 2 * ((size_t)bend_room(r, 2 * e) + 2);
+        if (hp_grow(&r->out_bedges, &r->out_bedges_cap, r->nout_bedges + 1,
+                    sizeof *r->out_bedges) ||
+            hp_grow(&r->out_bxy, &r->out_bxy_cap, r->nout_bxy + room, sizeof *r->out_bxy))
+            return HP_ENOMEM;
+        double *xy = r->out_bxy + r->nout_bxy;
+        put_node(r, r->edges[e].tail, xy);
+        uint32_t n = 1 + put_bends(r, 2 * e, xy + 2);
+        put_node(r, r->edges[e].head, xy + 2 * n++);
+        r->out_bedges[r->nout_bedges++] = (hp_bedge){r->nout_bxy / 2, n, left, right};
+        r->nout_bxy += 2 * n;
+    }
+    return 0;
+}
+
 int hp_polygons(hp_renderer_int *r) {
     poly_ws *w = r->poly;
     if (!w) {
@@ -739,11 +787,16 @@ int hp_polygons(hp_renderer_int *r) {
         if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
     }
     r->nout_polys = r->nout_rings = r->nout_xy = 0;
+    r->nout_bedges = r->nout_bxy = 0;
     if (r->nedges == 0) return 0;
     int rc = label_faces(r, w);
     if (!rc) rc = surface_lists(r, w);
-    if (!rc) rc = trace_rings(r, w);
-    if (!rc) rc = emit(r, w);
+    if (!rc) rc = show_tops(r, w);
+    if (!rc && (r->options & HP_RENDER_BOUNDARY)) rc = emit_boundary(r, w);
+    if (!rc && !(r->options & HP_RENDER_BOUNDARY && r->options & HP_RENDER_NO_POLYGONS)) {
+        rc = trace_rings(r, w);
+        if (!rc) rc = emit(r, w);
+    }
     if (rc == HP_ENOMEM) return hp_fail(r, rc, "out of memory");
     return rc;
 }

@@ -132,6 +132,8 @@ void hp_renderer_free(hp_renderer *r) {
     free(r->out_polys);
     free(r->out_rings);
     free(r->out_xy);
+    free(r->out_bedges);
+    free(r->out_bxy);
     free(r);
 }
 
@@ -173,6 +175,13 @@ int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result
     out->npolygons = r->nout_polys;
     out->nrings = r->nout_rings;
     out->npoints = r->nout_xy / 2;
+    if (options & HP_RENDER_BOUNDARY) {
+        out->boundary = 1;
+        out->bedges = r->out_bedges;
+        out->bxy = r->out_bxy;
+        out->nbedges = r->nout_bedges;
+        out->nbpoints = r->nout_bxy / 2;
+    }
     hp_stats *s = &out->stats;
     s->components = scene->ncomponents;
     s->curves = r->ncurves;

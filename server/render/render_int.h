@@ -148,6 +148,10 @@ typedef struct hp_renderer {
     double *out_xy;
     uint32_t nout_polys, nout_rings, nout_xy;
     size_t out_polys_cap, out_rings_cap, out_xy_cap;
+    hp_bedge *out_bedges; /* HP_RENDER_BOUNDARY */
+    double *out_bxy;
+    uint32_t nout_bedges, nout_bxy;
+    size_t out_bedges_cap, out_bxy_cap;
 
     char *err;
     size_t errlen;

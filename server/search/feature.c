@@ -162,6 +162,75 @@ static int result_moments(const hp_result *res, double scale, double ox, double 
     return 0;
 }
 
+/* ---- moments of the visible boundary (HP_RENDER_BOUNDARY) ---- */
+
+/* Green's terms of one boundary edge: a region's moments are the sum over the edges that bound
+ * it, each taken in the direction that keeps the region on its left. So an edge adds to the
+ * surface on its left and subtracts from the one on its right; the whole labelled area's
+ * moments see only edges with background on one side (sign: +1 area on the left, -1 right). */
+static void edge_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int left,
+                         int right, int whole, hp_feature_moments *m) {
+    double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    double x0 = xy[0] * scale - ox, y0 = xy[1] * scale - oy;
+    for (uint32_t i = 1; i < n; i++) {
+        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
+        double c = x0 * y1 - x1 * y0;
+        a += c;
+        sx += (x0 + x1) * c;
+        sy += (y0 + y1) * c;
+        if (whole) {
+            sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c;
+            syy += (y0 * y0 + y0 * y1 + y1 * y1) * c;
+            sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
+        }
+        x0 = x1, y0 = y1;
+    }
+    a /= 2, sx /= 6, sy /= 6;
+    if (left) m->a[left] += a, m->sx[left] += sx, m->sy[left] += sy;
+    if (right) m->a[right] -= a, m->sx[right] -= sx, m->sy[right] -= sy;
+    if (whole) m->sxx += whole * sxx / 12, m->syy += whole * syy / 12, m->sxy += whole * sxy / 24;
+}
+
+static void edge_third_moments(const double *xy, uint32_t n, double scale, double ox, double oy,
+                               int whole, hp_feature_moments *m) {
+    double sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
+    double x0 = xy[0] * scale - ox, y0 = xy[1] * scale - oy;
+    for (uint32_t i = 1; i < n; i++) {
+        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
+        double c = x0 * y1 - x1 * y0;
+        sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
+        syyy += (y0 + y1) * (y0 * y0 + y1 * y1) * c;
+        sxxy += (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c;
+        sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
+        x0 = x1, y0 = y1;
+    }
+    m->sxxx += whole * sxxx / 20;
+    m->syyy += whole * syyy / 20;
+    m->sxxy += whole * sxxy / 60;
+    m->sxyy += whole * sxyy / 60;
+}
+
+/* Every boundary edge's moments (third only when `third`); -1 if a label is out of range. */
+static int boundary_moments(const hp_result *res, double scale, double ox, double oy, int third,
+                            hp_feature_moments *m, int *nlabels) {
+    for (uint32_t i = 0; i < res->nbedges; i++) {
+        const hp_bedge *e = &res->bedges[i];
+        int l = e->left == HP_NONE ? 0 : e->left + 1, r = e->right == HP_NONE ? 0 : e->right + 1;
+        if (l < 0 || l > HP_FEATURE_MAX_LABELS || r < 0 || r > HP_FEATURE_MAX_LABELS ||
+            e->count < 2 || (size_t)e->first + e->count > res->nbpoints)
+            return -1;
+        if (l > *nlabels) *nlabels = l;
+        if (r > *nlabels) *nlabels = r;
+        int whole = !r - !l; /* +1: area on the left only, -1: on the right only */
+        const double *xy = res->bxy + 2 * (size_t)e->first;
+        if (!third)
+            edge_moments(xy, e->count, scale, ox, oy, l, r, whole, m);
+        else if (whole)
+            edge_third_moments(xy, e->count, scale, ox, oy, whole, m);
+    }
+    return 0;
+}
+
 /* The low nibbles of 8 bytes, byte i's at bits 4i: pairs, then quads, then halves gathered. */
 static uint64_t nibbles8(const uint8_t *b) {
     uint64_t x;
@@ -193,7 +262,8 @@ int hp_feature_sample_result(const hp_result *res, double scale, const hp_featur
     if (!res || !f || !grid || side < 1) return -1;
     map_of(f, side, &map);
     memset(grid, 0, (size_t)side * (size_t)side);
-    return hp_polyfill_result(res, scale, &map, grid, side, side);
+    return res->boundary ? hp_polyfill_boundary(res, scale, &map, grid, side, side)
+                         : hp_polyfill_result(res, scale, &map, grid, side, side);
 }
 
 int hp_feature_sample_labels(const uint8_t *labels, int width, int height,
@@ -229,11 +299,15 @@ int hp_feature_from_result(const hp_result *res, double scale, hp_feature *out,
     if (!res || !out || !(scale > 0)) return -1;
     memset(&m, 0, sizeof m);
     /* a reference point near the shape keeps the third moments well conditioned */
-    double ox = res->npoints ? res->xy[0] * scale : 0, oy = res->npoints ? res->xy[1] * scale : 0;
-    if (result_moments(res, scale, ox, oy, 0, &m, &nlabels)) return -1;
+    const double *xy0 = res->boundary ? res->bxy : res->xy;
+    uint32_t np = res->boundary ? res->nbpoints : res->npoints;
+    double ox = np ? xy0[0] * scale : 0, oy = np ? xy0[1] * scale : 0;
+    int (*moments)(const hp_result *, double, double, double, int, hp_feature_moments *, int *) =
+        res->boundary ? boundary_moments : result_moments;
+    if (moments(res, scale, ox, oy, 0, &m, &nlabels)) return -1;
     if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
     if (!f.by_fingers) { /* the principal axis: its sign needs the third moments */
-        result_moments(res, scale, ox, oy, 1, &m, &nlabels);
+        moments(res, scale, ox, oy, 1, &m, &nlabels);
         if (hp_feature_frame_of(&m, nlabels, &f)) return -1;
     }
     f.cx += ox, f.cy += oy;

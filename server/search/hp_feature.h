@@ -1,10 +1,10 @@
 /*
  * hp_feature.h - the pose feature: a 32 x 32 grid of part labels in a frame normalised for
  * translation, scale and in-plane roll, computed identically from a query's label image and
- * from a rendered pose's exact visible polygons.
+ * from a rendered pose's exact visible boundary.
  *
- * Normalisation, from the label moments (exact polygon integrals for a render, pixel sums for
- * an image): the origin is the hand's centroid, the unit its radius of gyration
+ * Normalisation, from the label moments (exact integrals over a render's visible boundary,
+ * pixel sums for an image): the origin is the hand's centroid, the unit its radius of gyration
  * rg = sqrt((mu20 + mu02) / area), and the frame is turned so that the direction from the palm's
  * centroid to the centroid of every finger pixel points up (+y). When either the palm or the
  * fingers cover under 3% of the hand, or that direction is shorter than 5% of rg, the principal
@@ -58,8 +58,11 @@ typedef struct hp_feature_moments {
 int hp_feature_frame_of(const hp_feature_moments *m, int nlabels, hp_feature_frame *f);
 
 /*
- * From a rendered pose: polygons with surface s get label s + 1. `scale` converts result
- * units to the caller's (unused by the grid, which is scale-free; it sets frame units).
+ * From a rendered pose: surface s gets label s + 1. A result rendered with HP_RENDER_BOUNDARY is
+ * read through its labelled boundary edges alone (moments by Green's theorem over the edges,
+ * the grid by hp_polyfill_boundary), which every database pose's render carries; any other
+ * result through its polygons. The two agree up to rounding. `scale` converts result units to
+ * the caller's (unused by the grid, which is scale-free; it sets frame units).
  */
 int hp_feature_from_result(const hp_result *res, double scale, hp_feature *out,
                            hp_feature_frame *frame);
@@ -74,7 +77,7 @@ int hp_feature_from_labels(const uint8_t *labels, int width, int height, int nla
 /*
  * The same frame sampled on a finer side x side grid of bytes (row-major from the top), for
  * re-ranking candidates: the coarse grid decides the index, the fine one separates poses whose
- * coarse grids tie.
+ * coarse grids tie. A result's grid comes from its boundary when it has one, as above.
  */
 #define HP_FEATURE_FINE_SIDE 96
 int hp_feature_sample_result(const hp_result *res, double scale, const hp_feature_frame *frame,

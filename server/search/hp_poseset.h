@@ -56,13 +56,15 @@ int hp_complib_nviews(const hp_complib *lib);
 const hp_component *hp_complib_get(const hp_complib *lib, int view, int part, int setting);
 
 /*
- * Renders the parts in `mask` of the pose (view, settings; roll ignored) with renderer r; the
- * result lives until r's next render. 0 or a negative code.
+ * Renders the parts in `mask` of the pose (view, settings; roll ignored) with renderer r, its
+ * polygons and its labelled boundary (HP_RENDER_BOUNDARY, from which hp_feature_from_result
+ * takes the feature); the result lives until r's next render. 0 or a negative code.
  */
 int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose, unsigned mask,
                       hp_result *res, char *err, size_t errlen);
 
-/* Renders pose `id` (all parts) and computes its feature (frame may be NULL). */
+/* Renders pose `id` (all parts), its visible boundary only, and computes its feature (frame
+ * may be NULL): the same feature as from hp_complib_render's result. */
 int hp_complib_feature(const hp_complib *lib, hp_renderer *r, uint32_t id, hp_feature *f,
                        hp_feature_frame *frame, char *err, size_t errlen);
 

@@ -155,6 +155,120 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
     return rc;
 }
 
+/* ---- from the labelled boundary (HP_RENDER_BOUNDARY) ---- */
+
+typedef struct bxing {
+    int32_t row;
+    int32_t after; /* the label to its right: surface + 1, or 0 for none */
+    double x, dxdy;
+} bxing;
+
+static int grow_b(bxing **buf, size_t *cap, bxing *stack) {
+    size_t nc = *cap * 2;
+    bxing *nb = *buf == stack ? malloc(nc * sizeof *nb) : realloc(*buf, nc * sizeof *nb);
+    if (!nb) return -1;
+    if (*buf == stack) memcpy(nb, stack, *cap * sizeof *nb);
+    *buf = nb, *cap = nc;
+    return 0;
+}
+
+/* Row order, then x, then the edge's run along x per row below: where edges meet on a row's
+ * centre line the order is theirs just below it, which is where the half-open rows count them
+ * (a centre on an edge goes to the side below, as the polygon fill has it). */
+static int bxing_less(const bxing *a, const bxing *b) {
+    if (a->x != b->x) return a->x < b->x;
+    return a->dxdy < b->dxdy;
+}
+
+static int bxing_cmp(const void *pa, const void *pb) {
+    const bxing *a = pa, *b = pb;
+    return bxing_less(a, b) ? -1 : bxing_less(b, a) ? 1 : 0;
+}
+
+/* One segment's crossings with the rows' centre lines. The x of a crossing is measured from the
+ * segment's upper end, so that edges leaving one node on a centre line cross it at one x. */
+static int segment_xings(double ax, double ay, double bx, double by, int j0, int j1, int after,
+                         bxing **buf, size_t *cap, bxing *stack, size_t *n) {
+    double slope = (bx - ax) / (by - ay);
+    double tx = ay < by ? ax : bx, ty = ay < by ? ay : by;
+    for (int j = j0; j <= j1; j++) {
+        if (*n == *cap && grow_b(buf, cap, stack)) return -1;
+        (*buf)[(*n)++] = (bxing){j, after, tx + (j + 0.5 - ty) * slope, slope};
+    }
+    return 0;
+}
+
+/* Crossings of every boundary edge with the rows' centre lines, each with the label to its
+ * right: an edge going up the image (y up in the source) has its right side there. */
+static int boundary_xings(const hp_result *res, double scale, const frame *f, int height,
+                          bxing **buf, size_t *cap, bxing *stack, size_t *n) {
+    for (uint32_t e = 0; e < res->nbedges; e++) {
+        const hp_bedge *be = &res->bedges[e];
+        if (!be->count || (size_t)be->first + be->count > res->nbpoints) return -1;
+        const double *xy = res->bxy + 2 * (size_t)be->first;
+        int left = be->left + 1, right = be->right + 1; /* HP_NONE (-1) is 0, no label */
+        double sx = xy[0] * scale, sy = xy[1] * scale;
+        double ay = pixel_y(f, sx, sy);
+        int ra = first_row(ay, height);
+        for (uint32_t i = 1; i < be->count; i++) {
+            double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
+            double by = pixel_y(f, tx, ty);
+            int rb = first_row(by, height);
+            if (ra != rb && ra != NOROW && rb != NOROW &&
+                segment_xings(pixel_x(f, sx, sy), ay, pixel_x(f, tx, ty), by, ra < rb ? ra : rb,
+                              (ra < rb ? rb : ra) - 1, by < ay ? right : left, buf, cap, stack, n))
+                return -1;
+            sx = tx, sy = ty, ay = by, ra = rb;
+        }
+    }
+    return 0;
+}
+
+/* Paints one row from its sorted crossings: between two, the label right of the first. */
+static void fill_boundary_row(uint8_t *row, int width, bxing *x, size_t n) {
+    if (n > 32) {
+        qsort(x, n, sizeof *x, bxing_cmp);
+    } else {
+        for (size_t i = 1; i < n; i++) {
+            bxing t = x[i];
+            size_t k = i;
+            for (; k > 0 && bxing_less(&t, &x[k - 1]); k--) x[k] = x[k - 1];
+            x[k] = t;
+        }
+    }
+    for (size_t i = 0; i + 1 < n; i++) {
+        if (!x[i].after) continue;
+        int c0 = clamp_ceil(x[i].x - 0.5, 0, width), c1 = clamp_ceil(x[i + 1].x - 0.5, 0, width);
+        for (int c = c0; c < c1; c++) row[c] = (uint8_t)x[i].after;
+    }
+}
+
+int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_map *m,
+                         uint8_t *labels, int width, int height) {
+    if (!res || !res->boundary || !m || !labels || width < 1 || height < 1 || !(m->k > 0) ||
+        !isfinite(m->k) || !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle))
+        return -1;
+    frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
+    bxing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
+    uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
+    size_t cap = sizeof stack / sizeof stack[0], n = 0;
+    int rc = count ? boundary_xings(res, scale, &f, height, &buf, &cap, stack, &n) : -1;
+    if (!rc && n > sizeof sstack / sizeof sstack[0] && !(sorted = malloc(n * sizeof *sorted)))
+        rc = -1;
+    if (!rc) {
+        memset(count, 0, (height + 1) * sizeof *count);
+        for (size_t i = 0; i < n; i++) count[buf[i].row + 1]++;
+        for (int j = 0; j < height; j++) count[j + 1] += count[j];
+        for (size_t i = 0; i < n; i++) sorted[count[buf[i].row]++] = buf[i];
+        for (int j = 0, a = 0; j < height; a = (int)count[j++])
+            fill_boundary_row(labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a);
+    }
+    if (buf != stack) free(buf);
+    if (sorted != sstack) free(sorted);
+    if (count != cstack) free(count);
+    return rc;
+}
+
 hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_frame *b,
                                   double roll_deg, double wx, double wy) {
     /* P = s R(a) (p - b) + q maps the render onto the query; the image centre pulled back */

@@ -159,8 +159,8 @@ const hp_component *hp_complib_get(const hp_complib *lib, int view, int part, in
     return lib->comp[(size_t)view * NSLOTS + (size_t)(part * HP_HAND_MAX_SETTINGS + setting)];
 }
 
-int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose, unsigned mask,
-                      hp_result *res, char *err, size_t errlen) {
+static int render_pose(const hp_complib *lib, hp_renderer *r, const hp_pose *pose, unsigned mask,
+                       unsigned options, hp_result *res, char *err, size_t errlen) {
     const hp_component *c[HP_NPARTS];
     uint32_t n = 0;
     for (int p = 0; p < HP_NPARTS; p++) {
@@ -181,7 +181,15 @@ int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose
         n++;
     }
     hp_scene sc = {c, n, HP_NPARTS, NULL};
-    return hp_render(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
+    return hp_render(r, &sc, HP_RENDER_NO_VALIDATE | options, res, err, errlen);
+}
+
+/* Every render of a database pose carries its labelled boundary: the feature is taken from it
+ * alone, so that a pose's feature is the same whether the build, a search or an estimate's
+ * scoring computed it. */
+int hp_complib_render(const hp_complib *lib, hp_renderer *r, const hp_pose *pose, unsigned mask,
+                      hp_result *res, char *err, size_t errlen) {
+    return render_pose(lib, r, pose, mask, HP_RENDER_BOUNDARY, res, err, errlen);
 }
 
 int hp_complib_feature(const hp_complib *lib, hp_renderer *r, uint32_t id, hp_feature *f,
@@ -189,7 +197,8 @@ int hp_complib_feature(const hp_complib *lib, hp_renderer *r, uint32_t id, hp_fe
     hp_pose pose;
     hp_result res;
     hp_pose_of_id(id, &pose);
-    int rc = hp_complib_render(lib, r, &pose, (1u << HP_NPARTS) - 1, &res, err, errlen);
+    int rc = render_pose(lib, r, &pose, (1u << HP_NPARTS) - 1,
+                         HP_RENDER_BOUNDARY | HP_RENDER_NO_POLYGONS, &res, err, errlen);
     if (rc) return rc;
     if (hp_feature_from_result(&res, 1 / HP_MODEL_SCALE, f, frame)) {
         if (err) snprintf(err, errlen, "pose %u: nothing visible", id);

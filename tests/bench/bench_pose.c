@@ -15,7 +15,10 @@
  * read into the cache, and every one a second time at once, with the medians of each step.
  * --feature also times the search's 32 x 32 feature from each rendered pose's polygons (what a
  * build does to every pose after its render) and prints its median beside the render's, with a
- * digest of the features: two builds that print the same digest computed the same grids.
+ * digest of the features: two builds that print the same digest computed the same grids. It
+ * then renders the same poses again in a second pass as the database build does, the visible
+ * boundary only, and times that render and the feature from the boundary: both ways' sums per
+ * pose and their ratio.
  * --ab (a build configured with -DHP_BENCH_BASELINE=REV) times the renderer of git revision REV
  * against the current one in the same process on the same poses, in alternating blocks, and says
  * whether their outputs are identical: how a renderer change is measured on a shared machine,
@@ -135,6 +138,19 @@ static int time_feature(const hp_result *res, double *us, uint64_t *h) {
     *us = bench_now_us() - a;
     if (!rc) *h = fnv1a(*h, f.cells, sizeof f.cells);
     return rc;
+}
+
+/* The same pose rendered as the database build renders it (its visible boundary, no
+ * polygons), timed, and the feature from that boundary, timed and folded into *h. */
+static int boundary_feature(hp_renderer *r, const hp_component **cs, double *render_us,
+                            double *feature_us, uint64_t *h) {
+    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
+    hp_result res;
+    double a = bench_now_us();
+    int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE | HP_RENDER_BOUNDARY | HP_RENDER_NO_POLYGONS,
+                       &res, NULL, 0);
+    *render_us = bench_now_us() - a;
+    return rc ? rc : time_feature(&res, feature_us, h);
 }
 
 static double median(double *t, int n) {
@@ -365,9 +381,11 @@ int main(int argc, char **argv) {
     hp_collide_result col;
     if (hp_collide_table(NULL, &col, err, sizeof err)) return 1;
     hp_renderer *r = hp_renderer_new();
+    const hp_component *(*fposes)[HP_NPARTS] = malloc(poses * sizeof *fposes);
     double *t = malloc(poses * sizeof *t), *tz = malloc(poses * sizeof *tz),
-           *tf = malloc(poses * sizeof *tf);
-    uint64_t fdigest = 0xcbf29ce484222325ull;
+           *tf = malloc(poses * sizeof *tf), *tb = malloc(poses * sizeof *tb),
+           *tbf = malloc(poses * sizeof *tbf), *tsum = malloc(2 * poses * sizeof *tsum);
+    uint64_t fdigest = 0xcbf29ce484222325ull, bdigest = fdigest;
     double segs = 0, cross = 0, nodes = 0, edges = 0;
     uint64_t digest = 0xcbf29ce484222325ull;
     int done = 0, failed = 0;
@@ -402,6 +420,10 @@ int main(int argc, char **argv) {
             failed++;
             continue;
         }
+        if (feature) {
+            tsum[done] = t[done] + tf[done];
+            memcpy(fposes[done], cs, sizeof cs);
+        }
         if (!zbuf) {
             tz[done++] = 0;
             continue;
@@ -433,6 +455,14 @@ int main(int argc, char **argv) {
     if (ab && done && ab_compare(ev, &col, nviews, poses)) return 1;
 #endif
     qsort(t, done, sizeof *t, bench_cmp_double);
+    /* then the same poses again, one after another as in the first pass, the build's way */
+    for (int k = 0; feature && k < done; k++) {
+        if (boundary_feature(r, fposes[k], &tb[k], &tbf[k], &bdigest)) {
+            fprintf(stderr, "bench_pose: a pose without a boundary feature\n");
+            return 1;
+        }
+        tsum[poses + k] = tb[k] + tbf[k];
+    }
     qsort(tz, done, sizeof *tz, bench_cmp_double);
     if (done) {
         printf(
@@ -448,6 +478,16 @@ int main(int argc, char **argv) {
                    "us; ratio to the render %.3f; feature digest %016llx\n",
                    tf[done / 2], tf[(int)(0.99 * (done - 1))], tf[done / 2] / t[done / 2],
                    (unsigned long long)fdigest);
+            qsort(tb, done, sizeof *tb, bench_cmp_double);
+            qsort(tbf, done, sizeof *tbf, bench_cmp_double);
+            qsort(tsum, done, sizeof *tsum, bench_cmp_double);
+            qsort(tsum + poses, done, sizeof *tsum, bench_cmp_double);
+            printf("the build's way, a render of the visible boundary only: median %.1f us, then "
+                   "its feature %.2f us; feature digest %016llx\n",
+                   tb[done / 2], tbf[done / 2], (unsigned long long)bdigest);
+            printf("render and feature per pose: polygons %.1f us, boundary only %.1f us "
+                   "(ratio %.3f)\n",
+                   tsum[done / 2], tsum[poses + done / 2], tsum[poses + done / 2] / tsum[done / 2]);
         }
         if (zbuf)
             printf(
@@ -460,6 +500,10 @@ int main(int argc, char **argv) {
     free(t);
     free(tz);
     free(tf);
+    free(tb);
+    free(tbf);
+    free(tsum);
+    free(fposes);
     hp_renderer_free(r);
     hp_collide_result_free(&col);
     return failed ? 1 : 0;

@@ -1,5 +1,6 @@
 /* rt_case.c - see rt_case.h. */
 #include "rt_case.h"
+#include "rt_boundary.h"
 #include "rt_zbuf.h"
 
 #include <fcntl.h>
@@ -12,6 +13,38 @@ const char *rt_stage_name(int stage) {
     static const char *const names[] = {"ok",     "build", "render", "check",
                                         "oracle", "geos",  "crash"};
     return stage >= 0 && stage <= RT_CRASH ? names[stage] : "?";
+}
+
+/* The labelled boundary against the polygons it came with, then the boundary-only render of
+ * the same scene against it (its buffers are the renderer's: kept here across that render). */
+static void check_boundary(hp_renderer *r, const rt_built *b, const hp_result *res,
+                           rt_case_result *out) {
+    char msg[400] = "";
+    if (!rt_check_boundary(res, b->scene.nsurfaces, msg, sizeof msg)) {
+        out->stage = RT_CHECK;
+        snprintf(out->msg, sizeof out->msg, "%s", msg);
+        return;
+    }
+    hp_result keep = *res, only;
+    hp_bedge *e = malloc((res->nbedges + 1) * sizeof *e);
+    double *xy = malloc((2 * (size_t)res->nbpoints + 1) * sizeof *xy);
+    if (!e || !xy) {
+        out->stage = RT_CHECK;
+        snprintf(out->msg, sizeof out->msg, "boundary: out of memory");
+    } else {
+        if (res->nbedges) memcpy(e, res->bedges, res->nbedges * sizeof *e);
+        if (res->nbpoints) memcpy(xy, res->bxy, 2 * (size_t)res->nbpoints * sizeof *xy);
+        keep.bedges = e, keep.bxy = xy;
+        int rc = hp_render(r, &b->scene, HP_RENDER_BOUNDARY | HP_RENDER_NO_POLYGONS, &only, msg,
+                           sizeof msg);
+        if (rc || only.npolygons || !rt_same_boundary(&keep, &only)) {
+            out->stage = RT_CHECK;
+            snprintf(out->msg, sizeof out->msg, "boundary only: %s",
+                     rc ? msg : "differs from the boundary rendered with the polygons");
+        }
+    }
+    free(e);
+    free(xy);
 }
 
 int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_options, rt_oracle *o,
@@ -28,7 +61,7 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
     }
     hp_result res;
     err[0] = 0;
-    rc = hp_render(r, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
+    rc = hp_render(r, &b.scene, HP_RENDER_SELF_CHECK | HP_RENDER_BOUNDARY, &res, err, sizeof err);
     if (rc) {
         out->stage = RT_RENDER, out->code = rc;
         snprintf(out->msg, sizeof out->msg, "%s (%s)", err, hp_strerror(rc));
@@ -74,6 +107,7 @@ int rt_case_run(rt_geos *g, hp_renderer *r, const rt_flat *s, unsigned build_opt
         rt_image_free(&want);
         rt_image_free(&got);
     }
+    if (out->stage == RT_OK) check_boundary(r, &b, &res, out);
     rt_built_free(&b);
     return out->stage;
 }

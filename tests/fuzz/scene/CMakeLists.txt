@@ -2,8 +2,9 @@
 # (clang; tests/fuzz/fuzz.sh configures that build, instrumenting the libraries too) it links
 # libFuzzer; otherwise it replays the committed corpus under ctest.
 if(TARGET hp_scenefile)
-  add_executable(fuzz_scene fuzz_scene.c)
+  add_executable(fuzz_scene fuzz_scene.c ${PROJECT_SOURCE_DIR}/tests/support/rt_boundary.c)
   target_link_libraries(fuzz_scene PRIVATE hp_scenefile)
+  target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   if(HP_FUZZ)
     target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   else()

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "hp_render.h"
+#include "rt_boundary.h"
 #include "scene_json.h"
 
 #define EXPECT(cond)                                                                               \
@@ -67,12 +68,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     }
     hp_result res;
     err[0] = 0;
-    rc = hp_render(renderer, sc, HP_RENDER_SELF_CHECK, &res, err, sizeof err);
+    rc = hp_render(renderer, sc, HP_RENDER_SELF_CHECK | HP_RENDER_BOUNDARY, &res, err, sizeof err);
     if (rc) {
         /* HP_EINTERNAL is a broken invariant of the renderer: a finding */
         EXPECT(rc < 0 && rc != HP_EINTERNAL && err[0] != 0);
     } else {
         check_result(&res, sc->nsurfaces);
+        /* the labelled boundary gives every surface its polygons' area */
+        EXPECT(rt_check_boundary(&res, sc->nsurfaces, err, sizeof err) == 1);
         FILE *f = fopen("/dev/null", "w");
         EXPECT(f);
         EXPECT(hp_scenefile_write_json(f, sf, &res) == 0);

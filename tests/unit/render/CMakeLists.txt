@@ -2,7 +2,8 @@
 set(rt_support ${CMAKE_CURRENT_SOURCE_DIR}/../../support)
 set(rt_scenes ${CMAKE_CURRENT_SOURCE_DIR}/../../fixtures/render)
 
-add_library(rt_support_base STATIC ${rt_support}/rt_flat.c ${rt_support}/rt_zbuf.c)
+add_library(rt_support_base STATIC ${rt_support}/rt_flat.c ${rt_support}/rt_zbuf.c
+                                   ${rt_support}/rt_boundary.c)
 target_link_libraries(rt_support_base PUBLIC hp_render hp_testsupport ${MATH_LIBRARY})
 
 # The repair of output rings after their rounding (an internal of render/).

@@ -36,7 +36,10 @@ static int same_result(const hp_result *a, const hp_result *b) {
     return a->npolygons == b->npolygons && a->nrings == b->nrings && a->npoints == b->npoints &&
            !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
            !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy);
+           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy) &&
+           a->nbedges == b->nbedges && a->nbpoints == b->nbpoints &&
+           (!a->nbedges || !memcmp(a->bedges, b->bedges, a->nbedges * sizeof *a->bedges)) &&
+           (!a->nbpoints || !memcmp(a->bxy, b->bxy, 2 * (size_t)a->nbpoints * sizeof *a->bxy));
 }
 
 static hp_scenefile *load(const char *name) {
@@ -53,25 +56,26 @@ static hp_scenefile *load(const char *name) {
     return sf;
 }
 
-/* Every allocation of a render of `scene` made to fail in turn, on a fresh renderer and on one
- * that rendered `warmup` first (its buffers then fail to grow rather than to be made). */
+/* Every allocation of a render of `scene` (polygons and labelled boundary) made to fail in turn, on
+ * a fresh renderer and on one that rendered `warmup` first (its buffers then fail to grow rather
+ * than to be made). */
 static void render_failing(const char *name, const hp_scene *scene, const hp_scene *warmup) {
     hp_renderer *r0 = hp_renderer_new();
     REQUIRE(r0);
     hp_result base;
     char err[512] = "";
-    REQUIRE(hp_render(r0, scene, 0, &base, err, sizeof err) == 0);
+    REQUIRE(hp_render(r0, scene, HP_RENDER_BOUNDARY, &base, err, sizeof err) == 0);
     int points = 0, bad = 0;
     for (int warm = 0; warm < 2; warm++) {
         for (long n = 1;; n++) {
             hp_renderer *r = hp_renderer_new();
             REQUIRE(r);
             hp_result res, again;
-            if (warm) REQUIRE(hp_render(r, warmup, 0, &res, err, sizeof err) == 0);
+            if (warm) REQUIRE(hp_render(r, warmup, HP_RENDER_BOUNDARY, &res, err, sizeof err) == 0);
             err[0] = '\0';
             counter = 0;
             fail_at = n;
-            int rc = hp_render(r, scene, 0, &res, err, sizeof err);
+            int rc = hp_render(r, scene, HP_RENDER_BOUNDARY, &res, err, sizeof err);
             long reached = counter;
             fail_at = -1;
             points++;
@@ -83,7 +87,7 @@ static void render_failing(const char *name, const hp_scene *scene, const hp_sce
                 CHECKF(rc == 0 && same_result(&base, &res), "%s: allocation %ld: %d '%s'", name, n,
                        rc, err);
             }
-            int rc2 = hp_render(r, scene, 0, &again, err, sizeof err);
+            int rc2 = hp_render(r, scene, HP_RENDER_BOUNDARY, &again, err, sizeof err);
             bad += rc2 != 0 || !same_result(&base, &again);
             CHECKF(rc2 == 0 && same_result(&base, &again),
                    "%s: after allocation %ld failed (warm %d) the renderer drew something else",

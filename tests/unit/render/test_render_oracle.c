@@ -30,7 +30,12 @@ static void add_poly(answer *a, int32_t surface, const double *xy, uint32_t n) {
 }
 
 static hp_result result_of(const answer *a) {
-    hp_result r = {a->polys, a->rings, a->xy, a->np, a->nr, a->npts, {0}};
+    hp_result r = {.polygons = a->polys,
+                   .rings = a->rings,
+                   .xy = a->xy,
+                   .npolygons = a->np,
+                   .nrings = a->nr,
+                   .npoints = a->npts};
     return r;
 }
 
