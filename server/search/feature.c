@@ -92,42 +92,39 @@ int hp_feature_frame_of(const hp_feature_moments *m, int nlabels, hp_feature_fra
     return 0;
 }
 
-/* ---- moments of polygons (Green's theorem over each ring edge) ---- */
+/* ---- moments by Green's theorem over the edges of a path ---- */
 
-/* Area, first and second moments of one ring. Each edge's terms are summed raw and divided once
- * per ring: ten divisions an edge were most of the feature's cost. */
-static void ring_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int l,
-                         hp_feature_moments *m) {
+/* The raw sums of a path of n points (closed: back from the last to the first as well), divided
+ * once by the caller (ten divisions an edge were most of the feature's cost): t = twice the area,
+ * 6 x and 6 y first moments, and, when `second`, 12 xx, 12 yy and 24 xy second moments. */
+static void path_terms(const double *xy, uint32_t n, int closed, double scale, double ox, double oy,
+                       int second, double t[6]) {
     double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    if (!n) return;
-    double x0 = xy[2 * (n - 1)] * scale - ox, y0 = xy[2 * (n - 1) + 1] * scale - oy;
-    for (uint32_t i = 0; i < n; i++) {
+    uint32_t from = closed ? n - 1 : 0;
+    double x0 = xy[2 * from] * scale - ox, y0 = xy[2 * from + 1] * scale - oy;
+    for (uint32_t i = !closed; i < n; i++) {
         double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
-        double c = x0 * y1 - x1 * y0, xx = x0 * x0 + x0 * x1 + x1 * x1,
-               yy = y0 * y0 + y0 * y1 + y1 * y1;
+        double c = x0 * y1 - x1 * y0;
         a += c;
         sx += (x0 + x1) * c;
         sy += (y0 + y1) * c;
-        sxx += xx * c;
-        syy += yy * c;
-        sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
+        if (second) {
+            sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c;
+            syy += (y0 * y0 + y0 * y1 + y1 * y1) * c;
+            sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
+        }
         x0 = x1, y0 = y1;
     }
-    m->a[l] += a / 2;
-    m->sx[l] += sx / 6;
-    m->sy[l] += sy / 6;
-    m->sxx += sxx / 12;
-    m->syy += syy / 12;
-    m->sxy += sxy / 24;
+    t[0] = a, t[1] = sx, t[2] = sy, t[3] = sxx, t[4] = syy, t[5] = sxy;
 }
 
-/* Third moments of one ring: only a frame without the palm-to-fingers direction reads them. */
-static void ring_third_moments(const double *xy, uint32_t n, double scale, double ox, double oy,
-                               hp_feature_moments *m) {
+/* The same for the third moments: 20 xxx, 20 yyy, 60 xxy, 60 xyy. */
+static void path_third_terms(const double *xy, uint32_t n, int closed, double scale, double ox,
+                             double oy, double t[4]) {
     double sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
-    if (!n) return;
-    double x0 = xy[2 * (n - 1)] * scale - ox, y0 = xy[2 * (n - 1) + 1] * scale - oy;
-    for (uint32_t i = 0; i < n; i++) {
+    uint32_t from = closed ? n - 1 : 0;
+    double x0 = xy[2 * from] * scale - ox, y0 = xy[2 * from + 1] * scale - oy;
+    for (uint32_t i = !closed; i < n; i++) {
         double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
         double c = x0 * y1 - x1 * y0;
         sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
@@ -136,10 +133,34 @@ static void ring_third_moments(const double *xy, uint32_t n, double scale, doubl
         sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
         x0 = x1, y0 = y1;
     }
-    m->sxxx += sxxx / 20;
-    m->syyy += syyy / 20;
-    m->sxxy += sxxy / 60;
-    m->sxyy += sxyy / 60;
+    t[0] = sxxx, t[1] = syyy, t[2] = sxxy, t[3] = sxyy;
+}
+
+/* ---- moments of polygons (each ring a closed path) ---- */
+
+static void ring_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int l,
+                         hp_feature_moments *m) {
+    double t[6];
+    if (!n) return;
+    path_terms(xy, n, 1, scale, ox, oy, 1, t);
+    m->a[l] += t[0] / 2;
+    m->sx[l] += t[1] / 6;
+    m->sy[l] += t[2] / 6;
+    m->sxx += t[3] / 12;
+    m->syy += t[4] / 12;
+    m->sxy += t[5] / 24;
+}
+
+/* Third moments of one ring: only a frame without the palm-to-fingers direction reads them. */
+static void ring_third_moments(const double *xy, uint32_t n, double scale, double ox, double oy,
+                               hp_feature_moments *m) {
+    double t[4];
+    if (!n) return;
+    path_third_terms(xy, n, 1, scale, ox, oy, t);
+    m->sxxx += t[0] / 20;
+    m->syyy += t[1] / 20;
+    m->sxxy += t[2] / 60;
+    m->sxyy += t[3] / 60;
 }
 
 /* Every ring's moments (third too when `third`); -1 if a polygon's label is out of range. */
@@ -164,50 +185,29 @@ static int result_moments(const hp_result *res, double scale, double ox, double 
 
 /* ---- moments of the visible boundary (HP_RENDER_BOUNDARY) ---- */
 
-/* Green's terms of one boundary edge: a region's moments are the sum over the edges that bound
- * it, each taken in the direction that keeps the region on its left. So an edge adds to the
- * surface on its left and subtracts from the one on its right; the whole labelled area's
- * moments see only edges with background on one side (sign: +1 area on the left, -1 right). */
+/* One boundary edge, an open path: a region's moments are the sum over the edges that bound it,
+ * each taken in the direction that keeps the region on its left. So an edge adds to the surface
+ * on its left and subtracts from the one on its right; the whole labelled area's moments see
+ * only edges with background on one side (whole: +1 area on the left only, -1 on the right). */
 static void edge_moments(const double *xy, uint32_t n, double scale, double ox, double oy, int left,
                          int right, int whole, hp_feature_moments *m) {
-    double a = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    double x0 = xy[0] * scale - ox, y0 = xy[1] * scale - oy;
-    for (uint32_t i = 1; i < n; i++) {
-        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
-        double c = x0 * y1 - x1 * y0;
-        a += c;
-        sx += (x0 + x1) * c;
-        sy += (y0 + y1) * c;
-        if (whole) {
-            sxx += (x0 * x0 + x0 * x1 + x1 * x1) * c;
-            syy += (y0 * y0 + y0 * y1 + y1 * y1) * c;
-            sxy += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * c;
-        }
-        x0 = x1, y0 = y1;
-    }
-    a /= 2, sx /= 6, sy /= 6;
+    double t[6];
+    path_terms(xy, n, 0, scale, ox, oy, whole != 0, t);
+    double a = t[0] / 2, sx = t[1] / 6, sy = t[2] / 6;
     if (left) m->a[left] += a, m->sx[left] += sx, m->sy[left] += sy;
     if (right) m->a[right] -= a, m->sx[right] -= sx, m->sy[right] -= sy;
-    if (whole) m->sxx += whole * sxx / 12, m->syy += whole * syy / 12, m->sxy += whole * sxy / 24;
+    if (whole)
+        m->sxx += whole * t[3] / 12, m->syy += whole * t[4] / 12, m->sxy += whole * t[5] / 24;
 }
 
 static void edge_third_moments(const double *xy, uint32_t n, double scale, double ox, double oy,
                                int whole, hp_feature_moments *m) {
-    double sxxx = 0, syyy = 0, sxxy = 0, sxyy = 0;
-    double x0 = xy[0] * scale - ox, y0 = xy[1] * scale - oy;
-    for (uint32_t i = 1; i < n; i++) {
-        double x1 = xy[2 * i] * scale - ox, y1 = xy[2 * i + 1] * scale - oy;
-        double c = x0 * y1 - x1 * y0;
-        sxxx += (x0 + x1) * (x0 * x0 + x1 * x1) * c;
-        syyy += (y0 + y1) * (y0 * y0 + y1 * y1) * c;
-        sxxy += (x0 * x0 * (3 * y0 + y1) + 2 * x0 * x1 * (y0 + y1) + x1 * x1 * (y0 + 3 * y1)) * c;
-        sxyy += (y0 * y0 * (3 * x0 + x1) + 2 * y0 * y1 * (x0 + x1) + y1 * y1 * (x0 + 3 * x1)) * c;
-        x0 = x1, y0 = y1;
-    }
-    m->sxxx += whole * sxxx / 20;
-    m->syyy += whole * syyy / 20;
-    m->sxxy += whole * sxxy / 60;
-    m->sxyy += whole * sxyy / 60;
+    double t[4];
+    path_third_terms(xy, n, 0, scale, ox, oy, t);
+    m->sxxx += whole * t[0] / 20;
+    m->syyy += whole * t[1] / 20;
+    m->sxxy += whole * t[2] / 60;
+    m->sxyy += whole * t[3] / 60;
 }
 
 /* Every boundary edge's moments (third only when `third`); -1 if a label is out of range. */
