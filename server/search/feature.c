@@ -10,8 +10,8 @@
 #include "hp_polyfill.h"
 
 /* The tree build measures some 140 million distances: where the processor has AVX2 the same
- * loop runs four words to an instruction (chosen once, at load time). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+ * loop runs four words to an instruction (chosen once, at load time, by an ifunc: glibc). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__)
 #define HP_DISTANCE_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define HP_DISTANCE_CLONES
@@ -215,10 +215,11 @@ static int boundary_moments(const hp_result *res, double scale, double ox, doubl
                             hp_feature_moments *m, int *nlabels) {
     for (uint32_t i = 0; i < res->nbedges; i++) {
         const hp_bedge *e = &res->bedges[i];
-        int l = e->left == HP_NONE ? 0 : e->left + 1, r = e->right == HP_NONE ? 0 : e->right + 1;
-        if (l < 0 || l > HP_FEATURE_MAX_LABELS || r < 0 || r > HP_FEATURE_MAX_LABELS ||
-            e->count < 2 || (size_t)e->first + e->count > res->nbpoints)
+        if (e->left < HP_NONE || e->left >= HP_FEATURE_MAX_LABELS || e->right < HP_NONE ||
+            e->right >= HP_FEATURE_MAX_LABELS || e->count < 2 ||
+            (size_t)e->first + e->count > res->nbpoints)
             return -1;
+        int l = e->left + 1, r = e->right + 1; /* HP_NONE is 0, no label */
         if (l > *nlabels) *nlabels = l;
         if (r > *nlabels) *nlabels = r;
         int whole = !r - !l; /* +1: area on the left only, -1: on the right only */

@@ -32,9 +32,9 @@ hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_fr
 int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
                        uint8_t *labels, int width, int height);
 
-/* The same picture from a render's labelled boundary (HP_RENDER_BOUNDARY; -1 without it):
- * along each row's centre line, between two crossings of boundary edges, the surface on the
- * right of the first. Where edges meet on a centre line, they are ordered as just below it. */
+/* The same picture from a render's labelled boundary (HP_RENDER_BOUNDARY; -1 without it, or
+ * for an edge of under two points or a surface beyond 254): each surface filled even-odd by the
+ * edges that have it on one side, surfaces painted in index order. */
 int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_map *m,
                          uint8_t *labels, int width, int height);
 

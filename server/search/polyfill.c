@@ -7,7 +7,7 @@
 
 typedef struct xing {
     int32_t row;
-    uint32_t poly; /* its polygon's index: polygons paint in that order */
+    uint32_t poly; /* its group: the polygon's index (the paint order), or the boundary's label */
     double x;
 } xing;
 
@@ -112,14 +112,37 @@ static void sort_x(xing *x, size_t n) {
     }
 }
 
-/* Paints one row: each polygon's crossings, sorted by x, pair up into spans (even-odd; a closed
- * ring crosses a row's centre line an even number of times), in polygon order. */
-static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, size_t n) {
+static int xing_group_x_cmp(const void *pa, const void *pb) {
+    const xing *a = pa, *b = pb;
+    if (a->poly != b->poly) return a->poly < b->poly ? -1 : 1;
+    return (a->x > b->x) - (a->x < b->x);
+}
+
+/* Sorts a row's crossings by group, then x (the boundary fill's, whose groups interleave). */
+static void sort_group_x(xing *x, size_t n) {
+    if (n > 32) {
+        qsort(x, n, sizeof *x, xing_group_x_cmp);
+        return;
+    }
+    for (size_t i = 1; i < n; i++) {
+        xing t = x[i];
+        size_t k = i;
+        for (; k > 0 && xing_group_x_cmp(&x[k - 1], &t) > 0; k--) x[k] = x[k - 1];
+        x[k] = t;
+    }
+}
+
+/* Paints one row: each group's crossings, sorted by x, pair up into spans (even-odd; a closed
+ * ring crosses a row's centre line an even number of times), group after group. A group is a
+ * polygon (by_label 0: its crossings already together, in polygon order) or a label. */
+static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, size_t n,
+                     int by_label) {
+    if (by_label) sort_group_x(x, n);
     for (size_t a = 0; a < n;) {
         size_t b = a + 1;
         while (b < n && x[b].poly == x[a].poly) b++;
-        sort_x(x + a, b - a);
-        uint8_t label = (uint8_t)(res->polygons[x[a].poly].surface + 1);
+        if (!by_label) sort_x(x + a, b - a);
+        uint8_t label = (uint8_t)(by_label ? (int)x[a].poly : res->polygons[x[a].poly].surface + 1);
         for (size_t i = a; i + 1 < b; i += 2) {
             int c0 = clamp_ceil(x[i].x - 0.5, 0, width),
                 c1 = clamp_ceil(x[i + 1].x - 0.5, 0, width);
@@ -147,7 +170,7 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
         memset(count, 0, (height + 1) * sizeof *count);
         sort_rows(buf, n, sorted, count, height);
         for (int j = 0, a = 0; j < height; a = (int)count[j++])
-            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a);
+            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a, 0);
     }
     if (buf != stack) free(buf);
     if (sorted != sstack) free(sorted);
@@ -157,56 +180,22 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
 
 /* ---- from the labelled boundary (HP_RENDER_BOUNDARY) ---- */
 
-typedef struct bxing {
-    int32_t row;
-    int32_t after; /* the label to its right: surface + 1, or 0 for none */
-    double x, dxdy;
-} bxing;
-
-static int grow_b(bxing **buf, size_t *cap, bxing *stack) {
-    size_t nc = *cap * 2;
-    bxing *nb = *buf == stack ? malloc(nc * sizeof *nb) : realloc(*buf, nc * sizeof *nb);
-    if (!nb) return -1;
-    if (*buf == stack) memcpy(nb, stack, *cap * sizeof *nb);
-    *buf = nb, *cap = nc;
-    return 0;
-}
-
-/* Row order, then x, then the edge's run along x per row below: where edges meet on a row's
- * centre line the order is theirs just below it, which is where the half-open rows count them
- * (a centre on an edge goes to the side below, as the polygon fill has it). */
-static int bxing_less(const bxing *a, const bxing *b) {
-    if (a->x != b->x) return a->x < b->x;
-    return a->dxdy < b->dxdy;
-}
-
-static int bxing_cmp(const void *pa, const void *pb) {
-    const bxing *a = pa, *b = pb;
-    return bxing_less(a, b) ? -1 : bxing_less(b, a) ? 1 : 0;
-}
-
-/* One segment's crossings with the rows' centre lines. The x of a crossing is measured from the
- * segment's upper end, so that edges leaving one node on a centre line cross it at one x. */
-static int segment_xings(double ax, double ay, double bx, double by, int j0, int j1, int after,
-                         bxing **buf, size_t *cap, bxing *stack, size_t *n) {
-    double slope = (bx - ax) / (by - ay);
-    double tx = ay < by ? ax : bx, ty = ay < by ? ay : by;
-    for (int j = j0; j <= j1; j++) {
-        if (*n == *cap && grow_b(buf, cap, stack)) return -1;
-        (*buf)[(*n)++] = (bxing){j, after, tx + (j + 0.5 - ty) * slope, slope};
-    }
-    return 0;
-}
-
-/* Crossings of every boundary edge with the rows' centre lines, each with the label to its
- * right: an edge going up the image (y up in the source) has its right side there. */
+/*
+ * Each label's region is bounded by the edges with that label on one side: filled even-odd
+ * label by label, as the polygon fill fills polygon by polygon, an edge's crossing counts for
+ * the label on each of its sides (the same x for both, so neighbours neither gap nor overlap).
+ * Crossings that round into the wrong order then only mislabel the sliver between them, which a
+ * rule like "the label right of each crossing" would carry on to the next crossing.
+ */
 static int boundary_xings(const hp_result *res, double scale, const frame *f, int height,
-                          bxing **buf, size_t *cap, bxing *stack, size_t *n) {
+                          xing **buf, size_t *cap, xing *stack, size_t *n) {
     for (uint32_t e = 0; e < res->nbedges; e++) {
         const hp_bedge *be = &res->bedges[e];
-        if (!be->count || (size_t)be->first + be->count > res->nbpoints) return -1;
+        if (be->count < 2 || (size_t)be->first + be->count > res->nbpoints || be->left < HP_NONE ||
+            be->left > 254 || be->right < HP_NONE || be->right > 254)
+            return -1;
         const double *xy = res->bxy + 2 * (size_t)be->first;
-        int left = be->left + 1, right = be->right + 1; /* HP_NONE (-1) is 0, no label */
+        uint32_t label[2] = {(uint32_t)(be->left + 1), (uint32_t)(be->right + 1)}; /* 0: none */
         double sx = xy[0] * scale, sy = xy[1] * scale;
         double ay = pixel_y(f, sx, sy);
         int ra = first_row(ay, height);
@@ -214,33 +203,23 @@ static int boundary_xings(const hp_result *res, double scale, const frame *f, in
             double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
             double by = pixel_y(f, tx, ty);
             int rb = first_row(by, height);
-            if (ra != rb && ra != NOROW && rb != NOROW &&
-                segment_xings(pixel_x(f, sx, sy), ay, pixel_x(f, tx, ty), by, ra < rb ? ra : rb,
-                              (ra < rb ? rb : ra) - 1, by < ay ? right : left, buf, cap, stack, n))
-                return -1;
+            if (ra != rb && ra != NOROW && rb != NOROW) {
+                int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
+                double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
+                double slope = (bx - ax) / (by - ay);
+                for (int j = j0; j <= j1; j++) {
+                    double x = ax + (j + 0.5 - ay) * slope;
+                    for (int side = 0; side < 2; side++) {
+                        if (!label[side]) continue;
+                        if (*n == *cap && grow(buf, cap, stack)) return -1;
+                        (*buf)[(*n)++] = (xing){j, label[side], x};
+                    }
+                }
+            }
             sx = tx, sy = ty, ay = by, ra = rb;
         }
     }
     return 0;
-}
-
-/* Paints one row from its sorted crossings: between two, the label right of the first. */
-static void fill_boundary_row(uint8_t *row, int width, bxing *x, size_t n) {
-    if (n > 32) {
-        qsort(x, n, sizeof *x, bxing_cmp);
-    } else {
-        for (size_t i = 1; i < n; i++) {
-            bxing t = x[i];
-            size_t k = i;
-            for (; k > 0 && bxing_less(&t, &x[k - 1]); k--) x[k] = x[k - 1];
-            x[k] = t;
-        }
-    }
-    for (size_t i = 0; i + 1 < n; i++) {
-        if (!x[i].after) continue;
-        int c0 = clamp_ceil(x[i].x - 0.5, 0, width), c1 = clamp_ceil(x[i + 1].x - 0.5, 0, width);
-        for (int c = c0; c < c1; c++) row[c] = (uint8_t)x[i].after;
-    }
 }
 
 int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_map *m,
@@ -249,7 +228,7 @@ int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_m
         !isfinite(m->k) || !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle))
         return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
-    bxing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
+    xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
     uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
     size_t cap = sizeof stack / sizeof stack[0], n = 0;
     int rc = count ? boundary_xings(res, scale, &f, height, &buf, &cap, stack, &n) : -1;
@@ -257,11 +236,9 @@ int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_m
         rc = -1;
     if (!rc) {
         memset(count, 0, (height + 1) * sizeof *count);
-        for (size_t i = 0; i < n; i++) count[buf[i].row + 1]++;
-        for (int j = 0; j < height; j++) count[j + 1] += count[j];
-        for (size_t i = 0; i < n; i++) sorted[count[buf[i].row]++] = buf[i];
+        sort_rows(buf, n, sorted, count, height);
         for (int j = 0, a = 0; j < height; a = (int)count[j++])
-            fill_boundary_row(labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a);
+            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a, 1);
     }
     if (buf != stack) free(buf);
     if (sorted != sstack) free(sorted);

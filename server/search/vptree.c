@@ -138,9 +138,10 @@ static int render_all(const hp_complib *lib, const uint32_t *ids, hp_feature *fe
 }
 
 /* The build's features, gigabytes written once each: on 2 MB pages where the system grants
- * them (madvise mode), so that filling them takes a page fault per 4,096 poses, not per 8.
- * Falls back to malloc; big_free takes what big_alloc gave, with its size. */
-#define BIG_BYTES (2u << 20) /* a large page */
+ * them (madvise mode), so that filling them takes a page fault per 4,096 poses, not per 8. From
+ * 1 MB up (the tests' trees too), by mmap where MADV_HUGEPAGE exists, else malloc; NULL when out
+ * of memory. big_free takes what big_alloc gave, with its size. */
+#define BIG_BYTES (1u << 20)
 static void *big_alloc(size_t bytes) {
 #if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
     if (bytes >= BIG_BYTES) {

@@ -34,9 +34,10 @@ void *__wrap_realloc(void *p, size_t n) {
 
 static int same_result(const hp_result *a, const hp_result *b) {
     return a->npolygons == b->npolygons && a->nrings == b->nrings && a->npoints == b->npoints &&
-           !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons) &&
-           !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings) &&
-           !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy) &&
+           (!a->npolygons ||
+            !memcmp(a->polygons, b->polygons, a->npolygons * sizeof *a->polygons)) &&
+           (!a->nrings || !memcmp(a->rings, b->rings, a->nrings * sizeof *a->rings)) &&
+           (!a->npoints || !memcmp(a->xy, b->xy, 2 * (size_t)a->npoints * sizeof *a->xy)) &&
            a->nbedges == b->nbedges && a->nbpoints == b->nbpoints &&
            (!a->nbedges || !memcmp(a->bedges, b->bedges, a->nbedges * sizeof *a->bedges)) &&
            (!a->nbpoints || !memcmp(a->bxy, b->bxy, 2 * (size_t)a->nbpoints * sizeof *a->bxy));
@@ -56,26 +57,27 @@ static hp_scenefile *load(const char *name) {
     return sf;
 }
 
-/* Every allocation of a render of `scene` (polygons and labelled boundary) made to fail in turn, on
- * a fresh renderer and on one that rendered `warmup` first (its buffers then fail to grow rather
- * than to be made). */
-static void render_failing(const char *name, const hp_scene *scene, const hp_scene *warmup) {
+/* Every allocation of a render of `scene` with options opt (polygons and labelled boundary, or
+ * the boundary alone) made to fail in turn, on a fresh renderer and on one that rendered `warmup`
+ * first (its buffers then fail to grow rather than to be made). */
+static void render_failing_with(const char *name, const hp_scene *scene, const hp_scene *warmup,
+                                unsigned opt) {
     hp_renderer *r0 = hp_renderer_new();
     REQUIRE(r0);
     hp_result base;
     char err[512] = "";
-    REQUIRE(hp_render(r0, scene, HP_RENDER_BOUNDARY, &base, err, sizeof err) == 0);
+    REQUIRE(hp_render(r0, scene, opt, &base, err, sizeof err) == 0);
     int points = 0, bad = 0;
     for (int warm = 0; warm < 2; warm++) {
         for (long n = 1;; n++) {
             hp_renderer *r = hp_renderer_new();
             REQUIRE(r);
             hp_result res, again;
-            if (warm) REQUIRE(hp_render(r, warmup, HP_RENDER_BOUNDARY, &res, err, sizeof err) == 0);
+            if (warm) REQUIRE(hp_render(r, warmup, opt, &res, err, sizeof err) == 0);
             err[0] = '\0';
             counter = 0;
             fail_at = n;
-            int rc = hp_render(r, scene, HP_RENDER_BOUNDARY, &res, err, sizeof err);
+            int rc = hp_render(r, scene, opt, &res, err, sizeof err);
             long reached = counter;
             fail_at = -1;
             points++;
@@ -87,7 +89,7 @@ static void render_failing(const char *name, const hp_scene *scene, const hp_sce
                 CHECKF(rc == 0 && same_result(&base, &res), "%s: allocation %ld: %d '%s'", name, n,
                        rc, err);
             }
-            int rc2 = hp_render(r, scene, HP_RENDER_BOUNDARY, &again, err, sizeof err);
+            int rc2 = hp_render(r, scene, opt, &again, err, sizeof err);
             bad += rc2 != 0 || !same_result(&base, &again);
             CHECKF(rc2 == 0 && same_result(&base, &again),
                    "%s: after allocation %ld failed (warm %d) the renderer drew something else",
@@ -96,8 +98,14 @@ static void render_failing(const char *name, const hp_scene *scene, const hp_sce
             if (reached < n) break; /* the render made fewer allocations: all were tried */
         }
     }
-    printf("%s: %d failing allocations tried, %d wrong\n", name, points, bad);
+    printf("%s%s: %d failing allocations tried, %d wrong\n", name,
+           opt & HP_RENDER_NO_POLYGONS ? " (boundary only)" : "", points, bad);
     hp_renderer_free(r0);
+}
+
+static void render_failing(const char *name, const hp_scene *scene, const hp_scene *warmup) {
+    render_failing_with(name, scene, warmup, HP_RENDER_BOUNDARY);
+    render_failing_with(name, scene, warmup, HP_RENDER_BOUNDARY | HP_RENDER_NO_POLYGONS);
 }
 
 /* Field by field: an hp_fold has padding, which memcmp would read uninitialised. */

@@ -75,6 +75,7 @@ static int edges_down(const hp_result *res, double x, double y) {
     int n = 0;
     for (uint32_t f = 0; f < res->nbedges; f++) {
         const hp_bedge *c = &res->bedges[f];
+        if (c->count < 2) continue; /* rt_check_boundary has reported it */
         const double *q = res->bxy + 2 * (size_t)c->first;
         for (int end = 0; end < 2; end++) {
             const double *p = end ? q + 2 * (c->count - 1) : q, *next = end ? p - 2 : p + 2;
@@ -90,6 +91,7 @@ static int busiest_grid_node(const hp_result *res, double *x, double *y) {
     for (uint32_t e = 0; e < res->nbedges; e++)
         for (int end = 0; end < 2; end++) {
             const hp_bedge *b = &res->bedges[e];
+            if (b->count < 2) continue;
             const double *p = res->bxy + 2 * ((size_t)b->first + (end ? b->count - 1 : 0));
             if (p[0] != floor(p[0]) || p[1] != floor(p[1])) continue;
             int n = edges_down(res, p[0], p[1]);

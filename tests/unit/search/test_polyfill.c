@@ -2,8 +2,10 @@
  * test_polyfill.c - the scanline fill against an even-odd point-in-polygon oracle at every
  * pixel centre: random star rings with holes, a comb whose rows hold more than 32 crossings
  * (the fill's long-row path), later polygons painting over earlier ones, and pixels no polygon
- * covers keeping their value. Centres within 1e-9 pixels of an edge are left out: the fill's
- * tie rule there is exact only up to its own rounding.
+ * covers keeping their value. The fill from a labelled boundary (hp_polyfill_boundary) against
+ * it, bit for bit, on the same scenes' rings taken as edges and on nodes just below a row's line.
+ * Centres within 1e-9 pixels of an edge are left out: the fill's tie rule there is exact only up to
+ * its own rounding.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -107,6 +109,71 @@ static int check_scene(const scene *s, const hp_polyfill_map *m, const char *wha
     return compared;
 }
 
+/* The scene's rings as a labelled boundary: each ring edge an hp_bedge of two points with its
+ * polygon's surface on the left (outer rings counter-clockwise, holes clockwise) and nothing on
+ * the right. Its fill crosses the rows where the rings do, at the same doubles. */
+static hp_result boundary_of(const scene *s, hp_bedge *e, double *bxy) {
+    hp_result r = result_of(s);
+    uint32_t n = 0;
+    for (uint32_t p = 0; p < s->npolys; p++)
+        for (uint32_t k = 0; k < s->polys[p].ring_count; k++) {
+            const hp_ring *g = &s->rings[s->polys[p].ring_first + k];
+            for (uint32_t i = 0; i < g->count; i++) {
+                uint32_t a = g->first + (i ? i - 1 : g->count - 1), b = g->first + i;
+                memcpy(bxy + 4 * n, s->xy + 2 * a, 2 * sizeof *bxy);
+                memcpy(bxy + 4 * n + 2, s->xy + 2 * b, 2 * sizeof *bxy);
+                e[n] = (hp_bedge){2 * n, 2, s->polys[p].surface, HP_NONE};
+                n++;
+            }
+        }
+    r.boundary = 1, r.bedges = e, r.bxy = bxy, r.nbedges = n, r.nbpoints = 2 * n;
+    return r;
+}
+
+/* hp_polyfill_boundary on the scene's rings turned into edges paints exactly what the polygon
+ * fill paints (surfaces ascending with the polygons, so that the paint orders agree). */
+static int same_as_boundary(const scene *s, const hp_polyfill_map *m, const char *what) {
+    static uint8_t a[W * H], b[W * H];
+    static hp_bedge e[4096];
+    static double bxy[4 * 4096];
+    hp_result res = result_of(s), bd = boundary_of(s, e, bxy);
+    memset(a, KEEP, sizeof a);
+    memset(b, KEEP, sizeof b);
+    REQUIRE(hp_polyfill_result(&res, 1.0, m, a, W, H) == 0);
+    REQUIRE(hp_polyfill_boundary(&bd, 1.0, m, b, W, H) == 0);
+    int same = !memcmp(a, b, sizeof a);
+    CHECKF(same, "%s: the boundary fill differs from the polygon fill", what);
+    return same;
+}
+
+/* Two edges meeting a few ulps below a row's centre line cross it at x that rounding may put in
+ * either order: a rule reading one label per crossing would carry a wrong one across the row;
+ * filled label by label, only the sliver between them could change, and here nothing does. */
+static void near_line_nodes(void) {
+    int trials = hp_test_scaled(2000), ok = 0;
+    for (int t = 0; t < trials; t++) {
+        scene s = {0};
+        double ny = -(1 + t % 6) * 0x1p-48; /* ulps of the pixel y 30.5, row 30's centre line */
+        double tri[6] = {-6 + 4 * uniform(),  0.5 + 4 * uniform(), 2 + 4 * uniform(),
+                         0.5 + 4 * uniform(), -2 + 4 * uniform(),  ny};
+        double sq[8] = {-12, -8, 12, -8, 12, 8, -12, 8};
+        begin_poly(&s, 0);
+        add_ring(&s, sq, 4);
+        begin_poly(&s, 1);
+        if (tri[0] < tri[2]) { /* counter-clockwise: P, N, Q with P left of Q */
+            double ring[6] = {tri[0], tri[1], tri[4], tri[5], tri[2], tri[3]};
+            add_ring(&s, ring, 3);
+        } else {
+            double ring[6] = {tri[2], tri[3], tri[4], tri[5], tri[0], tri[1]};
+            add_ring(&s, ring, 3);
+        }
+        hp_polyfill_map m = {0, 0, 0, 1};
+        ok += same_as_boundary(&s, &m, "near-line node");
+    }
+    printf("polyfill: %d of %d scenes with a node just below a row's line filled the same\n", ok,
+           trials);
+}
+
 static void random_stars(void) {
     int trials = hp_test_scaled(100);
     for (int trial = 0; trial < trials; trial++) {
@@ -121,6 +188,9 @@ static void random_stars(void) {
         }
         hp_polyfill_map m = {0.3 * uniform(), -0.2 * uniform(), 0, 2 + 3 * uniform()};
         check_scene(&s, &m, "random stars");
+        same_as_boundary(&s, &m, "random stars");
+        m.angle = 2 * M_PI * uniform();
+        same_as_boundary(&s, &m, "random stars, turned");
     }
 }
 
@@ -142,6 +212,7 @@ static void comb(void) {
     add_ring(&s, xy, n);
     hp_polyfill_map m = {0.017, 0.013, 0, 2.3};
     int compared = check_scene(&s, &m, "comb");
+    same_as_boundary(&s, &m, "comb");
     CHECK(compared > W * H / 2);
 }
 
@@ -189,6 +260,7 @@ static void extremes(void) {
 int main(void) {
     random_stars();
     comb();
+    near_line_nodes();
     extremes();
     return hp_test_report("polyfill");
 }
