@@ -98,36 +98,23 @@ static void sort_rows(const xing *x, size_t n, xing *out, uint32_t *count, int h
     for (size_t i = 0; i < n; i++) out[count[x[i].row]++] = x[i];
 }
 
-/* Sorts one polygon's few crossings in a row by x: insertion, or qsort for a long row. */
-static void sort_x(xing *x, size_t n) {
-    if (n > 32) {
-        qsort(x, n, sizeof *x, xing_x_cmp);
-        return;
-    }
-    for (size_t i = 1; i < n; i++) {
-        xing t = x[i];
-        size_t k = i;
-        for (; k > 0 && x[k - 1].x > t.x; k--) x[k] = x[k - 1];
-        x[k] = t;
-    }
-}
-
 static int xing_group_x_cmp(const void *pa, const void *pb) {
     const xing *a = pa, *b = pb;
     if (a->poly != b->poly) return a->poly < b->poly ? -1 : 1;
     return (a->x > b->x) - (a->x < b->x);
 }
 
-/* Sorts a row's crossings by group, then x (the boundary fill's, whose groups interleave). */
-static void sort_group_x(xing *x, size_t n) {
+/* Sorts a few crossings by insertion, or a long row's by qsort: by x within one polygon, or by
+ * group, then x, in a boundary fill's row, whose groups interleave. */
+static inline void sort_xings(xing *x, size_t n, int (*cmp)(const void *, const void *)) {
     if (n > 32) {
-        qsort(x, n, sizeof *x, xing_group_x_cmp);
+        qsort(x, n, sizeof *x, cmp);
         return;
     }
     for (size_t i = 1; i < n; i++) {
         xing t = x[i];
         size_t k = i;
-        for (; k > 0 && xing_group_x_cmp(&x[k - 1], &t) > 0; k--) x[k] = x[k - 1];
+        for (; k > 0 && cmp(&x[k - 1], &t) > 0; k--) x[k] = x[k - 1];
         x[k] = t;
     }
 }
@@ -137,11 +124,11 @@ static void sort_group_x(xing *x, size_t n) {
  * polygon (by_label 0: its crossings already together, in polygon order) or a label. */
 static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, size_t n,
                      int by_label) {
-    if (by_label) sort_group_x(x, n);
+    if (by_label) sort_xings(x, n, xing_group_x_cmp);
     for (size_t a = 0; a < n;) {
         size_t b = a + 1;
         while (b < n && x[b].poly == x[a].poly) b++;
-        if (!by_label) sort_x(x + a, b - a);
+        if (!by_label) sort_xings(x + a, b - a, xing_x_cmp);
         uint8_t label = (uint8_t)(by_label ? (int)x[a].poly : res->polygons[x[a].poly].surface + 1);
         for (size_t i = a; i + 1 < b; i += 2) {
             int c0 = clamp_ceil(x[i].x - 0.5, 0, width),
@@ -152,17 +139,22 @@ static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, siz
     }
 }
 
-int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
-                       uint8_t *labels, int width, int height) {
+static int boundary_xings(const hp_result *res, double scale, const frame *f, int height,
+                          xing **buf, size_t *cap, xing *stack, size_t *n);
+
+/* Both fills: crossings by polygon (by_label 0) or by the boundary's labels, into rows, painted. */
+static int fill(const hp_result *res, double scale, const hp_polyfill_map *m, uint8_t *labels,
+                int width, int height, int by_label) {
     if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0) || !isfinite(m->k) ||
-        !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle))
+        !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle) || (by_label && !res->boundary))
         return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
     xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
     uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
     size_t cap = sizeof stack / sizeof stack[0], n = 0;
     int rc = count ? 0 : -1;
-    for (uint32_t i = 0; i < res->npolygons && !rc; i++)
+    if (!rc && by_label) rc = boundary_xings(res, scale, &f, height, &buf, &cap, stack, &n);
+    for (uint32_t i = 0; !by_label && i < res->npolygons && !rc; i++)
         rc = polygon_xings(res, i, scale, &f, height, &buf, &cap, stack, &n);
     if (!rc && n > sizeof sstack / sizeof sstack[0] && !(sorted = malloc(n * sizeof *sorted)))
         rc = -1;
@@ -170,12 +162,18 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
         memset(count, 0, (height + 1) * sizeof *count);
         sort_rows(buf, n, sorted, count, height);
         for (int j = 0, a = 0; j < height; a = (int)count[j++])
-            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a, 0);
+            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a,
+                     by_label);
     }
     if (buf != stack) free(buf);
     if (sorted != sstack) free(sorted);
     if (count != cstack) free(count);
     return rc;
+}
+
+int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
+                       uint8_t *labels, int width, int height) {
+    return fill(res, scale, m, labels, width, height, 0);
 }
 
 /* ---- from the labelled boundary (HP_RENDER_BOUNDARY) ---- */
@@ -224,26 +222,7 @@ static int boundary_xings(const hp_result *res, double scale, const frame *f, in
 
 int hp_polyfill_boundary(const hp_result *res, double scale, const hp_polyfill_map *m,
                          uint8_t *labels, int width, int height) {
-    if (!res || !res->boundary || !m || !labels || width < 1 || height < 1 || !(m->k > 0) ||
-        !isfinite(m->k) || !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle))
-        return -1;
-    frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
-    xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
-    uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
-    size_t cap = sizeof stack / sizeof stack[0], n = 0;
-    int rc = count ? boundary_xings(res, scale, &f, height, &buf, &cap, stack, &n) : -1;
-    if (!rc && n > sizeof sstack / sizeof sstack[0] && !(sorted = malloc(n * sizeof *sorted)))
-        rc = -1;
-    if (!rc) {
-        memset(count, 0, (height + 1) * sizeof *count);
-        sort_rows(buf, n, sorted, count, height);
-        for (int j = 0, a = 0; j < height; a = (int)count[j++])
-            fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a, 1);
-    }
-    if (buf != stack) free(buf);
-    if (sorted != sstack) free(sorted);
-    if (count != cstack) free(count);
-    return rc;
+    return fill(res, scale, m, labels, width, height, 1);
 }
 
 hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_frame *b,
