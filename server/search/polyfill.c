@@ -41,13 +41,22 @@ static inline int clamp_ceil(double v, int lo, int hi) {
     return t + (t < v);
 }
 
-static int grow(xing **buf, size_t *cap, xing *stack) {
-    size_t nc = *cap * 2;
-    xing *nb = *buf == stack ? malloc(nc * sizeof *nb) : realloc(*buf, nc * sizeof *nb);
-    if (!nb) return -1;
-    if (*buf == stack)
-        for (size_t i = 0; i < *cap; i++) nb[i] = stack[i];
-    *buf = nb, *cap = nc;
+/* Crossings collected for one fill: on the stack until they outgrow it. */
+typedef struct xbuf {
+    xing *x, *stack;
+    size_t n, cap;
+} xbuf;
+
+static int push(xbuf *b, xing x) {
+    if (b->n == b->cap) {
+        size_t nc = b->cap * 2;
+        xing *nx = b->x == b->stack ? malloc(nc * sizeof *nx) : realloc(b->x, nc * sizeof *nx);
+        if (!nx) return -1;
+        if (b->x == b->stack)
+            for (size_t i = 0; i < b->cap; i++) nx[i] = b->stack[i];
+        b->x = nx, b->cap = nc;
+    }
+    b->x[b->n++] = x;
     return 0;
 }
 
@@ -58,33 +67,43 @@ static inline int first_row(double y, int height) {
     return y != y ? NOROW : clamp_ceil(y - 0.5, 0, height);
 }
 
-/* Crossings of polygon `poly`'s ring edges with the rows' centre lines, appended to buf at *n. */
+/* Crossings of a path of count source points (closed: a ring, back from the last to the
+ * first) with the rows' centre lines, one for each of its ngroups groups per crossing. */
+static int path_xings(const double *xy, uint32_t count, int closed, double scale, const frame *f,
+                      int height, const uint32_t *group, int ngroups, xbuf *out) {
+    if (!count || !ngroups) return 0;
+    uint32_t s0 = closed ? count - 1 : 0;
+    double sx = xy[2 * s0] * scale, sy = xy[2 * s0 + 1] * scale;
+    double ay = pixel_y(f, sx, sy);
+    int ra = first_row(ay, height);
+    for (uint32_t i = closed ? 0 : 1; i < count; i++) {
+        double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
+        double by = pixel_y(f, tx, ty);
+        int rb = first_row(by, height);
+        if (ra != rb && ra != NOROW && rb != NOROW) {
+            int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
+            double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
+            double slope = (bx - ax) / (by - ay); /* one division per edge, not per row */
+            for (int j = j0; j <= j1; j++) {
+                double x = ax + (j + 0.5 - ay) * slope;
+                for (int g = 0; g < ngroups; g++)
+                    if (push(out, (xing){j, group[g], x})) return -1;
+            }
+        }
+        sx = tx, sy = ty, ay = by, ra = rb;
+    }
+    return 0;
+}
+
+/* Crossings of polygon `poly`'s rings, grouped by the polygon. */
 static int polygon_xings(const hp_result *res, uint32_t poly, double scale, const frame *f,
-                         int height, xing **buf, size_t *cap, xing *stack, size_t *n) {
+                         int height, xbuf *out) {
     const hp_polygon *p = &res->polygons[poly];
     for (uint32_t r = 0; r < p->ring_count; r++) {
         const hp_ring *ring = &res->rings[p->ring_first + r];
-        const double *xy = res->xy + 2 * (size_t)ring->first;
-        if (!ring->count) continue;
-        double sx = xy[2 * (ring->count - 1)] * scale, sy = xy[2 * (ring->count - 1) + 1] * scale;
-        double ay = pixel_y(f, sx, sy);
-        int ra = first_row(ay, height);
-        for (uint32_t i = 0; i < ring->count; i++) {
-            double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
-            double by = pixel_y(f, tx, ty);
-            int rb = first_row(by, height);
-            if (ra != rb && ra != NOROW && rb != NOROW) {
-                int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
-                double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
-                double slope = (bx - ax) / (by - ay); /* one division per edge, not per row */
-                for (int j = j0; j <= j1; j++) {
-                    if (*n == *cap && grow(buf, cap, stack)) return -1;
-                    (*buf)[*n] = (xing){j, poly, ax + (j + 0.5 - ay) * slope};
-                    ++*n;
-                }
-            }
-            sx = tx, sy = ty, ay = by, ra = rb;
-        }
+        if (path_xings(res->xy + 2 * (size_t)ring->first, ring->count, 1, scale, f, height, &poly,
+                       1, out))
+            return -1;
     }
     return 0;
 }
@@ -140,7 +159,7 @@ static void fill_row(const hp_result *res, uint8_t *row, int width, xing *x, siz
 }
 
 static int boundary_xings(const hp_result *res, double scale, const frame *f, int height,
-                          xing **buf, size_t *cap, xing *stack, size_t *n);
+                          xbuf *out);
 
 /* Both fills: crossings by polygon (by_label 0) or by the boundary's labels, into rows, painted. */
 static int fill(const hp_result *res, double scale, const hp_polyfill_map *m, uint8_t *labels,
@@ -149,23 +168,24 @@ static int fill(const hp_result *res, double scale, const hp_polyfill_map *m, ui
         !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle) || (by_label && !res->boundary))
         return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
-    xing stack[1024], sstack[1024], *buf = stack, *sorted = sstack;
+    xing stack[1024], sstack[1024], *sorted = sstack;
+    xbuf b = {stack, stack, 0, sizeof stack / sizeof stack[0]};
     uint32_t cstack[257], *count = height < 257 ? cstack : malloc((height + 1) * sizeof *count);
-    size_t cap = sizeof stack / sizeof stack[0], n = 0;
     int rc = count ? 0 : -1;
-    if (!rc && by_label) rc = boundary_xings(res, scale, &f, height, &buf, &cap, stack, &n);
+    if (!rc && by_label) rc = boundary_xings(res, scale, &f, height, &b);
     for (uint32_t i = 0; !by_label && i < res->npolygons && !rc; i++)
-        rc = polygon_xings(res, i, scale, &f, height, &buf, &cap, stack, &n);
+        rc = polygon_xings(res, i, scale, &f, height, &b);
+    size_t n = b.n;
     if (!rc && n > sizeof sstack / sizeof sstack[0] && !(sorted = malloc(n * sizeof *sorted)))
         rc = -1;
     if (!rc) {
         memset(count, 0, (height + 1) * sizeof *count);
-        sort_rows(buf, n, sorted, count, height);
+        sort_rows(b.x, n, sorted, count, height);
         for (int j = 0, a = 0; j < height; a = (int)count[j++])
             fill_row(res, labels + (size_t)j * (size_t)width, width, sorted + a, count[j] - a,
                      by_label);
     }
-    if (buf != stack) free(buf);
+    if (b.x != stack) free(b.x);
     if (sorted != sstack) free(sorted);
     if (count != cstack) free(count);
     return rc;
@@ -186,36 +206,19 @@ int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map
  * rule like "the label right of each crossing" would carry on to the next crossing.
  */
 static int boundary_xings(const hp_result *res, double scale, const frame *f, int height,
-                          xing **buf, size_t *cap, xing *stack, size_t *n) {
+                          xbuf *out) {
     for (uint32_t e = 0; e < res->nbedges; e++) {
         const hp_bedge *be = &res->bedges[e];
         if (be->count < 2 || (size_t)be->first + be->count > res->nbpoints || be->left < HP_NONE ||
             be->left > 254 || be->right < HP_NONE || be->right > 254)
             return -1;
-        const double *xy = res->bxy + 2 * (size_t)be->first;
-        uint32_t label[2] = {(uint32_t)(be->left + 1), (uint32_t)(be->right + 1)}; /* 0: none */
-        double sx = xy[0] * scale, sy = xy[1] * scale;
-        double ay = pixel_y(f, sx, sy);
-        int ra = first_row(ay, height);
-        for (uint32_t i = 1; i < be->count; i++) {
-            double tx = xy[2 * i] * scale, ty = xy[2 * i + 1] * scale;
-            double by = pixel_y(f, tx, ty);
-            int rb = first_row(by, height);
-            if (ra != rb && ra != NOROW && rb != NOROW) {
-                int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
-                double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
-                double slope = (bx - ax) / (by - ay);
-                for (int j = j0; j <= j1; j++) {
-                    double x = ax + (j + 0.5 - ay) * slope;
-                    for (int side = 0; side < 2; side++) {
-                        if (!label[side]) continue;
-                        if (*n == *cap && grow(buf, cap, stack)) return -1;
-                        (*buf)[(*n)++] = (xing){j, label[side], x};
-                    }
-                }
-            }
-            sx = tx, sy = ty, ay = by, ra = rb;
-        }
+        uint32_t label[2]; /* label + 1 of each side that shows one (0 is the background) */
+        int nl = 0;
+        if (be->left != HP_NONE) label[nl++] = (uint32_t)(be->left + 1);
+        if (be->right != HP_NONE) label[nl++] = (uint32_t)(be->right + 1);
+        if (path_xings(res->bxy + 2 * (size_t)be->first, be->count, 0, scale, f, height, label, nl,
+                       out))
+            return -1;
     }
     return 0;
 }
