@@ -186,6 +186,13 @@ int hp_cmd_stats(int argc, char **argv) {
                 if (!e)
                     e = store_blob_decode_checked(b, n, hp_hand_part_name(p), HP_NPARTS, &c, err,
                                                   sizeof err);
+                if (!e && !store_component_of_part(c, p)) {
+                    snprintf(err, sizeof err,
+                             "the blob bounds another part's surface (stored under the wrong "
+                             "key: a damaged database)");
+                    e = STORE_ECORRUPT;
+                    hp_component_free(c);
+                }
                 free(b);
                 if (e) {
                     fprintf(stderr, "handpose stats: view %d %s setting %d: %s\n", v,

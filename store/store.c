@@ -49,10 +49,19 @@ static const char *schema =
 
 /* ---- build ---- */
 
+/* A failed write of the database being built: its file, SQLite's words and the system's (a full
+ * disk or a file size limit say more than "disk I/O error"). */
+static int build_fail(sqlite3 *db, const char *msg, char *err, size_t errlen) {
+    const char *path = sqlite3_db_filename(db, "main");
+    int e = sqlite3_system_errno(db);
+    return store_fail(err, errlen, STORE_EIO, "sqlite: %s: %s%s%s%s", path && *path ? path : "?",
+                      msg, e ? " (" : "", e ? strerror(e) : "", e ? ")" : "");
+}
+
 static int sql_exec(sqlite3 *db, const char *sql, char *err, size_t errlen) {
     char *msg = NULL;
     if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
-        int rc = store_fail(err, errlen, STORE_EIO, "sqlite: %s", msg ? msg : sqlite3_errmsg(db));
+        int rc = build_fail(db, msg ? msg : sqlite3_errmsg(db), err, errlen);
         sqlite3_free(msg);
         return rc;
     }
@@ -61,11 +70,10 @@ static int sql_exec(sqlite3 *db, const char *sql, char *err, size_t errlen) {
 
 static int step_done(sqlite3 *db, sqlite3_stmt *s, char *err, size_t errlen) {
     int rc = sqlite3_step(s);
+    int e = rc == SQLITE_DONE ? 0 : build_fail(db, sqlite3_errmsg(db), err, errlen);
     sqlite3_reset(s);
     sqlite3_clear_bindings(s);
-    if (rc != SQLITE_DONE)
-        return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(db));
-    return 0;
+    return e;
 }
 
 static int meta_int(sqlite3 *db, sqlite3_stmt *s, const char *key, int64_t v, char *err,
@@ -724,9 +732,12 @@ int store_meta_int(store *st, const char *key, int64_t *value, char *err, size_t
         return store_fail(err, errlen, STORE_EIO, "sqlite: %s", sqlite3_errmsg(st->db));
     sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
     int s = sqlite3_step(q);
-    if (s == SQLITE_ROW) {
+    if (s == SQLITE_ROW && sqlite3_column_type(q, 0) == SQLITE_INTEGER) {
         *value = sqlite3_column_int64(q, 0);
         rc = 0;
+    } else if (s == SQLITE_ROW) { /* text or NULL would read as 0: say it is damaged */
+        rc = store_fail(err, errlen, STORE_ECORRUPT,
+                        "meta: '%s' is not an integer (damaged database)", key);
     } else if (s == SQLITE_DONE) {
         rc = store_fail(err, errlen, STORE_ENOTFOUND, "meta: no key '%s'", key);
     } else {
@@ -750,6 +761,7 @@ static int orthonormal(const double d[3], const double u[3]) {
 }
 
 int store_view(store *st, int view, double dir[3], double up[3], char *err, size_t errlen) {
+    if (!st || !dir || !up) return store_fail(err, errlen, STORE_EINVAL, "view: bad argument");
     sqlite3_bind_int(st->view, 1, view);
     int rc = sqlite3_step(st->view);
     if (rc == SQLITE_ROW) {
@@ -787,8 +799,13 @@ int store_blob(store *st, int view, int part, int setting, uint8_t **out, size_t
     if (rc == SQLITE_ROW) {
         const void *b = sqlite3_column_blob(st->get, 0);
         int n = sqlite3_column_bytes(st->get, 0);
-        uint8_t *copy = malloc(n > 0 ? (size_t)n : 1);
-        if (!copy) {
+        uint8_t *copy = (size_t)n > STORE_BLOB_MAX ? NULL : malloc(n > 0 ? (size_t)n : 1);
+        if ((size_t)n > STORE_BLOB_MAX) { /* no copy of what no decode accepts */
+            rc = store_fail(err, errlen, STORE_ECORRUPT,
+                            "view %d part %d setting %d: blob of %d bytes, more than %u (damaged "
+                            "database)",
+                            view, part, setting, n, STORE_BLOB_MAX);
+        } else if (!copy) {
             rc = store_fail(err, errlen, STORE_ENOMEM, "out of memory");
         } else {
             if (n > 0) memcpy(copy, b, (size_t)n);
@@ -832,6 +849,14 @@ int store_entry_missing(store *st, int view, int part, int setting, char *err, s
     return rc;
 }
 
+int store_component_of_part(const hp_component *k, int part) {
+    for (uint32_t i = 0; i < k->ncurves; i++) {
+        int32_t a = k->curves[i].above, b = k->curves[i].below;
+        if ((a != HP_NONE && a != part) || (b != HP_NONE && b != part)) return 0;
+    }
+    return 1;
+}
+
 int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
                     size_t errlen) {
     *out = NULL;
@@ -843,6 +868,14 @@ int store_component(store *st, int view, int part, int setting, hp_component **o
     rc = store_blob_decode_checked(b, n, hp_hand_part_name(part), HP_NPARTS, out, em, sizeof em);
     if (rc) store_fail(err, errlen, rc, "view %d setting %d: %s", view, setting, em);
     free(b);
+    if (!rc && !store_component_of_part(*out, part)) {
+        hp_component_free(*out);
+        *out = NULL;
+        rc = store_fail(err, errlen, STORE_ECORRUPT,
+                        "view %d %s setting %d: the blob bounds another part's surface (a blob "
+                        "stored under the wrong key: damaged database)",
+                        view, hp_hand_part_name(part), setting);
+    }
     return rc;
 }
 

@@ -112,6 +112,11 @@ int store_view(store *st, int view, double dir[3], double up[3], char *err, size
 int store_component(store *st, int view, int part, int setting, hp_component **out, char *err,
                     size_t errlen);
 
+/* 1 if every curve of k bounds part's surface or none, else 0. A blob's checksum covers its
+ * bytes, not its key: a valid blob stored under another part's key would decode and render that
+ * other part, which store_component and `handpose stats` refuse as damage. */
+int store_component_of_part(const hp_component *k, int part);
+
 /* 1 if the build recorded the entry in `missing` (it could not be preprocessed), 0 if not (an
  * entry neither stored nor recorded is a damaged database), or a negative code. */
 int store_entry_missing(store *st, int view, int part, int setting, char *err, size_t errlen);

@@ -1,8 +1,8 @@
 /* test_store.c - hand.db: build a small database (4 views) through `handpose build`, reopen it,
  * fetch every entry and compare with a freshly preprocessed component, refuse a wrong
  * application_id and a truncated file, report damaged tables as read failures, two builds
- * byte-identical, a second build of one path refused while the first holds its lock, the
- * shared cache. */
+ * byte-identical, a second build of one path refused while the first holds its lock, rows that
+ * are valid SQLite but not what a build writes, the shared cache. */
 #include <fcntl.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -296,6 +296,22 @@ static void test_damaged_tables(void) {
 
 /* A view row that is not two orthogonal unit vectors (edited, or text where a number belongs)
  * is refused: it used to flatten the OBJ of `handpose mesh` into a plane, exit 0. */
+/* bad: a copy of db1 with one SQL edit applied, opened. */
+static store *edited_copy(const char *sql, char *err, size_t errlen) {
+    size_t n = 0;
+    uint8_t *b = slurp(db1, &n);
+    REQUIRE(b);
+    spit(bad, b, n);
+    free(b);
+    sqlite3 *db = NULL;
+    REQUIRE(sqlite3_open(bad, &db) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(db, sql, NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    store *st = store_open(bad, err, errlen);
+    REQUIRE(st);
+    return st;
+}
+
 static void test_damaged_views(void) {
     static const char *const edits[] = {
         "UPDATE views SET dx = 0.5 WHERE id = 1",                  /* not a unit vector */
@@ -306,22 +322,59 @@ static void test_damaged_views(void) {
     char err[512];
     double d[3], u[3];
     for (size_t i = 0; i < sizeof edits / sizeof *edits; i++) {
-        size_t n = 0;
-        uint8_t *b = slurp(db1, &n);
-        REQUIRE(b);
-        spit(bad, b, n);
-        free(b);
-        sqlite3 *db = NULL;
-        REQUIRE(sqlite3_open(bad, &db) == SQLITE_OK);
-        REQUIRE(sqlite3_exec(db, edits[i], NULL, NULL, NULL) == SQLITE_OK);
-        sqlite3_close(db);
-        store *st = store_open(bad, err, sizeof err);
-        REQUIRE(st);
+        store *st = edited_copy(edits[i], err, sizeof err);
         CHECK(store_view(st, 0, d, u, err, sizeof err) == 0);
         int rc = store_view(st, 1, d, u, err, sizeof err);
         CHECKF(rc == STORE_ECORRUPT && strstr(err, "view 1"), "%s: %d '%s'", edits[i], rc, err);
         store_close(st);
     }
+    CHECK(store_view(NULL, 0, d, u, err, sizeof err) == STORE_EINVAL);
+    unlink(bad);
+}
+
+/* Rows that are valid SQLite but not what a build writes. */
+static void test_damaged_rows(void) {
+    char err[512];
+    hp_component *c = NULL;
+    /* the palm's valid blob under the thumb's key: its checksum holds, its surfaces do not */
+    store *st = edited_copy("UPDATE components SET blob = (SELECT blob FROM components WHERE "
+                            "view = 0 AND part = 0 AND setting = 0) WHERE view = 0 AND part = 1 "
+                            "AND setting = 0",
+                            err, sizeof err);
+    int rc = store_component(st, 0, 1, 0, &c, err, sizeof err);
+    CHECKF(rc == STORE_ECORRUPT && !c && strstr(err, "another part"), "%d '%s'", rc, err);
+    CHECK(store_component(st, 0, 0, 0, &c, err, sizeof err) == 0 && c);
+    CHECK(c && store_component_of_part(c, 0) && !store_component_of_part(c, 1));
+    hp_component_free(c);
+    c = NULL;
+    store_close(st);
+    /* far beyond any blob a build writes: refused before it is copied */
+    st = edited_copy("UPDATE components SET blob = zeroblob(1000000) WHERE view = 0 AND part = 2 "
+                     "AND setting = 0",
+                     err, sizeof err);
+    uint8_t *b = (uint8_t *)"x";
+    size_t n = 1;
+    rc = store_blob(st, 0, 2, 0, &b, &n, err, sizeof err);
+    CHECKF(rc == STORE_ECORRUPT && !b && !n && strstr(err, "1000000 bytes"), "%d '%s'", rc, err);
+    rc = store_component(st, 0, 2, 0, &c, err, sizeof err);
+    CHECKF(rc == STORE_ECORRUPT && !c, "%d '%s'", rc, err);
+    store_close(st);
+    /* a meta value that is not an integer reads as damage, not as 0 */
+    st = edited_copy("UPDATE meta SET value = 'garbage' WHERE key = 'valid_combinations'", err,
+                     sizeof err);
+    int64_t v = -1;
+    rc = store_meta_int(st, "valid_combinations", &v, err, sizeof err);
+    CHECKF(rc == STORE_ECORRUPT && v == -1 && strstr(err, "valid_combinations"), "%d '%s'", rc,
+           err);
+    CHECK(store_meta_int(st, "entries", &v, err, sizeof err) == 0 && v > 0);
+    store_close(st);
+    /* `handpose stats` decodes every blob itself: the swapped blob fails it too */
+    store_close(edited_copy("UPDATE components SET blob = (SELECT blob FROM components WHERE "
+                            "view = 1 AND part = 0 AND setting = 0) WHERE view = 1 AND part = 3 "
+                            "AND setting = 2",
+                            err, sizeof err));
+    char *stats[] = {"stats", "--db", bad, NULL};
+    CHECK(hp_cmd_stats(3, stats) == 1);
     unlink(bad);
 }
 
@@ -417,6 +470,7 @@ int main(void) {
     test_refused();
     test_damaged_tables();
     test_damaged_views();
+    test_damaged_rows();
     test_cache();
     unlink(db1);
     unlink(db2);
