@@ -29,6 +29,11 @@ typedef struct hp_polyfill_map {
 hp_polyfill_map hp_polyfill_place(const hp_feature_frame *q, const hp_feature_frame *b,
                                   double roll_deg, double wx, double wy);
 
+/* The widest and tallest image either fill paints (-1 beyond: no caller's image comes near). */
+#define HP_POLYFILL_MAX_SIDE (1 << 16)
+
+/* -1 for a polygon whose rings or points lie beyond the result's arrays or whose surface is not
+ * 0 .. 254. */
 int hp_polyfill_result(const hp_result *res, double scale, const hp_polyfill_map *m,
                        uint8_t *labels, int width, int height);
 

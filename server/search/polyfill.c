@@ -61,10 +61,11 @@ static int push(xbuf *b, xing x) {
 }
 
 /* The first row whose centre line y = j + 0.5 lies at or below pixel y, clamped to [0, height]:
- * an edge from y0 to y1 crosses rows [min(r0, r1), max(r0, r1)). NOROW for NaN. */
+ * an edge from y0 to y1 crosses rows [min(r0, r1), max(r0, r1)). NOROW for NaN and for a point
+ * mapped beyond the doubles, whose crossings would be NaN too. */
 #define NOROW (-1)
 static inline int first_row(double y, int height) {
-    return y != y ? NOROW : clamp_ceil(y - 0.5, 0, height);
+    return isfinite(y) ? clamp_ceil(y - 0.5, 0, height) : NOROW;
 }
 
 /* Crossings of a path of count source points (closed: a ring, back from the last to the
@@ -84,8 +85,12 @@ static int path_xings(const double *xy, uint32_t count, int closed, double scale
             int j0 = ra < rb ? ra : rb, j1 = (ra < rb ? rb : ra) - 1;
             double ax = pixel_x(f, sx, sy), bx = pixel_x(f, tx, ty);
             double slope = (bx - ax) / (by - ay); /* one division per edge, not per row */
+            /* From the upper end whichever way the path runs: two polygons walk the edge they
+             * share in opposite directions and must find the very same x, or a pixel centre
+             * on it goes to neither or to both. */
+            double ux = ra < rb ? ax : bx, uy = ra < rb ? ay : by;
             for (int j = j0; j <= j1; j++) {
-                double x = ax + (j + 0.5 - ay) * slope;
+                double x = ux + (j + 0.5 - uy) * slope;
                 for (int g = 0; g < ngroups; g++)
                     if (push(out, (xing){j, group[g], x})) return -1;
             }
@@ -95,12 +100,16 @@ static int path_xings(const double *xy, uint32_t count, int closed, double scale
     return 0;
 }
 
-/* Crossings of polygon `poly`'s rings, grouped by the polygon. */
+/* Crossings of polygon `poly`'s rings, grouped by the polygon; -1 for a polygon whose rings,
+ * points or surface (its label, surface + 1, is a byte) are out of range. */
 static int polygon_xings(const hp_result *res, uint32_t poly, double scale, const frame *f,
                          int height, xbuf *out) {
     const hp_polygon *p = &res->polygons[poly];
+    if (p->surface < 0 || p->surface > 254 || (size_t)p->ring_first + p->ring_count > res->nrings)
+        return -1;
     for (uint32_t r = 0; r < p->ring_count; r++) {
         const hp_ring *ring = &res->rings[p->ring_first + r];
+        if ((size_t)ring->first + ring->count > res->npoints) return -1;
         if (path_xings(res->xy + 2 * (size_t)ring->first, ring->count, 1, scale, f, height, &poly,
                        1, out))
             return -1;
@@ -164,8 +173,9 @@ static int boundary_xings(const hp_result *res, double scale, const frame *f, in
 /* Both fills: crossings by polygon (by_label 0) or by the boundary's labels, into rows, painted. */
 static int fill(const hp_result *res, double scale, const hp_polyfill_map *m, uint8_t *labels,
                 int width, int height, int by_label) {
-    if (!res || !m || !labels || width < 1 || height < 1 || !(m->k > 0) || !isfinite(m->k) ||
-        !isfinite(m->cx) || !isfinite(m->cy) || !isfinite(m->angle) || (by_label && !res->boundary))
+    if (!res || !m || !labels || width < 1 || height < 1 || width > HP_POLYFILL_MAX_SIDE ||
+        height > HP_POLYFILL_MAX_SIDE || !(m->k > 0) || !isfinite(m->k) || !isfinite(m->cx) ||
+        !isfinite(m->cy) || !isfinite(m->angle) || (by_label && !res->boundary))
         return -1;
     frame f = {m->cx, m->cy, cos(m->angle), sin(m->angle), m->k, width / 2.0, height / 2.0};
     xing stack[1024], sstack[1024], *sorted = sstack;

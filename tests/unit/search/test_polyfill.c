@@ -4,6 +4,8 @@
  * (the fill's long-row path), later polygons painting over earlier ones, and pixels no polygon
  * covers keeping their value. The fill from a labelled boundary (hp_polyfill_boundary) against
  * it, bit for bit, on the same scenes' rings taken as edges and on nodes just below a row's line.
+ * Two polygons sharing an edge through a pixel centre: it goes to exactly one. Results with
+ * indices or surfaces out of range refused.
  * Centres within 1e-9 pixels of an edge are left out: the fill's tie rule there is exact only up to
  * its own rounding.
  */
@@ -216,6 +218,63 @@ static void comb(void) {
     CHECK(compared > W * H / 2);
 }
 
+/* Two triangles on either side of an edge through pixel centre (3.5, 3.5), up to rounding: each
+ * ring walks the shared edge the other way, and the centre must go to exactly one of them (the
+ * header's promise to polygons that tile the plane). Interpolating from each edge's first point
+ * gave ulp-different x for the two and left about 1.6% of such centres to neither, 1% to both. */
+static void shared_edges(void) {
+    int trials = hp_test_scaled(20000), once = 0;
+    for (int t = 0; t < trials; t++) {
+        double cx = -0.5, cy = 0.5; /* the source point of that centre */
+        double b = 1.5 + 2 * uniform(), a = (uniform() - 0.5) * b, r = 0.2 + uniform();
+        double px = cx + a, py = cy + b, qx = cx - a * r, qy = cy - b * r;
+        double left[6] = {px, py, qx, qy, cx - 3, cy}, right[6] = {qx, qy, px, py, cx + 3, cy};
+        scene s = {0};
+        begin_poly(&s, 0);
+        add_ring(&s, left, 3);
+        begin_poly(&s, 1);
+        add_ring(&s, right, 3);
+        hp_result res = result_of(&s);
+        hp_polyfill_map m = {0, 0, 0, 1};
+        uint8_t one[2][64];
+        for (int k = 0; k < 2; k++) { /* each triangle alone */
+            res.polygons = s.polys + k, res.npolygons = 1;
+            memset(one[k], 0, sizeof one[k]);
+            REQUIRE(hp_polyfill_result(&res, 1.0, &m, one[k], 8, 8) == 0);
+        }
+        once += (one[0][3 * 8 + 3] != 0) + (one[1][3 * 8 + 3] != 0) == 1;
+    }
+    CHECKF(once == trials, "a centre on a shared edge went to neither or both in %d of %d",
+           trials - once, trials);
+}
+
+/* A result that is not a render's: rings or points beyond the arrays, a surface whose label would
+ * not fit a byte, and a side beyond HP_POLYFILL_MAX_SIDE (whose row count could overflow an int),
+ * all refused, not read. */
+static void bad_results(void) {
+    double xy[8] = {0, 0, 10, 0, 10, 10, 0, 10};
+    hp_ring ring = {0, 4};
+    hp_polygon poly = {0, 0, 1};
+    hp_result res = {
+        .polygons = &poly, .rings = &ring, .xy = xy, .npolygons = 1, .nrings = 1, .npoints = 4};
+    hp_polyfill_map m = {5, 5, 0, 3};
+    static uint8_t lab[64 * 64];
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == 0);
+    poly.ring_count = 2;
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == -1);
+    poly.ring_count = 1, ring.count = 5;
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == -1);
+    ring.count = 4, poly.surface = 255;
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == -1);
+    poly.surface = HP_NONE;
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == -1);
+    poly.surface = 254;
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 64, 64) == 0 && lab[32 * 64 + 20] == 255);
+    /* sides beyond the limit are refused before anything is allocated or painted */
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, 1, INT32_MAX) == -1);
+    CHECK(hp_polyfill_result(&res, 1.0, &m, lab, HP_POLYFILL_MAX_SIDE + 1, 1) == -1);
+}
+
 /* Input no render makes, handled without undefined behaviour: an empty ring paints nothing,
  * points far beyond the image or NaN convert no out-of-range double to int (UBSan would stop
  * the test), and a map that is not finite is refused. */
@@ -261,6 +320,8 @@ int main(void) {
     random_stars();
     comb();
     near_line_nodes();
+    shared_edges();
+    bad_results();
     extremes();
     return hp_test_report("polyfill");
 }
