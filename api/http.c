@@ -61,6 +61,7 @@ typedef struct conn_node {
     int fd;
     uint64_t start_ns; /* start of the current request (or of the connection) */
     int cut;
+    int in_handler;     /* the watchdog does not count the handler's own time */
     req_state *pending; /* the request from its URI callback to its completion */
 } conn_node;
 
@@ -70,6 +71,8 @@ struct hp_http_server {
     size_t nroutes;
     hp_metrics *metrics;
     size_t max_body, max_fields, max_field_bytes;
+    size_t max_bodies;
+    atomic_size_t bodies; /* body bytes received by the requests alive now */
     uint64_t request_timeout_ns;
     unsigned grace_ms;
     int quiet;
@@ -114,7 +117,10 @@ struct req_state {
     const route_i *route;
     const route_i *label; /* for metrics when no route matched the method */
     int started, overflow, form_status;
-    size_t received;
+    int busy;        /* 503: the bodies of all requests would pass max_bodies */
+    int cut_soon;    /* a refused body: the connection's budget cut to a second */
+    size_t received; /* counted in srv->bodies until the request is freed */
+    uint64_t clen;   /* Content-Length, 0 when none (chunked) */
     unsigned char *body;
     size_t len, cap;
     struct MHD_PostProcessor *pp;
@@ -428,6 +434,7 @@ const hp_http_field *hp_http_field_get(const hp_http_request *req, const char *n
 
 static void req_free(req_state *r) {
     if (!r) return;
+    atomic_fetch_sub(&r->srv->bodies, r->received);
     if (r->pp) MHD_destroy_post_processor(r->pp);
     for (size_t i = 0; i < r->nfields; i++) {
         free(r->fields[i].name);
@@ -598,7 +605,8 @@ static void *watchdog_main(void *arg) {
         pthread_cond_timedwait(&srv->cond, &srv->lock, &ts);
         uint64_t now = now_ns();
         for (conn_node *n = srv->conns; n; n = n->next) {
-            if (!n->cut && n->fd >= 0 && now - n->start_ns > srv->request_timeout_ns) {
+            if (!n->cut && !n->in_handler && n->fd >= 0 &&
+                now - n->start_ns > srv->request_timeout_ns) {
                 /* MHD then sees EOF/error on its next poll and closes the connection itself. */
                 shutdown(n->fd, SHUT_RDWR);
                 n->cut = 1;
@@ -844,6 +852,37 @@ oom:
     return MHD_NO;
 }
 
+/* What is left of the connection's time budget: a second, for a refusal to go out. */
+static void cut_in_a_second(hp_http_server *srv, conn_node *n) {
+    uint64_t budget = srv->request_timeout_ns, second = 1000000000u;
+    if (!n || budget <= second) return;
+    pthread_mutex_lock(&srv->lock);
+    n->start_ns = now_ns() - (budget - second);
+    pthread_mutex_unlock(&srv->lock);
+}
+
+/* Whether the last coding of a Transfer-Encoding list is chunked, the only one understood. */
+static int last_coding_chunked(const char *te) {
+    const char *last = strrchr(te, ',');
+    last = last ? last + 1 : te;
+    while (*last == ' ' || *last == '\t') last++;
+    size_t n = strcspn(last, " \t;");
+    return n == 7 && strncasecmp(last, "chunked", 7) == 0 && last[n + strspn(last + n, " \t")] == 0;
+}
+
+/* A refusal whose body will not be read: answered, then the connection closed, with a second left
+ * for the answer to go out (as for a refused request line). */
+static enum MHD_Result refuse_and_close(struct MHD_Connection *conn, req_state *r, int status,
+                                        const char *msg) {
+    hp_http_response resp;
+    resp_init(&resp);
+    hp_http_error(&resp, status, status_code_name(status), "%s", msg);
+    hp_http_add_header(&resp, "Connection", "close");
+    if (resp.failed) resp.failed = 0;
+    cut_in_a_second(r->srv, conn_of(conn));
+    return queue_resp(conn, r, &resp);
+}
+
 static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct MHD_Connection *conn,
                                      const char *url, const char *method) {
     r->started = 1;
@@ -888,6 +927,16 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
     if (clen > srv->max_body)
         return queue_error(conn, r, 413, "payload_too_large", NULL, "the body exceeds %zu bytes",
                            srv->max_body);
+    r->clen = clen;
+    if (clen && atomic_load(&srv->bodies) + clen > srv->max_bodies) /* refused before it comes */
+        return refuse_and_close(conn, r, 503,
+                                "the server holds too many request bodies; try again shortly");
+    /* A body in another transfer coding has no end this server can find (RFC 9112 6.1). */
+    if (te && !last_coding_chunked(te)) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "transfer coding '%.64s' is not supported (chunked is)", te);
+        return refuse_and_close(conn, r, 400, msg);
+    }
 
     const char *ct = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, "Content-Type");
     char mt[128];
@@ -931,9 +980,15 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
 }
 
 static void consume_body(hp_http_server *srv, req_state *r, const char *data, size_t size) {
-    if (r->overflow || r->form_status) return; /* keep discarding, answer at the end */
-    if (size > srv->max_body - r->received) {
-        r->overflow = 1;
+    if (r->overflow || r->busy || r->form_status) return; /* keep discarding, answer at the end */
+    if (size > srv->max_body - r->received ||
+        atomic_fetch_add(&srv->bodies, size) + size > srv->max_bodies) {
+        if (size <= srv->max_body - r->received) {
+            atomic_fetch_sub(&srv->bodies, size);
+            r->busy = 1;
+        } else {
+            r->overflow = 1;
+        }
         free(r->body); /* no use keeping it */
         r->body = NULL;
         r->len = r->cap = 0;
@@ -947,6 +1002,8 @@ static void consume_body(hp_http_server *srv, req_state *r, const char *data, si
     if (r->len + size + 1 > r->cap) {
         size_t ncap = r->cap ? r->cap : 4096;
         while (ncap < r->len + size + 1) ncap *= 2;
+        /* an announced length is the most it will need: no doubling past it */
+        if (r->clen && r->clen < ncap && r->len + size + 1 <= r->clen + 1) ncap = r->clen + 1;
         unsigned char *nb = realloc(r->body, ncap);
         if (!nb) {
             r->form_status = 500;
@@ -960,6 +1017,16 @@ static void consume_body(hp_http_server *srv, req_state *r, const char *data, si
     r->body[r->len] = '\0';
 }
 
+/* The watchdog bounds reading a request and sending its answer, not the work between: a long
+ * estimate would otherwise be cut with its answer ready. The answer gets a fresh budget. */
+static void set_in_handler(hp_http_server *srv, conn_node *n, int on) {
+    if (!n) return;
+    pthread_mutex_lock(&srv->lock);
+    n->in_handler = on;
+    if (!on) n->start_ns = now_ns();
+    pthread_mutex_unlock(&srv->lock);
+}
+
 static enum MHD_Result finish_request(hp_http_server *srv, req_state *r,
                                       struct MHD_Connection *conn) {
     if (r->pp) {
@@ -970,6 +1037,9 @@ static enum MHD_Result finish_request(hp_http_server *srv, req_state *r,
     if (r->overflow)
         return queue_error(conn, r, 413, "payload_too_large", NULL, "the body exceeds %zu bytes",
                            srv->max_body);
+    if (r->busy)
+        return queue_error(conn, r, 503, "unavailable", NULL,
+                           "the server holds too many request bodies; try again shortly");
     if (r->form_status == 413)
         return queue_error(conn, r, 413, "payload_too_large", NULL,
                            "too many form fields (max %zu) or a field over %zu bytes",
@@ -1008,7 +1078,10 @@ static enum MHD_Result finish_request(hp_http_server *srv, req_state *r,
     };
     hp_http_response resp;
     resp_init(&resp);
+    conn_node *n = conn_of(conn);
+    set_in_handler(srv, n, 1);
     int rc = r->route->handler(&req, &resp, r->route->user);
+    set_in_handler(srv, n, 0);
     free(fields);
     if (rc < 0 && !(resp.status >= 400 && resp.status <= 599 && !resp.failed &&
                     (resp.body || resp.static_body))) {
@@ -1034,6 +1107,13 @@ static enum MHD_Result on_access(void *cls, struct MHD_Connection *conn, const c
     if (*upload_data_size) {
         consume_body(srv, r, upload_data, *upload_data_size);
         *upload_data_size = 0;
+        /* A body refused on the way (a chunked upload has no length to refuse it by up front):
+         * MHD takes no answer before the body's end, so the rest is discarded for at most a
+         * second, then the connection is cut; a client done by then gets the 413 or 503. */
+        if ((r->overflow || r->busy) && !r->cut_soon) {
+            r->cut_soon = 1;
+            cut_in_a_second(srv, conn_of(conn));
+        }
         return MHD_YES;
     }
     return finish_request(srv, r, conn);
@@ -1119,6 +1199,9 @@ hp_http_server *hp_http_start(const hp_http_config *cfg, char *err, size_t errle
     srv->metrics = cfg->metrics;
     srv->quiet = cfg->quiet;
     srv->max_body = cfg->max_body ? cfg->max_body : DEFAULT_MAX_BODY;
+    srv->max_bodies = cfg->max_bodies                 ? cfg->max_bodies
+                      : srv->max_body <= SIZE_MAX / 8 ? 8 * srv->max_body
+                                                      : SIZE_MAX;
     srv->max_fields = cfg->max_fields ? cfg->max_fields : DEFAULT_MAX_FIELDS;
     srv->max_field_bytes = cfg->max_field_bytes ? cfg->max_field_bytes : srv->max_body;
     srv->request_timeout_ns =

@@ -79,10 +79,13 @@ typedef struct hp_http_config {
     unsigned max_connections;    /* 0 = 1024; split across the threads */
     unsigned per_ip_connections; /* 0 = unlimited */
     unsigned idle_timeout_s;     /* inactivity timeout, 0 = 15 s */
-    unsigned request_timeout_ms; /* bound on one request's total time from its request line,
-                                  * and on the gap before the next (slowloris), 0 = 60 s */
+    unsigned request_timeout_ms; /* bound on reading one request from its request line and on
+                                  * sending its answer, the handler's own time not counted, and
+                                  * on the gap before the next (slowloris), 0 = 60 s */
     unsigned shutdown_grace_ms;  /* how long in-flight requests may finish, 0 = 10 s */
     size_t max_body;             /* 0 = 16 MiB; larger bodies get 413 */
+    size_t max_bodies;           /* body bytes held by all requests at once, 0 = 8 * max_body;
+                                  * a request that would pass it gets 503 */
     size_t max_fields;           /* form fields per request, 0 = 64 (more: 413) */
     size_t max_field_bytes;      /* bytes of one form field, 0 = max_body (more: 413) */
     const hp_http_route *routes;
