@@ -121,16 +121,40 @@ static int load_walk(hp_builder *b, const hp_vertex *pts, size_t n, int closed, 
     return 0;
 }
 
-static int add_fold(hp_builder *b, bcurve *c, uint32_t vertex, int before, int cover) {
-    for (uint32_t i = 0; i < c->fold_count; i++) {
-        hp_fold *f = &b->folds[c->fold_first + i];
-        if (f->vertex == vertex) {
-            if (before)
-                f->cover_before = (int8_t)(f->cover_before + cover);
-            else
-                f->cover_after = (int8_t)(f->cover_after + cover);
-            return 0;
+static int fold_vertex_cmp(const void *pa, const void *pb) {
+    const hp_fold *a = pa, *b = pb;
+    return (a->vertex > b->vertex) - (a->vertex < b->vertex);
+}
+
+/* Sorts a curve's n folds by vertex and merges those at one vertex (their covers add up);
+ * returns how many are left. */
+static uint32_t sort_folds(hp_fold *f, uint32_t n) {
+    if (n < 2) return n;
+    qsort(f, n, sizeof *f, fold_vertex_cmp);
+    uint32_t m = 1;
+    for (uint32_t i = 1; i < n; i++) {
+        if (f[i].vertex != f[m - 1].vertex) {
+            f[m++] = f[i];
+            continue;
         }
+        f[m - 1].cover_before = (int8_t)(f[m - 1].cover_before + f[i].cover_before);
+        f[m - 1].cover_after = (int8_t)(f[m - 1].cover_after + f[i].cover_after);
+    }
+    return m;
+}
+
+/* Adds a fold's cover at a vertex: to the curve's last fold when it is at the same vertex (a
+ * vertex's two sides come one after the other), else as a new fold; hp_builder_finish sorts a
+ * curve's folds and merges any others at one vertex, so that a curve with a fold at each of many
+ * vertices is not built in their square. */
+static int add_fold(hp_builder *b, bcurve *c, uint32_t vertex, int before, int cover) {
+    hp_fold *last = c->fold_count ? &b->folds[c->fold_first + c->fold_count - 1] : NULL;
+    if (last && last->vertex == vertex) {
+        if (before)
+            last->cover_before = (int8_t)(last->cover_before + cover);
+        else
+            last->cover_after = (int8_t)(last->cover_after + cover);
+        return 0;
     }
     if (grow(&b->folds, &b->folds_cap, b->nfolds + 1, sizeof *b->folds)) return HP_ENOMEM;
     /* a curve's folds are contiguous: they are added while that curve is the newest */
@@ -389,14 +413,8 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
             folds[fo] = b->folds[c->fold_first + f];
             folds[fo++].curve = (uint32_t)i;
         }
-        /* folds of a curve sorted by vertex */
-        for (uint32_t x = curves[i].fold_first + 1; x < fo; x++)
-            for (uint32_t y = x; y > curves[i].fold_first && folds[y - 1].vertex > folds[y].vertex;
-                 y--) {
-                hp_fold t = folds[y];
-                folds[y] = folds[y - 1];
-                folds[y - 1] = t;
-            }
+        fo = curves[i].fold_first + sort_folds(folds + curves[i].fold_first, c->fold_count);
+        curves[i].fold_count = fo - curves[i].fold_first;
     }
     free(order);
     k->name = name;
@@ -405,7 +423,7 @@ int hp_builder_finish(hp_builder *b, hp_component **out, char *err, size_t errle
     k->folds = folds;
     k->ncurves = (uint32_t)nc;
     k->nverts = (uint32_t)nv;
-    k->nfolds = (uint32_t)nf;
+    k->nfolds = fo;
     hp_component_bbox(k);
     /* out of memory (HP_ENOMEM) gives no flag: the sweep then tests every pair */
     k->flags = hp_component_presplit(k) == 1 ? HP_COMP_PRESPLIT : 0;

@@ -90,10 +90,8 @@ static int same_class(const at_node *a, const at_node *b) {
 }
 
 static int fold_cover(const hp_gcurve *g, uint32_t vertex, int before) {
-    for (uint32_t i = 0; i < g->c->fold_count; i++)
-        if (g->folds[i].vertex == vertex)
-            return before ? g->folds[i].cover_before : g->folds[i].cover_after;
-    return 0;
+    const hp_fold *f = hp_fold_at(g->folds, g->c->fold_count, vertex);
+    return !f ? 0 : before ? f->cover_before : f->cover_after;
 }
 
 /* Collects the piece ends at node n into w->an. */

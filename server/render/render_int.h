@@ -196,6 +196,20 @@ static inline const hp_vertex *hp_cv(const hp_renderer_int *r, uint32_t g, uint3
     return r->curves[g].v + k;
 }
 
+/* A curve's fold at `vertex`, or NULL: its folds are sorted by vertex (the validator's rule), so
+ * a curve with a fold at every one of many vertices costs a logarithm per lookup, not a scan. */
+static inline const hp_fold *hp_fold_at(const hp_fold *f, uint32_t n, uint32_t vertex) {
+    uint32_t lo = 0, hi = n;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (f[mid].vertex < vertex)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < n && f[lo].vertex == vertex ? &f[lo] : NULL;
+}
+
 /* The edge end at rotation slot s of node n: edge id. */
 static inline uint32_t hp_rot_edge(const hp_renderer_int *r, const hp_node *n, uint32_t s) {
     return r->rot[n->rot_first + s];

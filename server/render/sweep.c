@@ -195,9 +195,7 @@ static int pure_bend(const hp_renderer_int *r, const sweep_ws *w, uint32_t c, co
     uint32_t k = w->cs[c].seg + 1; /* the vertex at p */
     if (k + 1 >= g->c->count || hp_vert_pt_cmp(g->v + k, p) != 0) return 0;
     if (next_start < r->ncurves && hp_vert_pt_cmp(r->curves[next_start].v, p) == 0) return 0;
-    for (uint32_t i = 0; i < g->c->fold_count; i++)
-        if (g->folds[i].vertex == k) return 0;
-    return 1;
+    return hp_fold_at(g->folds, g->c->fold_count, k) == NULL;
 }
 
 static uint32_t find_lower(const hp_renderer_int *r, const sweep_ws *w, const hp_pt *p) {
@@ -436,8 +434,7 @@ static int lone_bend(hp_renderer_int *r, sweep_ws *w, const hp_pt *p) {
     cstate *cs = &w->cs[c];
     uint32_t k = cs->seg + 1; /* the vertex at p */
     if (cs->seg >= cs->last_seg || hp_vkey(cs->a[1].x, cs->a[1].y) != w->ev[w->evn].key) return 0;
-    for (uint32_t i = 0; i < cs->nfolds; i++)
-        if (r->curves[c].folds[i].vertex == k) return 0;
+    if (cs->nfolds && hp_fold_at(r->curves[c].folds, cs->nfolds, k)) return 0;
     uint32_t lo = cs->pos;
     if (through(r, w, w->y[lo - 1], p) | through(r, w, w->y[lo + 1], p)) return 0;
     cs->seg++;
