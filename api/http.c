@@ -981,14 +981,13 @@ static enum MHD_Result begin_request(hp_http_server *srv, req_state *r, struct M
 
 static void consume_body(hp_http_server *srv, req_state *r, const char *data, size_t size) {
     if (r->overflow || r->busy || r->form_status) return; /* keep discarding, answer at the end */
-    if (size > srv->max_body - r->received ||
-        atomic_fetch_add(&srv->bodies, size) + size > srv->max_bodies) {
-        if (size <= srv->max_body - r->received) {
-            atomic_fetch_sub(&srv->bodies, size);
-            r->busy = 1;
-        } else {
-            r->overflow = 1;
-        }
+    if (size > srv->max_body - r->received) {
+        r->overflow = 1;
+    } else if (atomic_fetch_add(&srv->bodies, size) + size > srv->max_bodies) {
+        atomic_fetch_sub(&srv->bodies, size); /* not received after all */
+        r->busy = 1;
+    }
+    if (r->overflow || r->busy) {
         free(r->body); /* no use keeping it */
         r->body = NULL;
         r->len = r->cap = 0;
