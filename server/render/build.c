@@ -346,6 +346,137 @@ static int monotone_on_grid(const hp_component *k) {
     return 1;
 }
 
+/* Lists of segment ids at the nodes of a segment tree over the compressed y coordinates. */
+typedef struct ylist {
+    uint32_t *a;
+    uint32_t n, cap;
+} ylist;
+
+typedef struct ysweep {
+    const segref *s;
+    const int32_t *ymin, *ymax; /* per segment id, compressed */
+    uint32_t leaves;            /* a power of two: node i has children 2i and 2i + 1 */
+    ylist *cover, *low;         /* 2 * leaves each */
+} ysweep;
+
+static int ylist_push(ylist *l, uint32_t id) {
+    if (l->n == l->cap) {
+        uint32_t cap = l->cap ? 2 * l->cap : 4;
+        uint32_t *a = realloc(l->a, cap * sizeof *a);
+        if (!a) return HP_ENOMEM;
+        l->a = a;
+        l->cap = cap;
+    }
+    l->a[l->n++] = id;
+    return 0;
+}
+
+/* Calls fn for the segments of list l still reaching x = s[q].xmin (others leave the list). */
+static int ylist_report(const ysweep *y, ylist *l, uint32_t q, hp_segment_pair_fn *fn, void *ctx) {
+    const segref *s = y->s;
+    for (uint32_t i = 0; i < l->n;) {
+        uint32_t e = l->a[i];
+        if (s[e].xmax < s[q].xmin) {
+            l->a[i] = l->a[--l->n];
+            continue;
+        }
+        i++;
+        if (s[e].curve == s[q].curve) continue; /* x-monotone: only adjacent segments meet */
+        int rc = fn(ctx, s[e].curve, s[e].seg, s[q].curve, s[q].seg);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+/* Segment q against the earlier ones whose boxes meet its own: those whose y range holds q's
+ * lowest y (a stab of the cover tree), and those whose lowest y lies above it, up to q's highest
+ * (a range of the low tree). The two sets are disjoint. Then q joins both trees. */
+static int ysweep_step(ysweep *y, uint32_t q, hp_segment_pair_fn *fn, void *ctx) {
+    uint32_t lo = (uint32_t)y->ymin[q], hi = (uint32_t)y->ymax[q];
+    for (uint32_t v = lo + y->leaves; v; v >>= 1) {
+        int rc = ylist_report(y, &y->cover[v], q, fn, ctx);
+        if (rc) return rc;
+    }
+    for (uint32_t l = lo + 1 + y->leaves, r = hi + 1 + y->leaves; l < r; l >>= 1, r >>= 1) {
+        int rc = 0;
+        if (l & 1) rc = ylist_report(y, &y->low[l++], q, fn, ctx);
+        if (!rc && (r & 1)) rc = ylist_report(y, &y->low[--r], q, fn, ctx);
+        if (rc) return rc;
+    }
+    for (uint32_t l = lo + y->leaves, r = hi + 1 + y->leaves; l < r; l >>= 1, r >>= 1) {
+        if ((l & 1) && ylist_push(&y->cover[l++], q)) return HP_ENOMEM;
+        if ((r & 1) && ylist_push(&y->cover[--r], q)) return HP_ENOMEM;
+    }
+    for (uint32_t v = lo + y->leaves; v; v >>= 1)
+        if (ylist_push(&y->low[v], q)) return HP_ENOMEM;
+    return 0;
+}
+
+static int cmp_i32(const void *pa, const void *pb) {
+    int32_t a = *(const int32_t *)pa, b = *(const int32_t *)pb;
+    return (a > b) - (a < b);
+}
+
+static int32_t y_rank(const int32_t *ys, size_t n, int32_t y) {
+    size_t lo = 0, hi = n; /* the first >= y: present */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (ys[mid] < y)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return (int32_t)lo;
+}
+
+/* The pairs whose boxes meet, for many segments: O((m + pairs) log m) where the plain loop over
+ * x overlaps costs their square (thousands of stacked strips). s is sorted by xmin. */
+static int pairs_by_boxes(const hp_component *k, const segref *s, size_t m, hp_segment_pair_fn *fn,
+                          void *ctx) {
+    int rc = HP_ENOMEM;
+    ysweep y = {s, NULL, NULL, 1, NULL, NULL};
+    int32_t *ys = malloc(2 * m * sizeof *ys), *ymin = malloc(m * sizeof *ymin),
+            *ymax = malloc(m * sizeof *ymax);
+    if (!ys || !ymin || !ymax) goto out;
+    for (size_t i = 0; i < m; i++) {
+        const hp_vertex *v = &k->verts[k->curves[s[i].curve].first + s[i].seg];
+        ymin[i] = v[0].y < v[1].y ? v[0].y : v[1].y;
+        ymax[i] = v[0].y < v[1].y ? v[1].y : v[0].y;
+        ys[2 * i] = ymin[i];
+        ys[2 * i + 1] = ymax[i];
+    }
+    qsort(ys, 2 * m, sizeof *ys, cmp_i32);
+    size_t nu = 0;
+    for (size_t i = 0; i < 2 * m; i++)
+        if (nu == 0 || ys[nu - 1] != ys[i]) ys[nu++] = ys[i];
+    for (size_t i = 0; i < m; i++) {
+        ymin[i] = y_rank(ys, nu, ymin[i]);
+        ymax[i] = y_rank(ys, nu, ymax[i]);
+    }
+    while (y.leaves < nu) y.leaves *= 2;
+    y.ymin = ymin;
+    y.ymax = ymax;
+    y.cover = calloc(2 * (size_t)y.leaves, sizeof *y.cover);
+    y.low = calloc(2 * (size_t)y.leaves, sizeof *y.low);
+    if (!y.cover || !y.low) goto out;
+    rc = 0;
+    for (size_t i = 0; i < m && !rc; i++) rc = ysweep_step(&y, (uint32_t)i, fn, ctx);
+out:
+    for (uint32_t v = 0; v < 2 * y.leaves; v++) {
+        if (y.cover) free(y.cover[v].a);
+        if (y.low) free(y.low[v].a);
+    }
+    free(y.cover);
+    free(y.low);
+    free(ys);
+    free(ymin);
+    free(ymax);
+    return rc;
+}
+
+/* Below this many segments the plain loop over x overlaps is the faster (a hand's components). */
+#define PAIRS_PLAIN_MAX 512
+
 int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx) {
     size_t ns = 0;
     for (uint32_t i = 0; i < k->ncurves; i++) ns += k->curves[i].count ? k->curves[i].count - 1 : 0;
@@ -360,10 +491,14 @@ int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, vo
         }
     qsort(s, m, sizeof *s, segref_cmp);
     int rc = 0;
-    for (size_t i = 0; i < m && !rc; i++)
-        for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && !rc; j++)
-            if (s[j].curve != s[i].curve) /* x-monotone: only adjacent segments meet */
-                rc = fn(ctx, s[i].curve, s[i].seg, s[j].curve, s[j].seg);
+    if (m > PAIRS_PLAIN_MAX) {
+        rc = pairs_by_boxes(k, s, m, fn, ctx);
+    } else {
+        for (size_t i = 0; i < m && !rc; i++)
+            for (size_t j = i + 1; j < m && s[j].xmin <= s[i].xmax && !rc; j++)
+                if (s[j].curve != s[i].curve) /* x-monotone: only adjacent segments meet */
+                    rc = fn(ctx, s[i].curve, s[i].seg, s[j].curve, s[j].seg);
+    }
     free(s);
     return rc;
 }

@@ -64,10 +64,11 @@ void hp_component_free(hp_component *c);
  * memory. Any component may be asked; decoders must not take the flag on trust. */
 int hp_component_presplit(const hp_component *k);
 
-/* Calls fn for every two segments of different boundary curves of k whose x ranges overlap (by
- * smallest x, each pair once) until it returns non-zero, and returns that (0 after all pairs;
+/* Calls fn for every two segments of different boundary curves of k whose bounding boxes meet
+ * (each pair once, the one with the smaller x first; a small component also has pairs called
+ * whose x ranges alone overlap) until it returns non-zero, and returns that (0 after all pairs;
  * HP_ENOMEM if out of memory). The curves must be x-monotone: segments of one curve meet only
- * at their shared ends, so they are not paired. */
+ * at their shared ends, so they are not paired. The order of the pairs is unspecified. */
 typedef int hp_segment_pair_fn(void *ctx, uint32_t curve_a, uint32_t seg_a, uint32_t curve_b,
                                uint32_t seg_b);
 int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx);
