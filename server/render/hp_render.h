@@ -172,6 +172,9 @@ typedef struct hp_polygon {
 typedef struct hp_stats {
     uint32_t components, curves, segments, crossings, events;
     uint32_t nodes, edges, faces;
+    /* levels where two components meet at one depth, and how often one was tested against the
+     * pieces around it (resolve_ties in qi.c: at most once per piece end and tie) */
+    uint32_t ties, tie_checks;
     uint64_t time_ns;
     uint64_t step_ns[4]; /* of it: merge, sweep, QI, polygons (the rest is validation) */
 } hp_stats;

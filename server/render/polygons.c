@@ -78,9 +78,10 @@ typedef struct poly_ws {
     size_t keys_cap;
     struct op *ops; /* cross_edge: a bundle's removals and insertions */
     size_t ops_cap;
-    uint32_t *comp_mark; /* flat_once: per component, the last face (+1) that holds it */
+    uint32_t *comp_mark; /* note_list: per component, the last face (+1) that holds it */
     size_t comp_mark_cap;
-    uint32_t *rounded; /* emit_ring: positions of the ring's rounded points */
+    uint32_t flat_face, flat_comp; /* the first face a planar component covers twice, and it */
+    uint32_t *rounded;             /* emit_ring: positions of the ring's rounded points */
     size_t rounded_cap;
     double *check_xy; /* HP_RENDER_SELF_CHECK: two copies of a ring being repaired */
     size_t check_xy_cap;
@@ -289,53 +290,73 @@ static int same_list(const layer *a, const layer *b, uint32_t n) {
     return 1;
 }
 
-static int set_list(poly_ws *w, uint32_t f, const layer *l, uint32_t n) {
+/* What a face's list decides once it is known: the surface the face shows (the first of its list
+ * that is not hidden), and whether a planar component covers it twice (one stamp per component
+ * and face, so linear in the lists' total length however deep they are; the first such face in
+ * face order is reported once every face is known, as other defects come first). */
+static void note_list(hp_renderer_int *r, poly_ws *w, uint32_t f, const layer *l, uint32_t n) {
+    const uint8_t *hidden = r->scene->hidden;
+    uint32_t k = 0;
+    if (hidden)
+        while (k < n && hidden[l[k].surf]) k++;
+    w->top[f] = k < n ? l[k].surf : HP_NONE;
+    if (f >= w->flat_face) return;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t c = l[i].comp;
+        if (!r->comp_flat[c]) continue;
+        if (w->comp_mark[c] == f + 1) {
+            w->flat_face = f;
+            w->flat_comp = c;
+            return;
+        }
+        w->comp_mark[c] = f + 1;
+    }
+}
+
+static int set_list(hp_renderer_int *r, poly_ws *w, uint32_t f, const layer *l, uint32_t n) {
     if (hp_grow(&w->pool, &w->pool_cap, w->npool + n + 1, sizeof *w->pool)) return HP_ENOMEM;
     if (n) memcpy(w->pool + w->npool, l, n * sizeof *l);
     w->list_off[f] = w->npool;
     w->list_len[f] = n;
     w->npool += n;
+    note_list(r, w, f, l, n);
     return 0;
 }
 
-/* A planar component covering a point twice (one stamp per component and face, so the check
- * is linear in the lists' total length however deep they are). */
-static int flat_once(hp_renderer_int *r, poly_ws *w) {
-    uint32_t nc = r->scene->ncomponents;
-    if (hp_grow(&w->comp_mark, &w->comp_mark_cap, nc + 1, sizeof *w->comp_mark)) return HP_ENOMEM;
-    memset(w->comp_mark, 0, nc * sizeof *w->comp_mark);
-    for (uint32_t f = 0; f < w->nfaces; f++) {
-        const layer *l = w->pool + w->list_off[f];
-        for (uint32_t i = 0; i < w->list_len[f]; i++) {
-            uint32_t c = l[i].comp;
-            if (!r->comp_flat[c]) continue;
-            if (w->comp_mark[c] == f + 1)
-                return hp_fail(r, HP_ETOPOLOGY,
-                               "component '%s': its surface overlaps itself (a planar component "
-                               "covers a region twice)",
-                               r->comps[c]->name);
-            w->comp_mark[c] = f + 1;
-        }
-    }
-    return 0;
+/* Only the lists of faces not yet done are read again, and faces get their lists in the order
+ * they are queued, so the pool is a queue too: the lists before the face being done are dropped
+ * once they are at least as many entries as the rest and as the faces queued. The pool then
+ * holds the traversal's front, not every face's list (n squares that all cross each other have
+ * n^2 faces up to n deep). */
+static void drop_done_lists(poly_ws *w, uint32_t f, uint32_t qh, uint32_t qt) {
+    uint32_t dead = w->list_off[f];
+    if (dead < 4096 || dead < w->npool - dead || dead < qt - qh) return;
+    memmove(w->pool, w->pool + dead, (w->npool - dead) * sizeof *w->pool);
+    w->npool -= dead;
+    w->list_off[f] -= dead;
+    for (uint32_t i = qh; i < qt; i++) w->list_off[w->queue[i]] -= dead;
 }
 
 static int surface_lists(hp_renderer_int *r, poly_ws *w) {
-    uint32_t nf = w->nfaces;
+    uint32_t nf = w->nfaces, nc = r->scene->ncomponents;
     if (hp_grow(&w->list_off, &w->list_off_cap, nf + 1, sizeof *w->list_off) ||
         hp_grow(&w->list_len, &w->list_len_cap, nf + 1, sizeof *w->list_len) ||
         hp_grow(&w->queue, &w->queue_cap, nf + 1, sizeof *w->queue) ||
-        hp_grow(&w->face_done, &w->face_done_cap, nf + 1, 1))
+        hp_grow(&w->face_done, &w->face_done_cap, nf + 1, 1) ||
+        hp_grow(&w->top, &w->top_cap, nf + 1, sizeof *w->top) ||
+        hp_grow(&w->comp_mark, &w->comp_mark_cap, nc + 1, sizeof *w->comp_mark))
         return HP_ENOMEM;
     for (uint32_t f = 0; f < nf; f++) w->list_len[f] = UINT32_MAX;
     memset(w->face_done, 0, nf);
+    memset(w->comp_mark, 0, nc * sizeof *w->comp_mark);
+    w->flat_face = UINT32_MAX;
     w->npool = 0;
     uint32_t qh = 0, qt = 0;
     for (uint32_t s = 0; s < r->nseeds; s++) {
         uint32_t v = r->seed_nodes[s];
         uint32_t f = w->face[he_out(r, v, r->nodes[v].deg - 1)];
         if (w->list_len[f] == UINT32_MAX) {
-            if (set_list(w, f, NULL, 0)) return HP_ENOMEM;
+            if (set_list(r, w, f, NULL, 0)) return HP_ENOMEM;
             w->queue[qt++] = f;
         } else if (w->list_len[f] != 0) {
             return bad_list(r, he_out(r, v, r->nodes[v].deg - 1), "the outside is covered");
@@ -343,6 +364,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
     }
     while (qh < qt) {
         uint32_t f = w->queue[qh++];
+        drop_done_lists(w, f, qh, qt);
         uint32_t h = w->face_he[f];
         do {
             uint32_t g = w->face[h ^ 1], n = 0;
@@ -355,7 +377,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
             int rc = cross_edge(r, w, h, w->pool + w->list_off[f], w->list_len[f], &n);
             if (rc) return rc;
             if (w->list_len[g] == UINT32_MAX) {
-                if (set_list(w, g, w->tmp, n)) return HP_ENOMEM;
+                if (set_list(r, w, g, w->tmp, n)) return HP_ENOMEM;
                 w->queue[qt++] = g;
             } else if (w->list_len[g] != n || !same_list(w->pool + w->list_off[g], w->tmp, n)) {
                 return bad_list(r, h, "two paths give different depth orders");
@@ -367,7 +389,12 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
     for (uint32_t f = 0; f < nf; f++)
         if (w->list_len[f] == UINT32_MAX)
             return hp_fail(r, HP_ECONNECT, "a face of the arrangement is not reachable");
-    return flat_once(r, w);
+    if (w->flat_face != UINT32_MAX)
+        return hp_fail(r, HP_ETOPOLOGY,
+                       "component '%s': its surface overlaps itself (a planar component covers a "
+                       "region twice)",
+                       r->comps[w->flat_comp]->name);
+    return 0;
 }
 
 /* ---- regions and rings ---- */
@@ -441,21 +468,6 @@ static int split_walk(hp_renderer_int *r, poly_ws *w, uint32_t root, uint32_t n)
     int rc = top ? add_ring(r, w, root, w->stack, top) : 0;
     for (uint32_t j = 0; j < top; j++) w->node_pos[he_origin(r, w->stack[j])] = UINT32_MAX;
     return rc;
-}
-
-/* The surface each face shows: the first of its list that is not hidden. */
-static int show_tops(hp_renderer_int *r, poly_ws *w) {
-    uint32_t nf = w->nfaces;
-    if (hp_grow(&w->top, &w->top_cap, nf + 1, sizeof *w->top)) return HP_ENOMEM;
-    const uint8_t *hidden = r->scene->hidden;
-    for (uint32_t f = 0; f < nf; f++) {
-        const layer *l = w->pool + w->list_off[f];
-        uint32_t k = 0, n = w->list_len[f];
-        if (hidden)
-            while (k < n && hidden[l[k].surf]) k++;
-        w->top[f] = k < n ? l[k].surf : HP_NONE;
-    }
-    return 0;
 }
 
 static int trace_rings(hp_renderer_int *r, poly_ws *w) {
@@ -788,10 +800,11 @@ int hp_polygons(hp_renderer_int *r) {
     }
     r->nout_polys = r->nout_rings = r->nout_xy = 0;
     r->nout_bedges = r->nout_bxy = 0;
+    r->nfaces = 0;
     if (r->nedges == 0) return 0;
     int rc = label_faces(r, w);
+    r->nfaces = w->nfaces;
     if (!rc) rc = surface_lists(r, w);
-    if (!rc) rc = show_tops(r, w);
     if (!rc && (r->options & HP_RENDER_BOUNDARY)) rc = emit_boundary(r, w);
     if (!rc && !(r->options & HP_RENDER_BOUNDARY && r->options & HP_RENDER_NO_POLYGONS)) {
         rc = trace_rings(r, w);

@@ -36,8 +36,10 @@ typedef struct level {
     int32_t base; /* INT32_MIN while unknown */
     uint32_t node;
     uint32_t first, count; /* piece-end ids in lvl_members */
-    uint32_t deferred;     /* a tie of two components whose order the neighbours decide */
+    uint32_t deferred;     /* a tie of two components whose order the neighbours decide: TIE_* */
 } level;
+
+enum { TIE_NONE, TIE_WAITING, TIE_QUEUED }; /* queued: a piece of the tie got its QI since */
 
 typedef struct at_node { /* scratch: one piece end at the node being prepared */
     uint32_t piece, slot, is_tail;
@@ -71,6 +73,11 @@ typedef struct qi_ws {
     uint32_t *ties;
     size_t ties_cap;
     uint32_t nties;
+    uint32_t *tie_queue; /* tied levels to look at again, each at most once (TIE_QUEUED) */
+    size_t tie_queue_cap;
+    uint32_t ntie_queue;
+    uint8_t *seed; /* per node: a seed */
+    size_t seed_cap;
     int32_t *acc_alt;
     size_t acc_alt_cap;
     int32_t *offs; /* one class's offsets, 2 per member */
@@ -217,12 +224,6 @@ static uint32_t class_end(const qi_ws *w, uint32_t i, uint32_t e) {
     return j;
 }
 
-static int is_seed(const hp_renderer_int *r, uint32_t n) {
-    for (uint32_t s = 0; s < r->nseeds; s++)
-        if (r->seed_nodes[s] == n) return 1;
-    return 0;
-}
-
 /* The offsets of class an[i, j) given the winding `acc` of the nearer classes and `tsum`, the
  * layers of nearer classes at the same depth at gap 0; 2 per member into out. Then adds its own
  * winding to acc and tsum. */
@@ -277,9 +278,8 @@ static int add_class(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t d, uint3
  * but where their surfaces only touch at this point the order around it may be the other one:
  * records, per member of the level (in its member order), the offsets with the two classes
  * swapped, and defers the level to resolve_ties. Not at a seed, whose QI is fixed. */
-static int defer_tie(const hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t d, uint32_t i,
-                     uint32_t j1, uint32_t e) {
-    if (w->an[i].rank == UINT32_MAX || w->an[j1].rank == UINT32_MAX || is_seed(r, n)) return 0;
+static int defer_tie(qi_ws *w, uint32_t n, uint32_t d, uint32_t i, uint32_t j1, uint32_t e) {
+    if (w->an[i].rank == UINT32_MAX || w->an[j1].rank == UINT32_MAX || w->seed[n]) return 0;
     uint32_t L = w->nlv - 1, first = w->lv[L].first;
     if (hp_grow(&w->alt, &w->alt_cap, 2 * ((size_t)first + (e - i)), sizeof *w->alt) ||
         hp_grow(&w->acc_alt, &w->acc_alt_cap, d, sizeof *w->acc_alt) ||
@@ -291,7 +291,7 @@ static int defer_tie(const hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t d,
     /* the second class first: its members sit behind the first class's in the level */
     class_offsets(w, d, j1, e, w->acc_alt, &tsum, w->alt + 2 * (first + (j1 - i)), &lo, &hi);
     class_offsets(w, d, i, j1, w->acc_alt, &tsum, w->alt + 2 * first, &lo, &hi);
-    w->lv[L].deferred = 1;
+    w->lv[L].deferred = TIE_WAITING;
     w->ties[w->nties++] = L;
     return 0;
 }
@@ -340,7 +340,7 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
         uint32_t j = class_end(w, i, k);
         int new_level = i == 0 || hp_depth_cmp(&w->an[i].depth, &w->an[i - 1].depth) != 0;
         if (new_level) {
-            if (nclasses == 2 && (rc = defer_tie(r, w, n, d, level_start, second, i))) return rc;
+            if (nclasses == 2 && (rc = defer_tie(w, n, d, level_start, second, i))) return rc;
             w->lv[w->nlv++] = (level){INT32_MIN, n, w->nmembers, 0, 0};
             tsum = 0;
             level_start = i;
@@ -351,7 +351,7 @@ static int prepare_node(hp_renderer_int *r, qi_ws *w, uint32_t n) {
         if (rc) return rc;
         i = j;
     }
-    return nclasses == 2 ? defer_tie(r, w, n, d, level_start, second, k) : 0;
+    return nclasses == 2 ? defer_tie(w, n, d, level_start, second, k) : 0;
 }
 
 static int push_level(qi_ws *w, uint32_t L) {
@@ -388,7 +388,13 @@ static int visit_level(hp_renderer_int *r, qi_ws *w, uint32_t L) {
         const pend *oe = &w->pe[id ^ 1];       /* the piece's far end */
         if (oe->level == UINT32_MAX) continue; /* filled in when that node is prepared */
         level *ol = &w->lv[oe->level];
-        if (ol->deferred) continue; /* resolve_ties checks it against this piece */
+        if (ol->deferred == TIE_WAITING) { /* resolve_ties checks it against this piece */
+            if (hp_grow(&w->tie_queue, &w->tie_queue_cap, w->ntie_queue + 1, sizeof *w->tie_queue))
+                return HP_ENOMEM;
+            w->tie_queue[w->ntie_queue++] = oe->level;
+            ol->deferred = TIE_QUEUED;
+        }
+        if (ol->deferred) continue;
         if (ol->base == INT32_MIN) {
             ol->base = qa - oe->c_above;
             if (ol->base + oe->c_below != qb) return mismatch(r, pid, ol->node);
@@ -434,7 +440,7 @@ static int tie_commit(qi_ws *w, uint32_t L, int swapped, int32_t base) {
         pe->c_above = w->alt[2 * (size_t)(lv->first + m)];
         pe->c_below = w->alt[2 * (size_t)(lv->first + m) + 1];
     }
-    lv->deferred = 0;
+    lv->deferred = TIE_NONE;
     lv->base = base;
     return base != INT32_MIN ? push_level(w, L) : 0;
 }
@@ -450,35 +456,33 @@ static int tie_commit(qi_ws *w, uint32_t L, int swapped, int32_t base) {
  * pieces reached elsewhere carry the same QI either way, so the rule's order always fits.
  */
 static int resolve_ties(hp_renderer_int *r, qi_ws *w) {
-    for (uint32_t left = w->nties; left;) {
-        uint32_t waiting = UINT32_MAX;
-        int decided = 0;
-        for (uint32_t t = 0; t < w->nties; t++) {
-            uint32_t L = w->ties[t];
-            if (!w->lv[L].deferred) continue;
+    uint32_t next = 0; /* ties before it are decided */
+    for (;;) {
+        /* A tie's fit changes only when one of its pieces gets its QI, which queues it. */
+        while (w->ntie_queue) {
+            uint32_t L = w->tie_queue[--w->ntie_queue];
+            if (w->lv[L].deferred != TIE_QUEUED) continue;
+            w->lv[L].deferred = TIE_WAITING;
+            r->ntie_checks++;
             int32_t b0, b1;
             int f0 = tie_fits(r, w, L, 0, &b0), f1 = tie_fits(r, w, L, 1, &b1);
             if (!f0 && !f1) return mismatch(r, w->members[w->lv[L].first] / 2, w->lv[L].node);
-            if (f0 && f1) {
-                if (waiting == UINT32_MAX) waiting = L;
-                continue;
-            }
+            if (f0 && f1) continue;
             int rc = tie_commit(w, L, f1, f1 ? b1 : b0);
             if (!rc) rc = drain(r, w);
             if (rc) return rc;
-            left--;
-            decided = 1;
         }
-        if (!decided && waiting != UINT32_MAX) { /* nothing decides it: the rule's order */
-            int32_t b0;
-            tie_fits(r, w, waiting, 0, &b0);
-            int rc = tie_commit(w, waiting, 0, b0);
-            if (!rc) rc = drain(r, w);
-            if (rc) return rc;
-            left--;
-        }
+        /* Nothing decides the ties left: the first takes the rule's order. */
+        while (next < w->nties && !w->lv[w->ties[next]].deferred) next++;
+        if (next == w->nties) return 0;
+        uint32_t L = w->ties[next];
+        int32_t b0;
+        r->ntie_checks++;
+        tie_fits(r, w, L, 0, &b0);
+        int rc = tie_commit(w, L, 0, b0);
+        if (!rc) rc = drain(r, w);
+        if (rc) return rc;
     }
-    return 0;
 }
 
 int hp_qi(hp_renderer_int *r) {
@@ -487,10 +491,15 @@ int hp_qi(hp_renderer_int *r) {
         w = r->qi = calloc(1, sizeof *w);
         if (!w) return hp_fail(r, HP_ENOMEM, "out of memory");
     }
-    w->nlv = w->nmembers = w->nstack = w->nties = 0;
+    w->nlv = w->nmembers = w->nstack = w->nties = w->ntie_queue = 0;
+    r->nties = r->ntie_checks = 0;
     if (hp_grow(&w->pe, &w->pe_cap, 2 * (size_t)r->npieces + 2, sizeof *w->pe))
         return hp_fail(r, HP_ENOMEM, "out of memory");
     for (uint32_t i = 0; i < 2 * r->npieces; i++) w->pe[i].level = UINT32_MAX;
+    if (hp_grow(&w->seed, &w->seed_cap, (size_t)r->nnodes + 1, 1))
+        return hp_fail(r, HP_ENOMEM, "out of memory");
+    memset(w->seed, 0, r->nnodes);
+    for (uint32_t s = 0; s < r->nseeds; s++) w->seed[r->seed_nodes[s]] = 1;
 
     /* Every node is prepared up front: simple, and each is needed anyway. */
     for (uint32_t n = 0; n < r->nnodes; n++) {
@@ -511,6 +520,7 @@ int hp_qi(hp_renderer_int *r) {
         int rc = drain(r, w);
         if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
     }
+    r->nties = w->nties;
     int rc = resolve_ties(r, w);
     if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
     for (uint32_t i = 0; i < r->npieces; i++) {
@@ -538,6 +548,8 @@ void hp_qi_free(hp_renderer_int *r) {
     free(w->stack);
     free(w->alt);
     free(w->ties);
+    free(w->tie_queue);
+    free(w->seed);
     free(w->acc_alt);
     free(w->offs);
     free(w);

@@ -190,6 +190,9 @@ int hp_render(hp_renderer *r, const hp_scene *scene, unsigned options, hp_result
     s->events = r->nnodes;
     s->nodes = r->nnodes;
     s->edges = r->nedges;
+    s->faces = r->nfaces;
+    s->ties = r->nties;
+    s->tie_checks = r->ntie_checks;
     for (int k = 0; k < 4; k++) s->step_ns[k] = t[k + 1] - t[k];
     s->time_ns = t[4] - t0;
     r->err = NULL;

@@ -138,9 +138,11 @@ typedef struct hp_renderer {
 
     /* QI workspace (qi.c) */
     void *qi;
+    uint32_t nties, ntie_checks; /* for hp_stats */
 
     /* faces and polygons (polygons.c) */
     void *poly;
+    uint32_t nfaces; /* for hp_stats */
 
     /* result */
     hp_polygon *out_polys;

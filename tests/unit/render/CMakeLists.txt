@@ -35,6 +35,12 @@ if(TARGET hp_scenefile)
   target_compile_definitions(test_render_oom PRIVATE RT_SCENES="${rt_scenes}")
   target_link_options(test_render_oom PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
   add_test(NAME render_oom COMMAND test_render_oom)
+  # The peak of live heap bytes during renders of crossing squares (the allocator wrapped).
+  add_executable(test_render_scale test_render_scale.c)
+  target_link_libraries(test_render_scale hp_scenefile hp_render hp_testsupport)
+  target_link_options(test_render_scale PRIVATE
+                      -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free)
+  add_test(NAME render_scale COMMAND test_render_scale)
 endif()
 
 if((NOT DEFINED HP_GEOS_TESTS OR HP_GEOS_TESTS) AND TARGET hp_scenefile)

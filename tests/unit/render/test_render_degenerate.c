@@ -286,6 +286,11 @@ static void invalid_overlapping_rings(void) {
     ring(p, 0, 4, a);
     ring(p, 1, 4, h);
     expect_rejected(&s, "invalid-hole-crossing-outer", 0, 0, "P000");
+    p = rt_flat_add_poly(&s); /* two outer rings, one inside the other: no crossing to see */
+    int32_t in[8] = {2, 2, 8, 2, 8, 8, 2, 8};
+    ring(p, 0, 4, a);
+    ring(p, 0, 4, in);
+    expect_rejected(&s, "invalid-nested-outer-rings-one-component", 0, HP_ETOPOLOGY, "P000");
 }
 
 static void invalid_off_grid(void) {
