@@ -179,11 +179,11 @@ static hp_component *apply_cuts(const hp_component *k, const cut *c, size_t nc) 
         const hp_curve *q = &k->curves[i];
         curves[i] = *q;
         curves[i].first = w;
+        uint32_t f = 0; /* a curve's folds are in vertex order, at most one per vertex */
         for (uint32_t j = 0; j < q->count; j++) {
             uint32_t before = w - curves[i].first - j; /* vertices inserted before vertex j */
-            for (uint32_t f = 0; f < q->fold_count; f++)
-                if (k->folds[q->fold_first + f].vertex == j)
-                    folds[q->fold_first + f].vertex = j + before;
+            for (; f < q->fold_count && k->folds[q->fold_first + f].vertex <= j; f++)
+                folds[q->fold_first + f].vertex = j + before;
             verts[w++] = k->verts[q->first + j];
             for (; ci < nc && c[ci].curve == i && c[ci].seg == j; ci++) verts[w++] = c[ci].v;
         }
