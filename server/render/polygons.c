@@ -153,6 +153,17 @@ static int bad_list(hp_renderer_int *r, uint32_t h, const char *what) {
                    hp_ratio_to_double(a->x, a->w), hp_ratio_to_double(a->y, a->w), name, what);
 }
 
+/* A face no path from outside reaches: named by a curve on its boundary and a node there. */
+static int unreachable(hp_renderer_int *r, uint32_t h) {
+    const hp_edge *e = &r->edges[h >> 1];
+    char name[160];
+    hp_curve_name(r, r->pieces[e->piece_first].curve, name, sizeof name);
+    const hp_pt *a = &r->nodes[he_origin(r, h)].p;
+    return hp_fail(r, HP_ECONNECT,
+                   "the region beside %s at (%.6g, %.6g) is not reachable from outside the scene",
+                   name, hp_ratio_to_double(a->x, a->w), hp_ratio_to_double(a->y, a->w));
+}
+
 typedef struct op {
     int32_t q;
     uint32_t idx; /* position in the bundle: equal depths keep the bundle's order */
@@ -387,8 +398,7 @@ static int surface_lists(hp_renderer_int *r, poly_ws *w) {
         w->face_done[f] = 1;
     }
     for (uint32_t f = 0; f < nf; f++)
-        if (w->list_len[f] == UINT32_MAX)
-            return hp_fail(r, HP_ECONNECT, "a face of the arrangement is not reachable");
+        if (w->list_len[f] == UINT32_MAX) return unreachable(r, w->face_he[f]);
     if (w->flat_face != UINT32_MAX)
         return hp_fail(r, HP_ETOPOLOGY,
                        "component '%s': its surface overlaps itself (a planar component covers a "
