@@ -352,10 +352,13 @@ typedef struct ylist {
     uint32_t n, cap;
 } ylist;
 
+/* Bottom-up segment trees of any size (leaf y at node leaves + y, node i above 2i and 2i + 1):
+ * right for a range written and a point read (cover) and a point written and a range read
+ * (low). */
 typedef struct ysweep {
     const segref *s;
     const int32_t *ymin, *ymax; /* per segment id, compressed */
-    uint32_t leaves;            /* a power of two: node i has children 2i and 2i + 1 */
+    uint32_t leaves;            /* distinct y values */
     ylist *cover, *low;         /* 2 * leaves each */
 } ysweep;
 
@@ -407,7 +410,7 @@ static int ysweep_step(ysweep *y, uint32_t q, hp_segment_pair_fn *fn, void *ctx)
         if ((l & 1) && ylist_push(&y->cover[l++], q)) return HP_ENOMEM;
         if ((r & 1) && ylist_push(&y->cover[--r], q)) return HP_ENOMEM;
     }
-    for (uint32_t v = lo + y->leaves; v; v >>= 1)
+    for (uint32_t v = lo + y->leaves; v > 1; v >>= 1) /* no range read starts at y 0: no root */
         if (ylist_push(&y->low[v], q)) return HP_ENOMEM;
     return 0;
 }
@@ -429,8 +432,9 @@ static int32_t y_rank(const int32_t *ys, size_t n, int32_t y) {
     return (int32_t)lo;
 }
 
-/* The pairs whose boxes meet, for many segments: O((m + pairs) log m) where the plain loop over
- * x overlaps costs their square (thousands of stacked strips). s is sorted by xmin. */
+/* The pairs whose boxes meet: O((m + pairs) log m) time and O(m log m) memory, where the plain
+ * loop over x overlaps costs as many steps as there are such pairs (every two of thousands of
+ * stacked strips). s is sorted by xmin. */
 static int pairs_by_boxes(const hp_component *k, const segref *s, size_t m, hp_segment_pair_fn *fn,
                           void *ctx) {
     int rc = HP_ENOMEM;
@@ -453,7 +457,7 @@ static int pairs_by_boxes(const hp_component *k, const segref *s, size_t m, hp_s
         ymin[i] = y_rank(ys, nu, ymin[i]);
         ymax[i] = y_rank(ys, nu, ymax[i]);
     }
-    while (y.leaves < nu) y.leaves *= 2;
+    y.leaves = (uint32_t)nu;
     y.ymin = ymin;
     y.ymax = ymax;
     y.cover = calloc(2 * (size_t)y.leaves, sizeof *y.cover);
@@ -474,8 +478,26 @@ out:
     return rc;
 }
 
-/* Below this many segments the plain loop over x overlaps is the faster (a hand's components). */
-#define PAIRS_PLAIN_MAX 512
+/* The pairs the plain loop would visit (s sorted by xmin: for each segment, the later ones that
+ * start within its x range), counted up to just past `limit`. */
+static size_t x_overlaps(const segref *s, size_t m, size_t limit) {
+    size_t total = 0;
+    for (size_t i = 0; i < m && total <= limit; i++) {
+        size_t lo = i + 1, hi = m; /* the first later segment starting beyond s[i].xmax */
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (s[mid].xmin <= s[i].xmax)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        total += lo - i - 1;
+    }
+    return total;
+}
+
+/* The trees pay for themselves only where the plain loop would visit many pairs per segment. */
+#define PAIRS_PER_SEGMENT_PLAIN 16
 
 int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx) {
     size_t ns = 0;
@@ -491,7 +513,7 @@ int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, vo
         }
     qsort(s, m, sizeof *s, segref_cmp);
     int rc = 0;
-    if (m > PAIRS_PLAIN_MAX) {
+    if (x_overlaps(s, m, PAIRS_PER_SEGMENT_PLAIN * m) > PAIRS_PER_SEGMENT_PLAIN * m) {
         rc = pairs_by_boxes(k, s, m, fn, ctx);
     } else {
         for (size_t i = 0; i < m && !rc; i++)

@@ -65,10 +65,11 @@ void hp_component_free(hp_component *c);
 int hp_component_presplit(const hp_component *k);
 
 /* Calls fn for every two segments of different boundary curves of k whose bounding boxes meet
- * (each pair once, the one with the smaller x first; a small component also has pairs called
- * whose x ranges alone overlap) until it returns non-zero, and returns that (0 after all pairs;
- * HP_ENOMEM if out of memory). The curves must be x-monotone: segments of one curve meet only
- * at their shared ends, so they are not paired. The order of the pairs is unspecified. */
+ * (each pair once, the one with the smaller x first; pairs whose x ranges alone overlap may be
+ * called too, unless there are more than 16 per segment) until it returns non-zero, and returns
+ * that (0 after all pairs; HP_ENOMEM if out of memory). The curves must be x-monotone: segments
+ * of one curve meet only at their shared ends, so they are not paired. The order of the pairs is
+ * unspecified. Time O(m log m + pairs called) for m segments. */
 typedef int hp_segment_pair_fn(void *ctx, uint32_t curve_a, uint32_t seg_a, uint32_t curve_b,
                                uint32_t seg_b);
 int hp_component_segment_pairs(const hp_component *k, hp_segment_pair_fn *fn, void *ctx);

@@ -113,9 +113,10 @@ static void seg_box(const hp_component *k, uint32_t c, uint32_t s, int32_t box[4
     box[3] = v[0].y < v[1].y ? v[1].y : v[0].y;
 }
 
-/* Every two segments of different boundary curves whose boxes meet are reported exactly once;
- * with more than 512 segments no others are (below, pairs overlapping in x alone may be). */
-static void check_pairs_against_all(const hp_component *k, const char *what) {
+/* Every two segments of different boundary curves whose boxes meet are reported exactly once,
+ * and no others but pairs that overlap in x; with more than 16 of those per segment, none. */
+/* Returns whether the pairs were found by boxes (many pairs overlap in x). */
+static int check_pairs_against_all(const hp_component *k, const char *what) {
     pair_count pc = {k, calloc(k->ncurves + 1, sizeof(uint32_t)), 0, NULL, 0};
     REQUIRE(pc.seg0);
     for (uint32_t c = 0; c < k->ncurves; c++) {
@@ -126,6 +127,20 @@ static void check_pairs_against_all(const hp_component *k, const char *what) {
     pc.count = calloc((size_t)pc.nseg * pc.nseg + 1, 1);
     REQUIRE(pc.count);
     CHECK(hp_component_segment_pairs(k, count_pair, &pc) == 0);
+    /* pairs of segments (of any curves) whose x ranges overlap: the plain loop's steps */
+    long xpairs = 0;
+    for (uint32_t c = 0; c < k->ncurves; c++)
+        for (uint32_t d = c; d < k->ncurves; d++) {
+            if ((k->curves[c].flags | k->curves[d].flags) & HP_CURVE_AUX) continue;
+            for (uint32_t s = 0; s + 1 < k->curves[c].count; s++)
+                for (uint32_t t = c == d ? s + 1 : 0; t + 1 < k->curves[d].count; t++) {
+                    int32_t a[4], b[4];
+                    seg_box(k, c, s, a);
+                    seg_box(k, d, t, b);
+                    xpairs += a[0] <= b[2] && b[0] <= a[2];
+                }
+        }
+    int dense = xpairs > 16L * pc.nseg;
     long missed = 0, twice = 0, extra = 0, boxes = 0;
     for (uint32_t c = 0; c < k->ncurves; c++)
         for (uint32_t d = c + 1; d < k->ncurves; d++) {
@@ -141,16 +156,17 @@ static void check_pairs_against_all(const hp_component *k, const char *what) {
                     boxes += meet;
                     missed += meet && n == 0;
                     twice += n > 1;
-                    extra += !meet && n && (pc.nseg > 512 || !xs);
+                    extra += !meet && n && (dense || !xs);
                 }
         }
-    printf("%s: %u segments, %ld pairs of meeting boxes, %ld calls\n", what, pc.nseg, boxes,
-           pc.calls);
+    printf("%s: %u segments, %ld pairs overlapping in x (%s), %ld of meeting boxes, %ld calls\n",
+           what, pc.nseg, xpairs, dense ? "by boxes" : "the plain loop", boxes, pc.calls);
     CHECKF(boxes > 0 && missed == 0 && twice == 0 && extra == 0,
            "%s: %ld of %ld meeting pairs missed, %ld twice, %ld not meeting", what, missed, boxes,
            twice, extra);
     free(pc.seg0);
     free(pc.count);
+    return dense;
 }
 
 static uint32_t next_rand(unsigned *seed, uint32_t below) {
@@ -184,16 +200,18 @@ static hp_component *random_triangles(unsigned *seed, int n, uint32_t span) {
 
 static void test_segment_pairs(void) {
     unsigned seed = 7;
-    for (int round = 0; round < 4; round++) {
-        /* 300 triangles: 900 segments, by boxes; 60: 180, the plain loop */
+    int by_boxes = 0;
+    for (int round = 0; round < 6; round++) {
+        /* dense ones by boxes, sparse ones by the plain loop */
         hp_component *big = random_triangles(&seed, 300, 200u << round);
         hp_component *small = random_triangles(&seed, 60, 100u << round);
         REQUIRE(big && small);
-        check_pairs_against_all(big, "300 random triangles");
-        check_pairs_against_all(small, "60 random triangles");
+        by_boxes += check_pairs_against_all(big, "300 random triangles");
+        by_boxes += check_pairs_against_all(small, "60 random triangles");
         hp_component_free(big);
         hp_component_free(small);
     }
+    CHECKF(by_boxes > 2 && by_boxes < 10, "%d of 12 components by boxes", by_boxes);
     /* thousands of stacked strips, all overlapping in x: a pair per strip's two corners, not
      * every pair of their 8,000 segments */
     hp_builder *b = hp_builder_new("S");
