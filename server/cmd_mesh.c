@@ -18,7 +18,8 @@
 static void view_rotation(const double dir[3], const double up[3], double roll_deg, double r[9]) {
     double x[3] = {up[1] * dir[2] - up[2] * dir[1], up[2] * dir[0] - up[0] * dir[2],
                    up[0] * dir[1] - up[1] * dir[0]};
-    double a = roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+    double c, s;
+    hp_pose_roll_cos_sin(roll_deg, &c, &s);
     for (int k = 0; k < 3; k++) {
         r[k] = c * x[k] - s * up[k]; /* the image turns counter-clockwise by the roll */
         r[3 + k] = s * x[k] + c * up[k];

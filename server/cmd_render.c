@@ -91,7 +91,8 @@ static int render_pose(const char *db, const char *pose_text, const char *parts,
         goto done;
     }
     /* roll: the image turns counter-clockwise about the view axis */
-    double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+    double c, s;
+    hp_pose_roll_cos_sin(pose.roll_deg, &c, &s);
     xy = malloc((2 * (size_t)res.npoints + 1) * sizeof *xy);
     if (!xy) {
         fprintf(stderr, "handpose render: out of memory\n");

@@ -152,7 +152,8 @@ static int handle_render(const hp_http_request *req, hp_http_response *resp, voi
                    !(mem = open_memstream(&buf, &blen))) {
             status = hp_http_error(resp, 500, "internal", "out of memory");
         } else {
-            double a = pose.roll_deg * M_PI / 180, c = cos(a), s = sin(a);
+            double c, s;
+            hp_pose_roll_cos_sin(pose.roll_deg, &c, &s);
             for (uint32_t i = 0; i < res.npoints; i++) {
                 xy[2 * i] = c * res.xy[2 * i] - s * res.xy[2 * i + 1];
                 xy[2 * i + 1] = s * res.xy[2 * i] + c * res.xy[2 * i + 1];

@@ -21,6 +21,10 @@ typedef struct hp_pose {
 
 int hp_pose_parse(const char *text, int nviews, hp_pose *out, char *err, size_t errlen);
 
+/* cos and sin of a roll in degrees, exact (0, 1, -1) at whole multiples of 90: roll=360 and
+ * roll=90 turn the output exactly, as roll=0 leaves it. */
+void hp_pose_roll_cos_sin(double roll_deg, double *c, double *s);
+
 /* Parses a comma-separated part list ("palm,index"): a bit per part in *mask. */
 int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen);
 

@@ -13,6 +13,20 @@ static int fail(char *err, size_t errlen, const char *fmt, const char *a, int lo
     return -1;
 }
 
+void hp_pose_roll_cos_sin(double roll_deg, double *c, double *s) {
+    double quarters = roll_deg / 90;
+    if (quarters == nearbyint(quarters) && fabs(quarters) < 1e9) {
+        static const double cq[4] = {1, 0, -1, 0}, sq[4] = {0, 1, 0, -1};
+        int q = (int)(((long long)quarters % 4 + 4) % 4);
+        *c = cq[q];
+        *s = sq[q];
+        return;
+    }
+    double a = roll_deg * M_PI / 180;
+    *c = cos(a);
+    *s = sin(a);
+}
+
 static int part_index(const char *name, size_t n) {
     for (int p = 0; p < HP_NPARTS; p++)
         if (strlen(hp_hand_part_name(p)) == n && !strncmp(hp_hand_part_name(p), name, n)) return p;
@@ -124,7 +138,7 @@ int hp_parts_parse(const char *text, unsigned *mask, char *err, size_t errlen) {
 
 int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
                    const hp_component *palm, hp_result *res, char *err, size_t errlen) {
-    hp_scene sc = {comps, n, HP_NPARTS, NULL};
+    hp_scene sc = {comps, n, HP_NPARTS, NULL, NULL};
     int with_palm = palm && n >= 2 && n < HP_NPARTS;
     for (uint32_t i = 0; with_palm && i < n; i++)
         if (comps[i] == palm || !strcmp(comps[i]->name, palm->name)) with_palm = 0;
@@ -135,6 +149,6 @@ int hp_pose_render(hp_renderer *r, const hp_component *const *comps, uint32_t n,
     with[n] = palm;
     uint8_t hidden[HP_NPARTS] = {0};
     hidden[HP_PART_PALM] = 1;
-    hp_scene sh = {with, n + 1, HP_NPARTS, hidden};
+    hp_scene sh = {with, n + 1, HP_NPARTS, hidden, NULL};
     return hp_render(r, &sh, HP_RENDER_NO_VALIDATE, res, err, errlen);
 }

@@ -2,6 +2,7 @@
  * read into its place, and every malformed text refused with a message naming what is wrong
  * (blanks, signs, hexadecimal, "inf" and trailing commas included, which the C library's number
  * parsers would let through). */
+#include <math.h>
 #include <string.h>
 
 #include "hp_hand.h"
@@ -107,8 +108,29 @@ static void test_parts(void) {
     CHECK(hp_parts_parse("palm,", &mask, err, sizeof err) == -1 && strstr(err, "ends the list"));
 }
 
+/* A roll at a whole multiple of 90 degrees turns the output exactly (before 2026-12-22, roll=360
+ * moved a point by an ulp against roll=0: sin(2 pi) is -2.4e-16). */
+static void test_roll_exact(void) {
+    static const double deg[] = {0, 90, 180, 270, 360, -90, -180, -270, -360, -0.0};
+    static const double want_c[] = {1, 0, -1, 0, 1, 0, -1, 0, 1, 1};
+    static const double want_s[] = {0, 1, 0, -1, 0, -1, 0, 1, 0, 0};
+    for (size_t i = 0; i < sizeof deg / sizeof *deg; i++) {
+        double c, s;
+        hp_pose_roll_cos_sin(deg[i], &c, &s);
+        CHECKF(c == want_c[i] && s == want_s[i], "roll %g: cos %.17g sin %.17g", deg[i], c, s);
+    }
+    /* elsewhere the plain functions of the angle in radians */
+    static const double other[] = {45, 30, -135, 359.5, 1e-300, 89.999999999999986};
+    for (size_t i = 0; i < sizeof other / sizeof *other; i++) {
+        double c, s, a = other[i] * M_PI / 180;
+        hp_pose_roll_cos_sin(other[i], &c, &s);
+        CHECKF(c == cos(a) && s == sin(a), "roll %.17g: cos %.17g sin %.17g", other[i], c, s);
+    }
+}
+
 int main(void) {
     REQUIRE(hp_hand_nsettings(1) == 7 && hp_hand_nsettings(2) == 9);
+    test_roll_exact();
     test_good();
     test_bad();
     test_wide();
