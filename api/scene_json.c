@@ -23,6 +23,7 @@ struct hp_scenefile {
     hp_component **comps;
     const hp_component **cptrs; /* the same, as the scene wants them */
     hp_scene scene;
+    hp_scene_labels labels; /* the renderer's messages in the file's units and names */
 };
 
 /* Parse state: the file, the error buffer and the maxima that choose the default units. */
@@ -44,6 +45,20 @@ static int fail(parse_ctx *c, int code, const char *fmt, ...) {
         va_end(ap);
     }
     return code;
+}
+
+/* A name (component, surface) short enough to quote in a message and free of control
+ * characters, which would break the one-line messages and reach terminals raw. */
+static int check_name(parse_ctx *c, const char *name, const char *path) {
+    size_t n = strlen(name);
+    if (n > HP_SCENE_NAME_MAX)
+        return fail(c, HP_EINVAL, "%s: a name of %zu bytes (at most %d)", path, n,
+                    HP_SCENE_NAME_MAX);
+    for (size_t i = 0; i < n; i++)
+        if ((unsigned char)name[i] < 0x20 || name[i] == 0x7f)
+            return fail(c, HP_EINVAL, "%s: control character 0x%02x in a name", path,
+                        (unsigned)(unsigned char)name[i]);
+    return 0;
 }
 
 /* Rejects keys not in `allowed` (NULL-terminated) and keys given twice: cJSON keeps both. */
@@ -140,6 +155,9 @@ static int parse_surfaces(parse_ctx *c, const cJSON *arr) {
         const cJSON *col = cJSON_GetObjectItemCaseSensitive(s, "color");
         if (!cJSON_IsString(id) || !id->valuestring[0])
             return fail(c, HP_EINVAL, "%s.id: expected a non-empty string", path);
+        char idpath[PATHLEN + 8];
+        snprintf(idpath, sizeof idpath, "%s.id", path);
+        if ((rc = check_name(c, id->valuestring, idpath))) return rc;
         if (col && (!cJSON_IsString(col) || !hp_svg_color_valid(col->valuestring)))
             return fail(c, HP_EINVAL, "%s.color: expected \"#rgb\" or \"#rrggbb\" (surface \"%s\")",
                         path, id->valuestring);
@@ -159,6 +177,8 @@ static int parse_side(parse_ctx *c, const cJSON *v, const char *path, const char
     if (!cJSON_IsString(v) || !v->valuestring[0])
         return fail(c, HP_EINVAL, "%s: expected a surface id or null (component \"%s\")", path,
                     cname);
+    int rc = check_name(c, v->valuestring, path);
+    if (rc) return rc;
     int32_t k = surface_find(c->sf, v->valuestring);
     if (k == HP_NONE) k = surface_add(c, v->valuestring, NULL);
     if (k < 0) return fail(c, k, "%s: out of memory", path);
@@ -287,11 +307,21 @@ static int parse_boundary(parse_ctx *c, const cJSON *b, const char *path, const 
             if (c->pass == 2) s->qi[i] = (int8_t)v;
         }
     }
+    if (left != HP_NONE && left == right)
+        return fail(c, HP_EINVAL, "%s: surface \"%s\" on both sides (component \"%s\")", path,
+                    c->sf->surf_names[left], cname);
     if (c->pass == 1) return 0;
     char msg[256];
     msg[0] = 0;
-    rc = hp_builder_boundary(bld, s->pts, npts, closed && cJSON_IsTrue(closed), left, right,
-                             qi ? s->qi : NULL, msg, sizeof msg);
+    int is_closed = closed && cJSON_IsTrue(closed);
+    rc = hp_builder_boundary(bld, s->pts, npts, is_closed, left, right, qi ? s->qi : NULL, msg,
+                             sizeof msg);
+    /* the builder counts grid points: points of the file can round to one */
+    if (rc == HP_EINVAL && strstr(msg, "distinct points") && npts >= (size_t)(is_closed ? 3 : 2))
+        return fail(c, rc,
+                    "%s (component \"%s\"): %s (points of the file that round to one grid "
+                    "point, unit %.17g, count once)",
+                    path, cname, msg, c->sf->unit);
     if (rc) return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
     return 0;
 }
@@ -329,6 +359,8 @@ static int parse_component(parse_ctx *c, const cJSON *comp, int idx, scratch *s)
     const cJSON *name = cJSON_GetObjectItemCaseSensitive(comp, "name");
     if (!cJSON_IsString(name) || !name->valuestring[0])
         return fail(c, HP_EINVAL, "%s.name: expected a non-empty string", path);
+    snprintf(sub, sizeof sub, "%s.name", path);
+    if ((rc = check_name(c, name->valuestring, sub))) return rc;
     const char *cname = name->valuestring;
     const cJSON *bnds = cJSON_GetObjectItemCaseSensitive(comp, "boundaries");
     const cJSON *aux = cJSON_GetObjectItemCaseSensitive(comp, "aux");
@@ -469,6 +501,29 @@ static int parse_root(parse_ctx *c, const cJSON *root) {
     return rc;
 }
 
+/* One pass over the text before cJSON sees it: *nul_at, where a string holds the escape \u0000
+ * (else len): cJSON ends its copy of the string there, so "S\u0000x" would silently be the name
+ * "S" (and a key "points\u0000x" the key "points"); and the return, at least the number of values
+ * cJSON would make (one per comma, colon or opening bracket outside strings, plus one). */
+static size_t scan_text(const char *t, size_t len, size_t *nul_at) {
+    size_t values = 1;
+    int in = 0;
+    *nul_at = len;
+    for (size_t i = 0; i < len; i++) {
+        char ch = t[i];
+        if (ch == '"') {
+            in = !in;
+        } else if (in) {
+            if (ch != '\\' || i + 1 >= len) continue;
+            if (len - i >= 6 && !memcmp(t + i + 1, "u0000", 5) && *nul_at == len) *nul_at = i;
+            i++; /* the escaped character, a quote or backslash among them */
+        } else {
+            values += ch == ',' || ch == '[' || ch == '{';
+        }
+    }
+    return values;
+}
+
 int hp_scenefile_parse(const char *json, size_t len, hp_scenefile **out, char *err, size_t errlen) {
     *out = NULL;
     if (err && errlen) err[0] = 0;
@@ -495,6 +550,18 @@ int hp_scenefile_parse(const char *json, size_t len, hp_scenefile **out, char *e
         free(sf);
         return fail(&c, HP_EINVAL, "(root): invalid UTF-8 at byte %zu", bad);
     }
+    size_t nul, values = scan_text(text, len, &nul);
+    if (nul < len || values > HP_SCENE_VALUES_MAX) {
+        free(text);
+        free(sf);
+        if (nul < len)
+            return fail(&c, HP_EINVAL,
+                        "(root): \\u0000 in a string at byte %zu (names hold no NUL)", nul);
+        /* the parse tree takes about 80 bytes per value */
+        return fail(&c, HP_EINVAL,
+                    "(root): more than %d values (numbers, strings, arrays, objects)",
+                    HP_SCENE_VALUES_MAX);
+    }
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1);
     int rc;
@@ -515,6 +582,9 @@ int hp_scenefile_parse(const char *json, size_t len, hp_scenefile **out, char *e
     sf->scene.components = sf->cptrs;
     sf->scene.ncomponents = sf->ncomponents;
     sf->scene.nsurfaces = sf->nsurfaces;
+    sf->labels =
+        (hp_scene_labels){sf->unit, sf->zunit, (const char *const *)sf->surf_names, sf->nsurfaces};
+    sf->scene.labels = &sf->labels;
     *out = sf;
     return 0;
 }
@@ -571,8 +641,38 @@ static void put_json_string(FILE *f, const char *s) {
     fputc('"', f);
 }
 
+/* A unit of 1/n for an n that is not a power of two: its values are decimals like 0.3, which
+ * %.17g would spell 0.29999999999999999. */
+static int decimal_unit(double unit) {
+    double inv = 1.0 / unit;
+    int e;
+    return inv > 1 && inv <= 9007199254740992.0 && inv == (double)(int64_t)inv &&
+           frexp(inv, &e) != 0.5;
+}
+
+/* v with the fewest significant digits (15 to 17) that read back as v. */
+static void put_shortest(FILE *f, double v) {
+    char buf[40];
+    for (int digits = 15; digits < 17; digits++) {
+        snprintf(buf, sizeof buf, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v) {
+            fputs(buf, f);
+            return;
+        }
+    }
+    fprintf(f, "%.17g", v);
+}
+
+static void put_coord(FILE *f, double v, int shortest) {
+    if (shortest)
+        put_shortest(f, v);
+    else
+        fprintf(f, "%.17g", v);
+}
+
 int hp_result_write_json(FILE *f, const hp_result *res, double unit, uint32_t nnames,
                          const char *const *names) {
+    int shortest = decimal_unit(unit);
     fputs("{\"polygons\": [", f);
     for (uint32_t p = 0; p < res->npolygons; p++) {
         const hp_polygon *pg = &res->polygons[p];
@@ -589,8 +689,13 @@ int hp_result_write_json(FILE *f, const hp_result *res, double unit, uint32_t nn
             fputs(r ? ", [" : "[", f);
             for (uint32_t k = 0; k < ring->count; k++) {
                 const double *pt = &res->xy[2 * (size_t)(ring->first + k)];
-                /* Grid values times a power of two: exact, and %.17g round-trips. */
-                fprintf(f, "%s[%.17g, %.17g]", k ? ", " : "", pt[0] * unit, pt[1] * unit);
+                /* A unit of 1/n divides by n (0.3, not 0.30000000000000004), and the digits
+                 * are the fewest that read back exactly; else %.17g, which round-trips. */
+                fputs(k ? ", [" : "[", f);
+                put_coord(f, hp_grid_to_units(pt[0], unit), shortest);
+                fputs(", ", f);
+                put_coord(f, hp_grid_to_units(pt[1], unit), shortest);
+                fputc(']', f);
             }
             fputc(']', f);
         }

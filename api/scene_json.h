@@ -30,12 +30,18 @@
  * of the file divided by it is <= HP_GRID_MAX, and zunit the same for every |z| (1 when all
  * values are zero). A given unit that puts a coordinate beyond HP_GRID_MAX is an error, and so
  * is a coordinate beyond +-HP_SCENE_COORD_MAX (an output extent must stay finite). The input must
- * be UTF-8 (names reach JSON and SVG output).
+ * be UTF-8 (names reach JSON and SVG output), a string may not hold the escape \u0000, a name
+ * (component or surface) has at most HP_SCENE_NAME_MAX bytes and no control characters, and a
+ * file at most HP_SCENE_VALUES_MAX values.
  */
 #ifndef HP_SCENE_JSON_H
 #define HP_SCENE_JSON_H
 
 #define HP_SCENE_COORD_MAX 1e300
+/* Component names and surface ids: at most this many bytes, no control characters. */
+#define HP_SCENE_NAME_MAX 255
+/* Values in a file at most (about 1.4 million points): parsing takes about 80 bytes per value. */
+#define HP_SCENE_VALUES_MAX (1 << 22)
 
 #include <stdint.h>
 #include <stdio.h>
@@ -66,7 +72,8 @@ double hp_scenefile_default_unit(double maxabs);
 
 /*
  * Writes {"polygons": [{"surface": NAME, "rings": [[[x,y], ...], ...]}], "stats": {...}}: the
- * result's polygons in input units (grid value times unit, printed %.17g) and its statistics
+ * result's polygons in input units (hp_grid_to_units; printed %.17g, or for a unit of 1/n with n
+ * not a power of two in the fewest digits that read back exactly) and its statistics
  * (components, curves, segments, crossings, events, time_us).
  */
 int hp_scenefile_write_json(FILE *f, const hp_scenefile *sf, const hp_result *res);

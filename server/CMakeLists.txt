@@ -7,6 +7,7 @@ add_library(hp_render STATIC
   render/round.c
   render/validate.c
   render/render.c
+  render/msg.c
 )
 target_include_directories(hp_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render)
 target_link_libraries(hp_render PUBLIC ${MATH_LIBRARY})

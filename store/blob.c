@@ -333,7 +333,7 @@ int store_blob_decode_checked(const uint8_t *data, size_t len, const char *name,
     plain.events = NULL;
     plain.nevents = 0;
     const hp_component *one[1] = {&plain};
-    hp_scene sc = {one, 1, nsurfaces, NULL};
+    hp_scene sc = {one, 1, nsurfaces, NULL, NULL};
     char em[256];
     if (hp_validate(&sc, em, sizeof em) == 0) return 0;
     hp_component_free(*out);

@@ -765,7 +765,7 @@ static int renders_alone(const hp_component *k, int32_t surface) {
     hp_renderer *r = hp_renderer_new();
     if (!r) return -1;
     const hp_component *cs[1] = {k};
-    hp_scene sc = {cs, 1, (uint32_t)surface + 1, NULL};
+    hp_scene sc = {cs, 1, (uint32_t)surface + 1, NULL, NULL};
     hp_result res;
     int rc = hp_render(r, &sc, 0, &res, NULL, 0);
     hp_renderer_free(r);

@@ -139,6 +139,15 @@ int hp_component_events(const hp_component *c, hp_vevent *out);
  * keep their order), and where nothing around decides, the component whose name sorts first
  * (strcmp); output never depends on the order of components or curves in the arrays.
  */
+/* For messages only: how the caller's data reads. A point in a message is its grid values in
+ * the caller's units (hp_grid_to_units with unit for x and y, zunit for z); a surface is named by
+ * surface_names[i] (nsurfaces of them; NULL: by index). */
+typedef struct hp_scene_labels {
+    double unit, zunit;
+    const char *const *surface_names;
+    uint32_t nsurfaces;
+} hp_scene_labels;
+
 typedef struct hp_scene {
     const hp_component *const *components;
     uint32_t ncomponents;
@@ -148,7 +157,18 @@ typedef struct hp_scene {
      * the nearest drawn surface behind it shows. So parts joined to the rest only through a
      * component can be drawn without it. */
     const uint8_t *hidden;
+    /* NULL, or the labels error messages use: else they give grid values and surface indices */
+    const hp_scene_labels *labels;
 } hp_scene;
+
+/* Grid value g in a caller's unit (caller's value per grid unit): divided by 1 / unit where that
+ * is a whole number, so that a unit of 0.1 gives 3 -> 0.3 and not 0.30000000000000004; else
+ * multiplied (exact for a power of two). */
+static inline double hp_grid_to_units(double g, double unit) {
+    double inv = 1.0 / unit;
+    if (inv >= 1 && inv <= 9007199254740992.0 && inv == (double)(int64_t)inv) return g / inv;
+    return g * unit;
+}
 
 /* Output: polygons in grid units; the region of a polygon is the even-odd fill of its rings. */
 typedef struct hp_ring {

@@ -145,23 +145,20 @@ static int label_faces(hp_renderer_int *r, poly_ws *w) {
 
 static int bad_list(hp_renderer_int *r, uint32_t h, const char *what) {
     const hp_edge *e = &r->edges[h >> 1];
-    char name[160];
+    char name[HP_CURVE_NAME_LEN], at[64];
     hp_curve_name(r, r->pieces[e->piece_first].curve, name, sizeof name);
-    const hp_pt *a = &r->nodes[e->tail].p;
-    return hp_fail(r, HP_ETOPOLOGY,
-                   "inconsistent surface list at the edge from (%.6g, %.6g) on %s: %s",
-                   hp_ratio_to_double(a->x, a->w), hp_ratio_to_double(a->y, a->w), name, what);
+    return hp_fail(r, HP_ETOPOLOGY, "inconsistent surface list at the edge from %s on %s: %s",
+                   hp_node_xy(r, e->tail, at, sizeof at), name, what);
 }
 
 /* A face no path from outside reaches: named by a curve on its boundary and a node there. */
 static int unreachable(hp_renderer_int *r, uint32_t h) {
     const hp_edge *e = &r->edges[h >> 1];
-    char name[160];
+    char name[HP_CURVE_NAME_LEN], at[64];
     hp_curve_name(r, r->pieces[e->piece_first].curve, name, sizeof name);
-    const hp_pt *a = &r->nodes[he_origin(r, h)].p;
     return hp_fail(r, HP_ECONNECT,
-                   "the region beside %s at (%.6g, %.6g) is not reachable from outside the scene",
-                   name, hp_ratio_to_double(a->x, a->w), hp_ratio_to_double(a->y, a->w));
+                   "the region beside %s at %s is not reachable from outside the scene", name,
+                   hp_node_xy(r, he_origin(r, h), at, sizeof at));
 }
 
 typedef struct op {

@@ -138,13 +138,12 @@ static int gather(hp_renderer_int *r, qi_ws *w, uint32_t n, uint32_t *count) {
 }
 
 static int self_overlap(hp_renderer_int *r, uint32_t piece, uint32_t node) {
-    char name[160];
+    char name[HP_CURVE_NAME_LEN], at[64];
     hp_curve_name(r, r->pieces[piece].curve, name, sizeof name);
-    const hp_pt *p = &r->nodes[node].p;
     return hp_fail(r, HP_ETOPOLOGY,
-                   "%s: the surface overlaps itself at (%.6g, %.6g) (two sheets of one component "
-                   "at the same depth)",
-                   name, hp_ratio_to_double(p->x, p->w), hp_ratio_to_double(p->y, p->w));
+                   "%s: the surface overlaps itself at %s (two sheets of one component at the "
+                   "same depth)",
+                   name, hp_node_xy(r, node, at, sizeof at));
 }
 
 /* The common node of two piece ends of one class: one level, offsets are just the covers. */
@@ -361,13 +360,12 @@ static int push_level(qi_ws *w, uint32_t L) {
 }
 
 static int mismatch(hp_renderer_int *r, uint32_t piece, uint32_t node) {
-    char name[160];
+    char name[HP_CURVE_NAME_LEN], at[64];
     hp_curve_name(r, r->pieces[piece].curve, name, sizeof name);
-    const hp_pt *p = &r->nodes[node].p;
     return hp_fail(r, HP_ETOPOLOGY,
-                   "inconsistent depth order at (%.6g, %.6g) on %s: surfaces intersect or the "
-                   "curve data (depths, folds) contradict each other",
-                   hp_ratio_to_double(p->x, p->w), hp_ratio_to_double(p->y, p->w), name);
+                   "inconsistent depth order at %s on %s: surfaces intersect or the curve data "
+                   "(depths, folds) contradict each other",
+                   hp_node_xy(r, node, at, sizeof at), name);
 }
 
 /* Applies a known base to every piece end of level L and follows the pieces to their far ends. */
@@ -525,7 +523,7 @@ int hp_qi(hp_renderer_int *r) {
     if (rc) return rc == HP_ENOMEM ? hp_fail(r, rc, "out of memory") : rc;
     for (uint32_t i = 0; i < r->npieces; i++) {
         if (r->pieces[i].q_above == INT32_MIN) {
-            char name[160];
+            char name[HP_CURVE_NAME_LEN];
             hp_curve_name(r, r->pieces[i].curve, name, sizeof name);
             return hp_fail(r, HP_ECONNECT,
                            "%s is not connected to the rest of the scene, so its quantitative "

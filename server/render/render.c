@@ -7,6 +7,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "msg.h"
 #include "render_int.h"
 
 int hp_grow_slow(void *arr, size_t *cap, size_t need, size_t esz) {
@@ -33,7 +34,13 @@ int hp_fail(hp_renderer_int *r, int code, const char *fmt, ...) {
 
 void hp_curve_name(const hp_renderer_int *r, uint32_t g, char *buf, size_t len) {
     const hp_gcurve *c = &r->curves[g];
-    snprintf(buf, len, "component '%s' curve %u", r->comps[c->comp]->name, c->local);
+    hp_msg_curve(r->scene->labels, r->comps[c->comp], c->local, buf, len);
+}
+
+const char *hp_node_xy(const hp_renderer_int *r, uint32_t node, char *buf, size_t len) {
+    const hp_pt *p = &r->nodes[node].p;
+    return hp_msg_xy(r->scene->labels, hp_ratio_to_double(p->x, p->w),
+                     hp_ratio_to_double(p->y, p->w), buf, len);
 }
 
 void hp_component_bbox(hp_component *c) {

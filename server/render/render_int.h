@@ -170,7 +170,10 @@ int hp_fail(hp_renderer_int *r, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
 /* Names a global curve for messages: "component 'palm' curve 12". */
+#define HP_CURVE_NAME_LEN 256 /* at least HP_MSG_CURVE_LEN (msg.h) */
 void hp_curve_name(const hp_renderer_int *r, uint32_t gcurve, char *buf, size_t len);
+/* A node's point for messages, in the caller's units (msg.h). */
+const char *hp_node_xy(const hp_renderer_int *r, uint32_t node, char *buf, size_t len);
 
 /* The pipeline steps, in order. */
 int hp_merge(hp_renderer_int *r, const hp_scene *scene); /* merge.c */

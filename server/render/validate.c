@@ -18,6 +18,7 @@
 #include "exact.h"
 #include "hp_build.h"
 #include "hp_render.h"
+#include "msg.h"
 
 #define FAIL(...)                                                                                  \
     do {                                                                                           \
@@ -47,8 +48,8 @@ static int on_grid(const hp_vertex *v) {
            v->y <= HP_GRID_MAX && v->z >= -HP_GRID_MAX && v->z <= HP_GRID_MAX;
 }
 
-static int check_curve(const hp_component *k, uint32_t i, uint32_t nsurf, char *err,
-                       size_t errlen) {
+static int check_curve(const hp_scene_labels *lb, const hp_component *k, uint32_t i, uint32_t nsurf,
+                       char *err, size_t errlen) {
     int rc = 0;
     const hp_curve *c = &k->curves[i];
     const char *n = k->name;
@@ -74,9 +75,11 @@ static int check_curve(const hp_component *k, uint32_t i, uint32_t nsurf, char *
         FAIL("component '%s' curve %u: an auxiliary curve has no surface", n, i);
     if (!aux && c->above == HP_NONE && c->below == HP_NONE)
         FAIL("component '%s' curve %u: a boundary needs a surface on at least one side", n, i);
-    if (!aux && c->above == c->below)
-        FAIL("component '%s' curve %u: surface %d on both sides contradicts itself", n, i,
-             c->above);
+    if (!aux && c->above == c->below) {
+        char curve[HP_MSG_CURVE_LEN], surf[HP_MSG_SURFACE_LEN];
+        FAIL("%s: %s on both sides contradicts itself", hp_msg_curve(lb, k, i, curve, sizeof curve),
+             hp_msg_surface(lb, c->above, surf, sizeof surf));
+    }
     if (c->fold_count) {
         if (c->fold_first > k->nfolds || c->fold_count > k->nfolds - c->fold_first)
             FAIL("component '%s' curve %u: fold range out of bounds", n, i);
@@ -94,7 +97,8 @@ done:
     return rc;
 }
 
-static int check_closure(const hp_component *k, char *err, size_t errlen) {
+static int check_closure(const hp_scene_labels *lb, const hp_component *k, char *err,
+                         size_t errlen) {
     int rc = 0;
     endpoint *e = malloc((4 * (size_t)k->ncurves + 1) * sizeof *e);
     if (!e) {
@@ -122,11 +126,14 @@ static int check_closure(const hp_component *k, char *err, size_t errlen) {
         while (j < n && e[j].x == e[i].x && e[j].y == e[i].y && e[j].z == e[i].z &&
                e[j].surface == e[i].surface)
             sum += e[j++].delta;
-        if (sum != 0)
-            FAIL("component '%s' curve %u: the boundary of surface %d does not close at (%d, %d, "
-                 "%d) (%d more %s than %s)",
-                 k->name, e[i].curve, e[i].surface, e[i].x, e[i].y, e[i].z, sum > 0 ? sum : -sum,
+        if (sum != 0) {
+            char curve[HP_MSG_CURVE_LEN], surf[HP_MSG_SURFACE_LEN], at[96];
+            FAIL("%s: the boundary of %s does not close at %s (%d more %s than %s)",
+                 hp_msg_curve(lb, k, e[i].curve, curve, sizeof curve),
+                 hp_msg_surface(lb, e[i].surface, surf, sizeof surf),
+                 hp_msg_xyz(lb, e[i].x, e[i].y, e[i].z, at, sizeof at), sum > 0 ? sum : -sum,
                  sum > 0 ? "leave" : "arrive", sum > 0 ? "arrive" : "leave");
+        }
         i = j;
     }
 done:
@@ -157,13 +164,14 @@ done:
     return rc;
 }
 
-static int check_component(const hp_component *k, uint32_t nsurf, char *err, size_t errlen) {
+static int check_component(const hp_scene_labels *lb, const hp_component *k, uint32_t nsurf,
+                           char *err, size_t errlen) {
     int rc = 0;
     if (!k->name || !k->name[0]) FAIL("a component has no name");
     if (k->ncurves && (!k->curves || !k->verts)) FAIL("component '%s': no curve data", k->name);
     if (k->nfolds && !k->folds) FAIL("component '%s': no fold data", k->name);
     for (uint32_t i = 0; i < k->ncurves; i++) {
-        rc = check_curve(k, i, nsurf, err, errlen);
+        rc = check_curve(lb, k, i, nsurf, err, errlen);
         if (rc) goto done;
         if (i && hp_vert_cmp(&k->verts[k->curves[i - 1].first], &k->verts[k->curves[i].first]) > 0)
             FAIL("component '%s' curve %u: curves are not sorted by first vertex", k->name, i);
@@ -190,7 +198,7 @@ static int check_component(const hp_component *k, uint32_t nsurf, char *err, siz
         rc = check_events(k, err, errlen);
         if (rc) goto done;
     }
-    rc = check_closure(k, err, errlen);
+    rc = check_closure(lb, k, err, errlen);
 done:
     return rc;
 }
@@ -205,7 +213,7 @@ int hp_validate(const hp_scene *scene, char *err, size_t errlen) {
     if (!scene || (scene->ncomponents && !scene->components)) FAIL("no scene");
     for (uint32_t i = 0; i < scene->ncomponents; i++) {
         if (!scene->components[i]) FAIL("component %u is missing", i);
-        rc = check_component(scene->components[i], scene->nsurfaces, err, errlen);
+        rc = check_component(scene->labels, scene->components[i], scene->nsurfaces, err, errlen);
         if (rc) goto done;
     }
     names = malloc(((size_t)scene->ncomponents + 1) * sizeof *names);

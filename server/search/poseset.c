@@ -180,7 +180,7 @@ static int render_pose(const hp_complib *lib, hp_renderer *r, const hp_pose *pos
         }
         n++;
     }
-    hp_scene sc = {c, n, HP_NPARTS, NULL};
+    hp_scene sc = {c, n, HP_NPARTS, NULL, NULL};
     return hp_render(r, &sc, HP_RENDER_NO_VALIDATE | options, res, err, errlen);
 }
 

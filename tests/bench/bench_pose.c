@@ -65,7 +65,7 @@ typedef int render_fn(hp_renderer *r, const hp_scene *scene, unsigned options, h
 /* One render of a hand pose's six components by fn, its time in *us. */
 static int timed_render(render_fn *fn, hp_renderer *r, const hp_component **cs, hp_result *res,
                         char *err, size_t errlen, double *us) {
-    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
+    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL, NULL};
     double a = bench_now_us();
     int rc = fn(r, &sc, HP_RENDER_NO_VALIDATE, res, err, errlen);
     *us = bench_now_us() - a;
@@ -144,7 +144,7 @@ static int time_feature(const hp_result *res, double *us, uint64_t *h) {
  * polygons), timed, and the feature from that boundary, timed and folded into *h. */
 static int boundary_feature(hp_renderer *r, const hp_component **cs, double *render_us,
                             double *feature_us, uint64_t *h) {
-    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
+    hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL, NULL};
     hp_result res;
     double a = bench_now_us();
     int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE | HP_RENDER_BOUNDARY | HP_RENDER_NO_POLYGONS,

@@ -43,7 +43,7 @@ int main(int argc, char **argv) {
                 return 1;
             }
         double t1 = bench_now_us();
-        hp_scene sc = {(const hp_component *const *)c, HP_NPARTS, HP_NPARTS, NULL};
+        hp_scene sc = {(const hp_component *const *)c, HP_NPARTS, HP_NPARTS, NULL, NULL};
         hp_result res;
         if (hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
             fprintf(stderr, "bench_store: %s\n", err);

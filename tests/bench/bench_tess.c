@@ -83,7 +83,7 @@ static int time_block(hand *h, hp_renderer *r, const pose_ref *pr, int from, int
     for (int k = from; k < to; k++) {
         const hp_component *cs[HP_NPARTS];
         scene_of(h, &pr[k], cs);
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL, NULL};
         hp_result res;
         double a = bench_now_us();
         int rc = hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err);
@@ -142,7 +142,7 @@ static int measure_error(hand *h, const hand *ref, const hp_view *views, const p
     for (int k = 0; !rc && k < check; k++) {
         const hp_component *cs[HP_NPARTS];
         scene_of(h, &pr[k], cs);
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL};
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL, NULL};
         hp_result res;
         rc = hp_render(r, &sc, 0, &res, err, sizeof err);
         if (rc) {

@@ -150,7 +150,7 @@ int main(void) {
             if (rc) ok = 0;
         }
         if (ok) {
-            hp_scene sc = {(const hp_component *const *)comps, (uint32_t)np, HP_NPARTS, NULL};
+            hp_scene sc = {(const hp_component *const *)comps, (uint32_t)np, HP_NPARTS, NULL, NULL};
             hp_result res;
             int rc = hp_render(r, &sc, 0, &res, err, sizeof err);
             CHECKF(rc == 0, "pose %d view %d settings %d %d %d %d %d: render: %s", k,

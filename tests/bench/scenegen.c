@@ -77,7 +77,7 @@ int hp_scenegen_make(const hp_scenegen *g, hp_genscene *out) {
             }
         }
     free(pts);
-    out->scene = (hp_scene){out->ptrs, out->ncomps, 6, NULL};
+    out->scene = (hp_scene){out->ptrs, out->ncomps, 6, NULL, NULL};
     return 0;
 }
 

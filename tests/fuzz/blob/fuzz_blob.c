@@ -52,7 +52,7 @@ static void check_component(const hp_component *c, const uint8_t *blob, size_t n
         if (c->curves[i].below > smax) smax = c->curves[i].below;
     }
     if (smax > 4096) return; /* the validator bounds surfaces by the scene's count */
-    hp_scene sc = {cs, 1, (uint32_t)(smax + 1), NULL};
+    hp_scene sc = {cs, 1, (uint32_t)(smax + 1), NULL, NULL};
     char err[256] = "";
     int valid = hp_validate(&sc, err, sizeof err) == 0;
     /* the store's readers decode with the check and render without validating: that path */
@@ -61,7 +61,7 @@ static void check_component(const hp_component *c, const uint8_t *blob, size_t n
     EXPECT(valid ? rc == STORE_OK && k : rc == STORE_ECORRUPT && !k && err[0]);
     if (!k) return;
     const hp_component *ks[1] = {k};
-    hp_scene sk = {ks, 1, sc.nsurfaces, NULL};
+    hp_scene sk = {ks, 1, sc.nsurfaces, NULL, NULL};
     hp_result res;
     rc = hp_render(renderer, &sk, HP_RENDER_NO_VALIDATE | HP_RENDER_SELF_CHECK, &res, err,
                    sizeof err);

@@ -48,7 +48,7 @@ static double surface_area(const hp_result *r, int surf) {
 }
 
 static int render(hp_renderer *rd, const hp_component **cs, uint32_t n, hp_result *res, char *err) {
-    hp_scene sc = {cs, n, 4, NULL};
+    hp_scene sc = {cs, n, 4, NULL, NULL};
     return hp_render(rd, &sc, 0, res, err, 512);
 }
 
@@ -154,7 +154,7 @@ static void test_hidden(hp_renderer *rd) {
     hp_result res;
     char err[512];
     uint8_t hide_b[4] = {0, 1, 0, 0}, hide_c[4] = {0, 0, 1, 0}, hide_all[4] = {1, 1, 1, 1};
-    hp_scene sc = {cs, 3, 4, NULL};
+    hp_scene sc = {cs, 3, 4, NULL, NULL};
     CHECKF(hp_render(rd, &sc, 0, &res, err, sizeof err) == 0, "%s", err);
     CHECK(surface_area(&res, 0) == 7300 && surface_area(&res, 1) == 9800);
     CHECK(surface_area(&res, 2) == 400);

@@ -77,7 +77,7 @@ static void check_view(const hp_hand_meshes *hm, const hp_collide_result *col, c
     for (int p = 1; p < HP_NPARTS; p++)
         for (int s = 0; s < hp_hand_nsettings(p); s++) {
             const hp_component *cs[2] = {palm, ev.entry[p][s]};
-            hp_scene sc = {cs, 2, HP_NPARTS, NULL};
+            hp_scene sc = {cs, 2, HP_NPARTS, NULL, NULL};
             int rc = hp_render(r1, &sc, 0, &a, err, sizeof err);
             CHECKF(rc == 0, "view %d palm + %s %d: %s", v, hp_hand_part_name(p), s, err);
         }
@@ -89,8 +89,8 @@ static void check_view(const hp_hand_meshes *hm, const hp_collide_result *col, c
         const hp_component *cs[HP_NPARTS], *cs_all[HP_NPARTS];
         for (int p = 0; p < HP_NPARTS; p++) cs[p] = cs_all[p] = ev.entry[p][set[p]];
         cs_all[HP_PART_PALM] = all;
-        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL},
-                 sc_all = {cs_all, HP_NPARTS, HP_NPARTS, NULL};
+        hp_scene sc = {cs, HP_NPARTS, HP_NPARTS, NULL, NULL},
+                 sc_all = {cs_all, HP_NPARTS, HP_NPARTS, NULL, NULL};
         int rc = hp_render(r1, &sc, 0, &a, err, sizeof err);
         CHECKF(rc == 0, "view %d pose %d: %s", v, k, err);
         int rc_all = hp_render(r2, &sc_all, 0, &b, err, sizeof err);

@@ -85,11 +85,11 @@ static void check_view(const hp_hand_meshes *hm, const hp_view *view, int v, con
     hp_result res, alone;
 
     const hp_component *p1[1] = {palm};
-    hp_scene sp = {p1, 1, HP_NPARTS, hidden};
+    hp_scene sp = {p1, 1, HP_NPARTS, hidden, NULL};
     CHECK(hp_render(r, &sp, 0, &res, err, sizeof err) == 0 && res.npolygons == 0);
     for (int p = 1; p < HP_NPARTS; p++) {
         const hp_component *one[1] = {fingers[p]}, *two[2] = {fingers[p], palm};
-        hp_scene s1 = {one, 1, HP_NPARTS, NULL}, s2 = {two, 2, HP_NPARTS, hidden};
+        hp_scene s1 = {one, 1, HP_NPARTS, NULL, NULL}, s2 = {two, 2, HP_NPARTS, hidden, NULL};
         int a = hp_render(r1, &s1, 0, &alone, err, sizeof err);
         int b = hp_render(r, &s2, 0, &res, err, sizeof err);
         CHECKF(a == 0 && b == 0 && hp_test_same_result(&alone, &res),
@@ -103,7 +103,7 @@ static void check_view(const hp_hand_meshes *hm, const hp_view *view, int v, con
         for (int p = 1; p < HP_NPARTS; p++)
             if (set >> p & 1) cs[n++] = fingers[p];
         if (n < 2) continue;
-        hp_scene plain = {cs, n, HP_NPARTS, NULL};
+        hp_scene plain = {cs, n, HP_NPARTS, NULL, NULL};
         int joined = hp_render(r1, &plain, HP_RENDER_NO_VALIDATE, &alone, err, sizeof err) == 0;
         int rc = hp_pose_render(r, cs, n, palm, &res, err, sizeof err);
         CHECKF(rc == 0, "view %d fingers 0x%02x without the palm: %s", v, set, err);

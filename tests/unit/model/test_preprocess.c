@@ -246,14 +246,14 @@ int main(void) {
                     continue;
                 }
                 const hp_component *cs[1] = {c};
-                hp_scene sc = {cs, 1, HP_NPARTS, NULL};
+                hp_scene sc = {cs, 1, HP_NPARTS, NULL, NULL};
                 hp_result res;
                 rc = hp_render(r, &sc, 0, &res, err, sizeof err);
                 CHECKF(rc == 0, "%s setting %d view %d: render: %s", hp_hand_part_name(p), s, v,
                        err);
                 hp_result res0;
                 const hp_component *cs0[1] = {c0};
-                hp_scene sc0 = {cs0, 1, HP_NPARTS, NULL};
+                hp_scene sc0 = {cs0, 1, HP_NPARTS, NULL, NULL};
                 if (!rc) {
                     double a, per, a0, per0, fp = footprint(&pm.mesh, views[v].rot);
                     result_measures(&res, &a, &per);

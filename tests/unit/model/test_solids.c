@@ -151,7 +151,7 @@ int main(void) {
                 rc = hp_preprocess(&b, &c[n++], NULL, NULL, NULL, err, sizeof err);
             }
             if (!rc) {
-                hp_scene sc = {(const hp_component *const *)c, n, 2, NULL};
+                hp_scene sc = {(const hp_component *const *)c, n, 2, NULL, NULL};
                 hp_result res;
                 rc = hp_render(r, &sc, 0, &res, err, sizeof err);
                 if (!rc) {

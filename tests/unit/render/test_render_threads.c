@@ -154,7 +154,7 @@ int main(void) {
         int v = (int)rnd(NVIEWS);
         scene_case *c = &cases[ncases++];
         for (int p = 0; p < HP_NPARTS; p++) c->comps[p] = ev[v].entry[p][set[p]];
-        c->scene = (hp_scene){c->comps, HP_NPARTS, HP_NPARTS, NULL};
+        c->scene = (hp_scene){c->comps, HP_NPARTS, HP_NPARTS, NULL, NULL};
         c->options = k % 2 ? HP_RENDER_NO_VALIDATE : 0;
     }
 

@@ -1,6 +1,7 @@
 /* test_scenefile.c - the scene-file parser (strictness, messages, units) and the writers. */
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "hp_test.h"
@@ -63,6 +64,53 @@ static void test_valid(void) {
     CHECK(hp_scenefile_default_unit(HP_GRID_MAX + 1.0) == 2);
     CHECK(hp_scenefile_default_unit(1e-300) * HP_GRID_MAX >= 1e-300);
     hp_scenefile_free(NULL);
+}
+
+/* \u0000 would end cJSON's copy of a string: "S\u0000x" was silently the surface "S". */
+static void test_invalid_names(void) {
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"S\\u0000x\"}]}]}",
+              "(root): \\u0000 in a string at byte 81");
+    parse_bad("{\"components\": [{\"points\\u0000x\": 1, \"name\": \"b\"}]}",
+              "\\u0000 in a string at byte 24");
+    /* an escaped backslash before "u0000" is the name's own text */
+    hp_scenefile *sf = parse_ok("{\"components\": [{\"name\": \"a\\\\u0000\"}]}");
+    CHECK(sf && strcmp(hp_scenefile_scene(sf)->components[0]->name, "a\\u0000") == 0);
+    hp_scenefile_free(sf);
+    /* names are short enough for messages, and without control characters */
+    char json[1024], name[300];
+    memset(name, 'n', sizeof name);
+    name[HP_SCENE_NAME_MAX] = 0;
+    snprintf(json, sizeof json, "{\"components\": [{\"name\": \"%s\"}]}", name);
+    hp_scenefile_free(parse_ok(json));
+    name[HP_SCENE_NAME_MAX] = 'n';
+    name[HP_SCENE_NAME_MAX + 1] = 0;
+    snprintf(json, sizeof json, "{\"components\": [{\"name\": \"%s\"}]}", name);
+    parse_bad(json, "components[0].name: a name of 256 bytes (at most 255)");
+    snprintf(json, sizeof json, "{\"surfaces\": [{\"id\": \"%s\"}], \"components\": []}", name);
+    parse_bad(json, "surfaces[0].id: a name of 256 bytes");
+    parse_bad("{\"components\": [{\"name\": \"a\\u001b[2J\"}]}",
+              "components[0].name: control character 0x1b in a name");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"right\": \"line\\nbreak\"}]}]}",
+              "components[0].boundaries[0].right: control character 0x0a");
+    parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
+              "[[0,0],[1,0]], \"left\": \"A\", \"right\": \"A\"}]}]}",
+              "components[0].boundaries[0]: surface \"A\" on both sides (component \"b\")");
+    /* a file too large to parse within bounded memory is refused before the parse */
+    size_t nv = HP_SCENE_VALUES_MAX, len = 2 * nv + 64;
+    char *big = malloc(len);
+    REQUIRE(big);
+    size_t at = (size_t)snprintf(big, len, "{\"components\": [{\"name\": \"a\", \"aux\": [[");
+    for (size_t i = 0; i < nv; i++) at += (size_t)snprintf(big + at, len - at, i ? ",0" : "0");
+    snprintf(big + at, len - at, "]]}]}");
+    parse_bad(big, "(root): more than 4194304 values");
+    free(big);
+    /* three points of the file, one point of the grid */
+    parse_bad("{\"grid\": {\"unit\": 1}, \"components\": [{\"name\": \"b\", \"boundaries\": "
+              "[{\"points\": [[0,0],[0.2,0],[0.2,0.3]], \"closed\": true, \"left\": \"A\"}]}]}",
+              "needs at least 3 distinct points (points of the file that round to one grid point, "
+              "unit 1, count once)");
 }
 
 static void test_invalid(void) {
@@ -132,6 +180,7 @@ static void test_invalid(void) {
               "(root): invalid UTF-8 at byte 26");
     hp_scenefile_free(
         parse_ok("{\"components\": [{\"name\": \"r\xc3\xa9sum\xc3\xa9 \xf0\x9f\x96\x90\"}]}"));
+    test_invalid_names();
 }
 
 /* The JSON and SVG writers on a hand-made result. */
@@ -164,8 +213,9 @@ static void test_writers(void) {
         CHECK(cJSON_GetObjectItem(st, "crossings") && cJSON_GetObjectItem(st, "events"));
     }
     cJSON_Delete(root);
-    /* %.17g keeps what cJSON's printer would round (3 * 0.1 = 0.30000000000000004). */
-    CHECKF(strstr(buf, "[0.30000000000000004, 1]") != NULL, "%s", buf);
+    /* A unit of 0.1 divides by 10: grid 3 is 0.3 as the file would say it, not 3 * 0.1 =
+     * 0.30000000000000004 (before 2026-12-22), in the fewest digits that read back exactly. */
+    CHECKF(strstr(buf, "[0.3, 1]") != NULL, "%s", buf);
     free(buf);
 
     f = open_memstream(&buf, &len);
@@ -178,17 +228,17 @@ static void test_writers(void) {
     CHECK(strstr(buf, "M0 0 L3 0 L3 -3 L0 -3 Z M0.3 -1 L0.3 -2 L2 -1 Z") != NULL);
     free(buf);
 
-    /* Names JSON allows but XML 1.0 does not (U+FFFE, U+FFFF, a control character) become '?';
-     * U+FFFD, the character before them, stays. */
+    /* Names JSON allows but XML 1.0 does not (U+FFFE, U+FFFF) become '?'; U+FFFD, the
+     * character before them, stays. (A control character is refused by the parser.) */
     hp_scenefile_free(sf);
-    sf = parse_ok(
-        "{\"surfaces\": [{\"id\": \"a\\ufffeb\\uffffc\\u0001d\\ufffd\", \"color\": \"#102030\"}],"
-        " \"components\": [], \"grid\": {\"unit\": 0.1}}");
+    sf =
+        parse_ok("{\"surfaces\": [{\"id\": \"a\\ufffeb\\uffffcd\\ufffd\", \"color\": \"#102030\"}],"
+                 " \"components\": [], \"grid\": {\"unit\": 0.1}}");
     if (!sf) return;
     f = open_memstream(&buf, &len);
     CHECK(hp_scenefile_write_svg(f, sf, &res) == 0);
     fclose(f);
-    CHECKF(strstr(buf, "<title>a?b?c?d\xef\xbf\xbd</title>") != NULL, "%s", buf);
+    CHECKF(strstr(buf, "<title>a?b?cd\xef\xbf\xbd</title>") != NULL, "%s", buf);
     free(buf);
 
     /* An empty result still makes a valid document. */
@@ -279,8 +329,46 @@ static void test_render(void) {
     hp_scenefile_free(sf);
 }
 
+/* The renderer's messages about a scene file speak of the file: its units, its surface names,
+ * and a curve by its ends (before 2026-12-22: "curve 0: the boundary of surface 1 does not
+ * close at (-163840, -163840, 0)" for the file's (-5, -5) of surface "T"). */
+static void render_fails(const char *json, const char *want1, const char *want2) {
+    hp_scenefile *sf = parse_ok(json);
+    if (!sf) return;
+    hp_renderer *r = hp_renderer_new();
+    hp_result res;
+    char err[512] = "";
+    int rc = hp_render(r, hp_scenefile_scene(sf), 0, &res, err, sizeof err);
+    CHECKF(rc < 0 && strstr(err, want1) && strstr(err, want2), "rc %d: %s", rc, err);
+    hp_renderer_free(r);
+    hp_scenefile_free(sf);
+}
+
+static void test_messages_in_file_terms(void) {
+    render_fails("{\"grid\": {\"unit\": 0.5}, \"components\": [{\"name\": \"A\", \"boundaries\": "
+                 "[{\"points\": [[0,0],[4,0],[4,4],[0,4]], \"closed\": true, \"left\": \"S\"},"
+                 " {\"points\": [[-5,-5],[4,-2]], \"left\": \"T\"}]}]}",
+                 "curve 0 (from (-5, -5) to (4, -2)): the boundary of surface 'T' does not close",
+                 "at (-5, -5, 0)");
+    /* a bow tie: its crossing at the file's (1, 1), found by QI */
+    render_fails("{\"grid\": {\"unit\": 0.25}, \"components\": [{\"name\": \"A\", "
+                 "\"boundaries\": [{\"points\": [[0,0],[2,2],[2,0],[0,2]], \"closed\": true, "
+                 "\"left\": \"S\"}]}]}",
+                 "component 'A' curve", "overlaps itself at (1, 1)");
+    /* a long name is cut in the message, so that the reason after it still fits */
+    char json[1024], name[256];
+    memset(name, 'n', sizeof name);
+    name[255] = 0;
+    snprintf(json, sizeof json,
+             "{\"components\": [{\"name\": \"%s\", \"boundaries\": [{\"points\": "
+             "[[0,0],[4,0]], \"left\": \"T\"}]}]}",
+             name);
+    render_fails(json, "nnnn...' curve 0", "does not close at (0, 0, 0)");
+}
+
 int main(void) {
     test_valid();
+    test_messages_in_file_terms();
     test_invalid();
     test_writers();
     test_svg_scales();

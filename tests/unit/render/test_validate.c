@@ -29,7 +29,7 @@ static hp_component *square(const char *name, int32_t surf, int32_t x0, int32_t 
 /* The validator's and the renderer's answers for the scene, with the message of the first. */
 static int check_scene(const hp_component **cs, uint32_t n, uint32_t nsurf, int *render_rc,
                        uint32_t *npolygons, char *err, size_t errlen) {
-    hp_scene sc = {cs, n, nsurf, NULL};
+    hp_scene sc = {cs, n, nsurf, NULL, NULL};
     int vrc = hp_validate(&sc, err, errlen);
     hp_renderer *r = hp_renderer_new();
     REQUIRE(r);
@@ -133,7 +133,7 @@ static void off_grid_trusted(void) {
                           .flags = HP_COMP_PRESPLIT,
                           .bbox = {0, y - 10, 10, y}};
         const hp_component *cs[1] = {&k};
-        hp_scene sc = {cs, 1, 1, NULL};
+        hp_scene sc = {cs, 1, 1, NULL, NULL};
         hp_renderer *r = hp_renderer_new();
         REQUIRE(r);
         hp_result res;
@@ -152,7 +152,7 @@ static void folds_without_data(void) {
     k.folds = NULL;
     const hp_component *cs[1] = {&k};
     char err[256] = "";
-    hp_scene sc = {cs, 1, 1, NULL};
+    hp_scene sc = {cs, 1, 1, NULL, NULL};
     int vrc = hp_validate(&sc, err, sizeof err);
     CHECKF(vrc == HP_EINVAL && strstr(err, "no fold data"), "%d '%s'", vrc, err);
     hp_component_free(a);
@@ -212,7 +212,7 @@ static void event_lists(void) {
     plain.events = NULL;
     plain.nevents = 0;
     const hp_component *pcs[1] = {&plain};
-    hp_scene with = {cs, 1, 2, NULL}, without = {pcs, 1, 2, NULL};
+    hp_scene with = {cs, 1, 2, NULL, NULL}, without = {pcs, 1, 2, NULL, NULL};
     hp_renderer *r1 = hp_renderer_new(), *r2 = hp_renderer_new();
     REQUIRE(r1 && r2);
     hp_result res1, res2;

@@ -545,7 +545,7 @@ int st_build_mapped(const rt_flat *s, const st_map *map, const size_t *perm, int
         out->comps[out->n++] = c;
     }
     for (size_t i = 0; i < out->n; i++) out->cptrs[i] = out->comps[perm && !rc ? perm[i] : i];
-    out->scene = (hp_scene){out->cptrs, (uint32_t)out->n, (uint32_t)(smax + 1), NULL};
+    out->scene = (hp_scene){out->cptrs, (uint32_t)out->n, (uint32_t)(smax + 1), NULL, NULL};
     return rc;
 }
 

@@ -505,7 +505,7 @@ static void expect_ok_border(rt_flat *s, const char *name) {
             b.comps[b.n] = c, b.cptrs[b.n] = c, b.n++;
         }
     }
-    b.scene = (hp_scene){b.cptrs, (uint32_t)b.n, (uint32_t)s->npolys, NULL};
+    b.scene = (hp_scene){b.cptrs, (uint32_t)b.n, (uint32_t)s->npolys, NULL, NULL};
     CHECKF(rc == 0, "%s: build: %s", name, err);
     hp_result res;
     if (!rc) rc = hp_render(renderer, &b.scene, HP_RENDER_SELF_CHECK, &res, err, sizeof err);

@@ -75,7 +75,7 @@ static int check_pose(const int set[HP_NPARTS], const double *rot, const char *w
     }
     if (ok) {
         hp_renderer *r = hp_renderer_new();
-        hp_scene sc = {(const hp_component *const *)comps, HP_NPARTS, HP_NPARTS, NULL};
+        hp_scene sc = {(const hp_component *const *)comps, HP_NPARTS, HP_NPARTS, NULL, NULL};
         hp_result res;
         int rc = hp_render(r, &sc, 0, &res, err, sizeof err);
         CHECKF(rc == 0, "%s: render: %s", what, err);

@@ -53,7 +53,7 @@ static int components(store *st, const hp_hand_meshes *hm, const hp_pose *pose,
 /* The object-space picture of the pose in the frame's window (rt labels = part). */
 static int object_space(hp_renderer *r, hp_component *comps[HP_NPARTS], double roll_deg,
                         const hp_synth_image_info *im, rt_image *out) {
-    hp_scene sc = {(const hp_component *const *)comps, HP_NPARTS, HP_NPARTS, NULL};
+    hp_scene sc = {(const hp_component *const *)comps, HP_NPARTS, HP_NPARTS, NULL, NULL};
     hp_result res;
     char err[512];
     if (hp_render(r, &sc, HP_RENDER_NO_VALIDATE, &res, err, sizeof err)) {
