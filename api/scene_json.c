@@ -47,18 +47,40 @@ static int fail(parse_ctx *c, int code, const char *fmt, ...) {
     return code;
 }
 
+/* The control character or line break (C0, DEL, C1, U+2028, U+2029) at UTF-8 text s, or -1. */
+static long control_at(const unsigned char *s) {
+    if (s[0] < 0x20 || s[0] == 0x7f) return s[0];
+    if (s[0] == 0xc2 && s[1] >= 0x80 && s[1] <= 0x9f) return s[1];
+    if (s[0] == 0xe2 && s[1] == 0x80 && (s[2] == 0xa8 || s[2] == 0xa9)) return 0x2000 + s[2] - 0x80;
+    return -1;
+}
+
 /* A name (component, surface) short enough to quote in a message and free of control
- * characters, which would break the one-line messages and reach terminals raw. */
+ * characters and line breaks, which would break the one-line messages and reach terminals raw.
+ * The text is valid UTF-8 (checked before the parse). */
 static int check_name(parse_ctx *c, const char *name, const char *path) {
     size_t n = strlen(name);
     if (n > HP_SCENE_NAME_MAX)
         return fail(c, HP_EINVAL, "%s: a name of %zu bytes (at most %d)", path, n,
                     HP_SCENE_NAME_MAX);
-    for (size_t i = 0; i < n; i++)
-        if ((unsigned char)name[i] < 0x20 || name[i] == 0x7f)
-            return fail(c, HP_EINVAL, "%s: control character 0x%02x in a name", path,
-                        (unsigned)(unsigned char)name[i]);
+    for (size_t i = 0; i < n; i++) {
+        long u = control_at((const unsigned char *)name + i);
+        if (u >= 0)
+            return fail(c, HP_EINVAL, "%s: control character U+%04lX in a name", path,
+                        (unsigned long)u);
+    }
     return 0;
+}
+
+/* The builder counts grid points, and points of the file can round to one. */
+static int rounding_note(parse_ctx *c, int rc, const char *msg, size_t npts, size_t needed,
+                         const char *path, const char *cname) {
+    if (rc == HP_EINVAL && strstr(msg, "distinct points") && npts >= needed)
+        return fail(c, rc,
+                    "%s (component \"%s\"): %s (points of the file that round to one grid "
+                    "point, unit %.15g, count once)",
+                    path, cname, msg, c->sf->unit);
+    return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
 }
 
 /* Rejects keys not in `allowed` (NULL-terminated) and keys given twice: cJSON keeps both. */
@@ -316,14 +338,7 @@ static int parse_boundary(parse_ctx *c, const cJSON *b, const char *path, const 
     int is_closed = closed && cJSON_IsTrue(closed);
     rc = hp_builder_boundary(bld, s->pts, npts, is_closed, left, right, qi ? s->qi : NULL, msg,
                              sizeof msg);
-    /* the builder counts grid points: points of the file can round to one */
-    if (rc == HP_EINVAL && strstr(msg, "distinct points") && npts >= (size_t)(is_closed ? 3 : 2))
-        return fail(c, rc,
-                    "%s (component \"%s\"): %s (points of the file that round to one grid "
-                    "point, unit %.17g, count once)",
-                    path, cname, msg, c->sf->unit);
-    if (rc) return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
-    return 0;
+    return rc ? rounding_note(c, rc, msg, npts, is_closed ? 3 : 2, path, cname) : 0;
 }
 
 static int parse_aux(parse_ctx *c, const cJSON *a, const char *path, const char *cname,
@@ -345,8 +360,7 @@ static int parse_aux(parse_ctx *c, const cJSON *a, const char *path, const char 
     char msg[256];
     msg[0] = 0;
     rc = hp_builder_aux(bld, s->pts, npts, msg, sizeof msg);
-    if (rc) return fail(c, rc, "%s (component \"%s\"): %s", path, cname, msg);
-    return 0;
+    return rc ? rounding_note(c, rc, msg, npts, 2, path, cname) : 0;
 }
 
 static int parse_component(parse_ctx *c, const cJSON *comp, int idx, scratch *s) {
@@ -504,7 +518,7 @@ static int parse_root(parse_ctx *c, const cJSON *root) {
 /* One pass over the text before cJSON sees it: *nul_at, where a string holds the escape \u0000
  * (else len): cJSON ends its copy of the string there, so "S\u0000x" would silently be the name
  * "S" (and a key "points\u0000x" the key "points"); and the return, at least the number of values
- * cJSON would make (one per comma, colon or opening bracket outside strings, plus one). */
+ * cJSON would make (one per comma or opening bracket outside strings, plus one). */
 static size_t scan_text(const char *t, size_t len, size_t *nul_at) {
     size_t values = 1;
     int in = 0;

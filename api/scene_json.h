@@ -31,8 +31,8 @@
  * values are zero). A given unit that puts a coordinate beyond HP_GRID_MAX is an error, and so
  * is a coordinate beyond +-HP_SCENE_COORD_MAX (an output extent must stay finite). The input must
  * be UTF-8 (names reach JSON and SVG output), a string may not hold the escape \u0000, a name
- * (component or surface) has at most HP_SCENE_NAME_MAX bytes and no control characters, and a
- * file at most HP_SCENE_VALUES_MAX values.
+ * (component or surface) has at most HP_SCENE_NAME_MAX bytes and no control characters or line
+ * breaks (C0, DEL, C1, U+2028, U+2029), and a file at most HP_SCENE_VALUES_MAX values.
  */
 #ifndef HP_SCENE_JSON_H
 #define HP_SCENE_JSON_H
@@ -40,7 +40,8 @@
 #define HP_SCENE_COORD_MAX 1e300
 /* Component names and surface ids: at most this many bytes, no control characters. */
 #define HP_SCENE_NAME_MAX 255
-/* Values in a file at most (about 1.4 million points): parsing takes about 80 bytes per value. */
+/* Values in a file at most (about a million points of three coordinates): parsing takes about
+ * 80 bytes per value. */
 #define HP_SCENE_VALUES_MAX (1 << 22)
 
 #include <stdint.h>

@@ -90,10 +90,17 @@ static void test_invalid_names(void) {
     snprintf(json, sizeof json, "{\"surfaces\": [{\"id\": \"%s\"}], \"components\": []}", name);
     parse_bad(json, "surfaces[0].id: a name of 256 bytes");
     parse_bad("{\"components\": [{\"name\": \"a\\u001b[2J\"}]}",
-              "components[0].name: control character 0x1b in a name");
+              "components[0].name: control character U+001B in a name");
+    /* C1 controls and the Unicode line separators too (CSI, NEL: 0xc2 0x9b, 0xc2 0x85) */
+    parse_bad("{\"components\": [{\"name\": \"T\\u009b2J\"}]}",
+              "components[0].name: control character U+009B");
+    parse_bad("{\"components\": [{\"name\": \"T\xc2\x85line\"}]}", "control character U+0085");
+    parse_bad("{\"surfaces\": [{\"id\": \"a\\u2029b\"}], \"components\": []}",
+              "surfaces[0].id: control character U+2029");
+    hp_scenefile_free(parse_ok("{\"components\": [{\"name\": \"\\u00a0\\u2027\\u202a\"}]}"));
     parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
               "[[0,0],[1,0]], \"right\": \"line\\nbreak\"}]}]}",
-              "components[0].boundaries[0].right: control character 0x0a");
+              "components[0].boundaries[0].right: control character U+000A");
     parse_bad("{\"components\": [{\"name\": \"b\", \"boundaries\": [{\"points\": "
               "[[0,0],[1,0]], \"left\": \"A\", \"right\": \"A\"}]}]}",
               "components[0].boundaries[0]: surface \"A\" on both sides (component \"b\")");
@@ -111,6 +118,10 @@ static void test_invalid_names(void) {
               "[{\"points\": [[0,0],[0.2,0],[0.2,0.3]], \"closed\": true, \"left\": \"A\"}]}]}",
               "needs at least 3 distinct points (points of the file that round to one grid point, "
               "unit 1, count once)");
+    parse_bad("{\"grid\": {\"unit\": 0.1}, \"components\": [{\"name\": \"b\", \"aux\": "
+              "[{\"points\": [[0,0],[0.02,0.01]]}]}]}",
+              "components[0].aux[0] (component \"b\"): an auxiliary curve needs 2 distinct points "
+              "(points of the file that round to one grid point, unit 0.1, count once)");
 }
 
 static void test_invalid(void) {
