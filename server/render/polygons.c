@@ -80,7 +80,7 @@ typedef struct poly_ws {
     size_t ops_cap;
     uint32_t *comp_mark; /* note_list: per component, the last face (+1) that holds it */
     size_t comp_mark_cap;
-    uint32_t flat_face, flat_comp; /* the first face a planar component covers twice, and it */
+    uint32_t flat_face, flat_comp; /* the first face a planar component covers twice; which one */
     uint32_t *rounded;             /* emit_ring: positions of the ring's rounded points */
     size_t rounded_cap;
     double *check_xy; /* HP_RENDER_SELF_CHECK: two copies of a ring being repaired */
