@@ -658,10 +658,9 @@ static void put_json_string(FILE *f, const char *s) {
 /* A unit of 1/n for an n that is not a power of two: its values are decimals like 0.3, which
  * %.17g would spell 0.29999999999999999. */
 static int decimal_unit(double unit) {
-    double inv = 1.0 / unit;
+    double inv = hp_unit_whole_inverse(unit);
     int e;
-    return inv > 1 && inv <= 9007199254740992.0 && inv == (double)(int64_t)inv &&
-           frexp(inv, &e) != 0.5;
+    return inv > 1 && frexp(inv, &e) != 0.5;
 }
 
 /* v with the fewest significant digits (15 to 17) that read back as v. */

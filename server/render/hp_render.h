@@ -161,13 +161,18 @@ typedef struct hp_scene {
     const hp_scene_labels *labels;
 } hp_scene;
 
+/* 1 / unit when that is a whole number (up to 2^53), else 0. */
+static inline double hp_unit_whole_inverse(double unit) {
+    double inv = 1.0 / unit;
+    return inv >= 1 && inv <= 9007199254740992.0 && inv == (double)(int64_t)inv ? inv : 0;
+}
+
 /* Grid value g in a caller's unit (caller's value per grid unit): divided by 1 / unit where that
  * is a whole number, so that a unit of 0.1 gives 3 -> 0.3 and not 0.30000000000000004; else
  * multiplied (exact for a power of two). */
 static inline double hp_grid_to_units(double g, double unit) {
-    double inv = 1.0 / unit;
-    if (inv >= 1 && inv <= 9007199254740992.0 && inv == (double)(int64_t)inv) return g / inv;
-    return g * unit;
+    double inv = hp_unit_whole_inverse(unit);
+    return inv ? g / inv : g * unit;
 }
 
 /* Output: polygons in grid units; the region of a polygon is the even-odd fill of its rings. */
